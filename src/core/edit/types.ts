@@ -1,0 +1,57 @@
+/** The result of applying an edit document (design §6 `edit` report). */
+
+import type { Motion } from '../motion/types';
+import type { Method } from '../doc/types';
+import type { MotionMetrics } from '../metrics/types';
+
+export interface SegmentReport {
+  readonly from: number;
+  readonly to: number;
+  readonly lengthBefore: number;
+  readonly lengthAfter: number;
+  readonly cyclesDeleted: number;
+  readonly cyclesInserted: number;
+  /** Root travel per frame after / before, over this segment's output frames. Ideal 1. */
+  readonly speedRatio: number;
+  /** Which detector fired for this segment (paper §3.4): 'length', 'slope', both or none. */
+  readonly detected: readonly ('length' | 'slope')[];
+}
+
+export interface ControlReport {
+  readonly index: number;
+  readonly frame: number;
+  readonly before: [number, number];
+  readonly after: [number, number];
+}
+
+/** A deleted or inserted run of source frames [start, end), and where it lands in the output. */
+export interface SpliceReport {
+  readonly kind: 'deleted' | 'inserted';
+  readonly segment: number;
+  readonly sourceStart: number;
+  readonly sourceEnd: number;
+  /** Output frame of the seam. */
+  readonly outputFrame: number;
+}
+
+export interface EditReport {
+  readonly method: Method;
+  readonly framesIn: number;
+  readonly framesOut: number;
+  /** For each output frame, the source frame whose pose it uses. */
+  readonly frameMap: readonly number[];
+  readonly controls: readonly ControlReport[];
+  readonly segments: readonly SegmentReport[];
+  readonly splices: readonly SpliceReport[];
+  readonly metrics: { readonly input: MotionMetrics; readonly output: MotionMetrics };
+  readonly warnings: readonly string[];
+  readonly ms: number;
+}
+
+export interface EditResult {
+  readonly motion: Motion;
+  readonly report: EditReport;
+  /** Output root (x, z) per output frame, F'×2, and the edited spline sampled densely, M×2. */
+  readonly rootPath: Float64Array;
+  readonly editedCurve: Float64Array;
+}
