@@ -1,0 +1,150 @@
+/**
+ * Motion cycles and the cycle step length λ (paper §3.2, Fig. 3).
+ *
+ * A cycle starts at a frame where the left foot begins to lift (a), passes the left landing (b)
+ * and the right lift-off (c), and ends at the frame where the right foot begins to land (d):
+ * [a, d) half-open, λ = |root(d) − root(a)| in (x, z). Its half-cycles are [a, b) (left) and
+ * [c, d) (right).
+ *
+ * The exact rule (the paper gives only the event order; this makes it precise):
+ * - a is a left lift-off; b the first left touch-down after a; c the first right lift-off
+ *   after a; d the first right touch-down after c.
+ * - Support must alternate: the right swing [c, d) may not lie inside the left swing
+ *   (d > b), and the left foot may not complete another swing inside the right one (its next
+ *   touch-down after b is after d). A hop on one foot breaks this: the hopping foot lifts and
+ *   lands while the other foot is up, so no cycle is built across it.
+ * - c may come before b (running: the right foot leaves the ground before the left lands, a
+ *   flight phase) or after it (walking: double support).
+ * - The cycle lasts at most MAX_CYCLE_S (a step, a long stand, then a step is not a cycle).
+ * - Cycles do not overlap: the next one starts at a left lift-off at or after d.
+ *
+ * General vs special: at each landing (b, d) the heading is compared with the heading at the
+ * lift that opened that half-cycle (a, c); the cycle is general when both changes are
+ * ≤ turnLimitDeg (paper: 60°), otherwise special.
+ */
+import type { AnalysisParams, Cycle, GaitEvent, HalfCycle } from './types';
+import { eventFrames } from './events';
+
+/** Longest span accepted as one motion cycle, seconds. */
+export const MAX_CYCLE_S = 4;
+
+const RAD2DEG = 180 / Math.PI;
+
+/** Signed smallest angle a − b in radians, in (−π, π]. */
+export function angleDifference(a: number, b: number): number {
+  let d = (a - b) % (2 * Math.PI);
+  if (d > Math.PI) d -= 2 * Math.PI;
+  else if (d <= -Math.PI) d += 2 * Math.PI;
+  return d;
+}
+
+function firstAfter(frames: readonly number[], after: number): number {
+  for (const f of frames) if (f > after) return f;
+  return -1;
+}
+
+/**
+ * Finds the motion cycles (paper §3.2) from the gait events.
+ *
+ * @param rootXZ motion root (x, z) per frame, F×2, i = f*2.
+ * @param heading travel heading per frame, radians (path/types.ts PathModel.heading).
+ */
+export function findCycles(
+  events: readonly GaitEvent[],
+  rootXZ: Float64Array,
+  heading: Float64Array,
+  frameTime: number,
+  params: Pick<AnalysisParams, 'turnLimitDeg'>,
+): Cycle[] {
+  const leftLift = eventFrames(events, 'left', 'liftOff');
+  const leftLand = eventFrames(events, 'left', 'touchDown');
+  const rightLift = eventFrames(events, 'right', 'liftOff');
+  const rightLand = eventFrames(events, 'right', 'touchDown');
+  const maxFrames = MAX_CYCLE_S / frameTime;
+  const cycles: Cycle[] = [];
+  let earliest = -1;
+  for (const a of leftLift) {
+    if (a < earliest) continue;
+    const b = firstAfter(leftLand, a);
+    const c = firstAfter(rightLift, a);
+    if (b < 0 || c < 0) break;
+    const d = firstAfter(rightLand, c);
+    if (d < 0) break;
+    if (d <= b) continue; // the right foot lifted and landed during the left swing: a hop
+    const leftNext = firstAfter(leftLand, b);
+    if (leftNext >= 0 && leftNext <= d) continue; // the left foot hopped during the right swing
+    if (d - a > maxFrames) continue;
+    const left = halfCycle('left', a, b, heading);
+    const right = halfCycle('right', c, d, heading);
+    const turnDeg =
+      Math.abs(left.turnDeg) >= Math.abs(right.turnDeg) ? left.turnDeg : right.turnDeg;
+    cycles.push({
+      start: a,
+      end: d,
+      lambda: Math.hypot(rootXZ[d * 2] - rootXZ[a * 2], rootXZ[d * 2 + 1] - rootXZ[a * 2 + 1]),
+      general: Math.abs(turnDeg) <= params.turnLimitDeg,
+      turnDeg,
+      halves: [left, right],
+    });
+    earliest = d;
+  }
+  return cycles;
+}
+
+function halfCycle(
+  side: HalfCycle['side'],
+  start: number,
+  landing: number,
+  heading: Float64Array,
+): HalfCycle {
+  return {
+    side,
+    start,
+    landing,
+    turnDeg: angleDifference(heading[landing], heading[start]) * RAD2DEG,
+  };
+}
+
+export interface StepLength {
+  /** Mean λ of the general cycles, the fixed λ, or null (no general cycle, or no travel). */
+  readonly lambda: number | null;
+  readonly warnings: string[];
+}
+
+/**
+ * The general motion cycle step length λ used by eq. (2): the fixed value when params.lambda
+ * is set, else the mean λ of the general cycles. A clip that walks in place has λ ≈ 0, which
+ * would make eq. (2) divide by zero: below `minLambda` (clip units) λ is null with a warning.
+ */
+export function cycleStepLength(
+  cycles: readonly Cycle[],
+  params: Pick<AnalysisParams, 'lambda'>,
+  minLambda: number,
+): StepLength {
+  const warnings: string[] = [];
+  if (params.lambda !== null) {
+    if (params.lambda > 0 && Number.isFinite(params.lambda))
+      return { lambda: params.lambda, warnings };
+    warnings.push(`fixed λ ${params.lambda} is not a positive length; measuring it instead`);
+  }
+  let sum = 0;
+  let count = 0;
+  for (const c of cycles) {
+    if (!c.general) continue;
+    sum += c.lambda;
+    count++;
+  }
+  if (count === 0) {
+    if (cycles.length > 0) warnings.push('no general motion cycle (every cycle turns): λ unknown');
+    return { lambda: null, warnings };
+  }
+  const mean = sum / count;
+  if (mean < minLambda) {
+    warnings.push(
+      `no travel: the root moves ${mean.toPrecision(3)} units per cycle (in-place motion), ` +
+        'so the path cannot be edited',
+    );
+    return { lambda: null, warnings };
+  }
+  return { lambda: mean, warnings };
+}
