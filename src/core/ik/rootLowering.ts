@@ -1,0 +1,127 @@
+/**
+ * Root lowering so both legs can reach their ankle targets (design §2.6, after Kovar, Schreiner
+ * & Gleicher 2002, "Footskate cleanup for motion capture editing": lower the root just enough
+ * where a leg cannot reach, then smooth the offset over time so it does not pop).
+ */
+
+export interface RootLoweringOptions {
+  /** F×2, i = f*2 + s: non-zero = that leg's target applies at frame f. Default: all apply. */
+  readonly active?: ArrayLike<number>;
+  /** Half-width w of the smoothing window, frames (default 8; ≈ 0.1 s / frameTime is good). */
+  readonly smoothFrames?: number;
+  /** Cap on the lowering, clip units. Default 0.15 × the larger reach. */
+  readonly maxDrop?: number;
+}
+
+export const DEFAULT_SMOOTH_FRAMES = 8;
+export const DEFAULT_MAX_DROP_FRACTION = 0.15;
+
+// Grow-only scratch for the filters.
+let _a = new Float64Array(0);
+let _b = new Float64Array(0);
+
+/**
+ * Smallest drop δ ≥ 0 such that |target − (hip − δ·ŷ)| ≤ reach (one leg, one frame).
+ * When the horizontal distance alone exceeds the reach, the best is bringing the hip to the
+ * target's height; lowering never helps a target above the hip's reach, so δ is then 0.
+ */
+export function requiredDrop(
+  hipX: number,
+  hipY: number,
+  hipZ: number,
+  targetX: number,
+  targetY: number,
+  targetZ: number,
+  reach: number,
+): number {
+  const dx = targetX - hipX,
+    dz = targetZ - hipZ;
+  const h2 = dx * dx + dz * dz;
+  const above = hipY - targetY; // how far the hip is above the target
+  const r2 = reach * reach;
+  if (h2 >= r2) return above > 0 ? above : 0;
+  const vertical = Math.sqrt(r2 - h2);
+  const drop = above - vertical;
+  return drop > 0 ? drop : 0;
+}
+
+/**
+ * Per-frame root lowering for reach (Kovar 2002 style). For each frame, the drop needed by the
+ * worse leg (requiredDrop, capped at maxDrop), then smoothed as box_w(box_w(dilate_2w(δ))): the
+ * max filter of half-width 2w makes every window average ≥ the need at its centre, so the
+ * result still lets both legs reach at every frame, and the two moving averages give C¹-like
+ * ramps instead of a pop. Window ends are clamped (edge frames repeat).
+ *
+ * hipPositions, ankleTargets: F×2×3, i = (f*2 + s)*3, s = 0 left, 1 right (world; hips BEFORE
+ * lowering). reach: [left, right]. out: F, clip units, ≥ 0 (subtract from the root's y).
+ */
+export function rootLoweringForReach(
+  out: Float64Array,
+  hipPositions: ArrayLike<number>,
+  ankleTargets: ArrayLike<number>,
+  reach: ArrayLike<number>,
+  options?: RootLoweringOptions,
+): Float64Array {
+  const F = out.length;
+  const active = options?.active;
+  const w = Math.max(0, Math.round(options?.smoothFrames ?? DEFAULT_SMOOTH_FRAMES));
+  const maxDrop = options?.maxDrop ?? DEFAULT_MAX_DROP_FRACTION * Math.max(reach[0], reach[1]);
+  if (_a.length < F) {
+    _a = new Float64Array(F);
+    _b = new Float64Array(F);
+  }
+  let any = false;
+  for (let f = 0; f < F; f++) {
+    let need = 0;
+    for (let s = 0; s < 2; s++) {
+      if (active && !active[f * 2 + s]) continue;
+      const i = (f * 2 + s) * 3;
+      const d = requiredDrop(
+        hipPositions[i],
+        hipPositions[i + 1],
+        hipPositions[i + 2],
+        ankleTargets[i],
+        ankleTargets[i + 1],
+        ankleTargets[i + 2],
+        reach[s],
+      );
+      if (d > need) need = d;
+    }
+    if (need > maxDrop) need = maxDrop;
+    if (!(need >= 0)) need = 0; // non-finite input never leaks out as NaN
+    _a[f] = need;
+    if (need > 0) any = true;
+  }
+  if (!any || w === 0) {
+    for (let f = 0; f < F; f++) out[f] = _a[f];
+    return out;
+  }
+  dilate(_b, _a, F, 2 * w);
+  boxAverage(_a, _b, F, w);
+  boxAverage(out, _a, F, w);
+  return out;
+}
+
+/** out[f] = max of src over [f−r, f+r] ∩ [0, F). O(F·r); r is a handful of frames. */
+function dilate(out: Float64Array, src: Float64Array, F: number, r: number): void {
+  for (let f = 0; f < F; f++) {
+    let m = 0;
+    const lo = f - r < 0 ? 0 : f - r;
+    const hi = f + r >= F ? F - 1 : f + r;
+    for (let g = lo; g <= hi; g++) if (src[g] > m) m = src[g];
+    out[f] = m;
+  }
+}
+
+/**
+ * out[f] = mean of src over [f−r, f+r], indices clamped to [0, F−1] (edges repeat). Summed
+ * afresh per frame (no running sum) so zeros stay exactly zero.
+ */
+function boxAverage(out: Float64Array, src: Float64Array, F: number, r: number): void {
+  const n = 2 * r + 1;
+  for (let f = 0; f < F; f++) {
+    let sum = 0;
+    for (let g = f - r; g <= f + r; g++) sum += src[g < 0 ? 0 : g >= F ? F - 1 : g];
+    out[f] = sum / n;
+  }
+}

@@ -1,0 +1,132 @@
+import { describe, expect, it } from 'vitest';
+import { requiredDrop, rootLoweringForReach } from '../../../../src/core/ik/rootLowering';
+
+/** F frames, both hips at (±1, 10, 0), both targets under them at y = 1 (distance 9). */
+function scene(F: number): { hips: Float64Array; targets: Float64Array } {
+  const hips = new Float64Array(F * 6); // F×2×3, i = (f*2 + s)*3
+  const targets = new Float64Array(F * 6);
+  for (let f = 0; f < F; f++) {
+    for (let s = 0; s < 2; s++) {
+      const i = (f * 2 + s) * 3;
+      hips[i] = s === 0 ? 1 : -1;
+      hips[i + 1] = 10;
+      targets[i] = hips[i];
+      targets[i + 1] = 1;
+      targets[i + 2] = f * 0.1;
+      hips[i + 2] = f * 0.1;
+    }
+  }
+  return { hips, targets };
+}
+
+function reachableAfter(
+  out: Float64Array,
+  hips: Float64Array,
+  targets: Float64Array,
+  reach: number[],
+  f: number,
+  s: number,
+): number {
+  const i = (f * 2 + s) * 3;
+  return (
+    Math.hypot(
+      targets[i] - hips[i],
+      targets[i + 1] - (hips[i + 1] - out[f]),
+      targets[i + 2] - hips[i + 2],
+    ) - reach[s]
+  );
+}
+
+describe('requiredDrop', () => {
+  it('is the 3-4-5 triangle drop for a target 3 away horizontally, reach 5', () => {
+    expect(requiredDrop(0, 10, 0, 3, 0, 0, 5)).toBeCloseTo(6, 12);
+  });
+  it('is 0 when the target is already reachable, and never raises', () => {
+    expect(requiredDrop(0, 10, 0, 0, 6, 0, 5)).toBe(0);
+    expect(requiredDrop(0, 10, 0, 0, 20, 0, 5)).toBe(0);
+  });
+  it('brings the hip to the target height when the horizontal distance alone is too far', () => {
+    expect(requiredDrop(0, 10, 0, 7, 2, 0, 5)).toBe(8);
+  });
+});
+
+describe('rootLoweringForReach', () => {
+  it('is zero everywhere when every target is reachable', () => {
+    const { hips, targets } = scene(30);
+    const out = rootLoweringForReach(new Float64Array(30), hips, targets, [9.5, 9.5]);
+    expect(out.every((v) => v === 0)).toBe(true);
+  });
+
+  it('lowers just enough at the frame that needs it, and ramps smoothly around it', () => {
+    const F = 60;
+    const { hips, targets } = scene(F);
+    // Frame 30, left target drops 0.5 lower: needs 0.5 of lowering with reach 9.
+    targets[30 * 2 * 3 + 1] = 0.5;
+    const reach = [9, 9];
+    const out = rootLoweringForReach(new Float64Array(F), hips, targets, reach, {
+      smoothFrames: 4,
+    });
+    expect(out[30]).toBeCloseTo(0.5, 12);
+    for (let f = 0; f < F; f++) {
+      for (let s = 0; s < 2; s++)
+        expect(reachableAfter(out, hips, targets, reach, f, s)).toBeLessThan(1e-12);
+      expect(out[f]).toBeGreaterThanOrEqual(0);
+      expect(out[f]).toBeLessThanOrEqual(0.5 + 1e-15);
+    }
+    // No pop: the largest per-frame step is a fraction of the drop (ramps over 2w frames).
+    let step = 0;
+    for (let f = 1; f < F; f++) step = Math.max(step, Math.abs(out[f] - out[f - 1]));
+    expect(step).toBeLessThan(0.5 / 4);
+    expect(step).toBeGreaterThan(0);
+    // Local: frames far from 30 are untouched.
+    expect(out[10]).toBe(0);
+    expect(out[50]).toBe(0);
+  });
+
+  it('keeps both legs reachable over a run of frames with varying needs', () => {
+    const F = 80;
+    const { hips, targets } = scene(F);
+    for (let f = 20; f < 50; f++) {
+      targets[(f * 2 + 1) * 3] = -1 + 3 * Math.sin((f - 20) / 9); // right target wanders sideways
+      targets[f * 2 * 3 + 2] += 0.2 * (f - 20); // left target runs ahead
+    }
+    const reach = [9.2, 9.1];
+    const out = rootLoweringForReach(new Float64Array(F), hips, targets, reach, { maxDrop: 100 });
+    let maxOut = 0;
+    for (let f = 0; f < F; f++) {
+      for (let s = 0; s < 2; s++)
+        expect(reachableAfter(out, hips, targets, reach, f, s)).toBeLessThan(1e-9);
+      maxOut = Math.max(maxOut, out[f]);
+    }
+    expect(maxOut).toBeGreaterThan(0.1);
+  });
+
+  it('ignores inactive legs and caps the drop at maxDrop', () => {
+    const F = 20;
+    const { hips, targets } = scene(F);
+    targets[(10 * 2 + 1) * 3 + 1] = -3; // right leg needs 4
+    const active = new Float64Array(F * 2).fill(1);
+    active[10 * 2 + 1] = 0;
+    const off = rootLoweringForReach(new Float64Array(F), hips, targets, [9, 9], { active });
+    expect(off.every((v) => v === 0)).toBe(true);
+    const capped = rootLoweringForReach(new Float64Array(F), hips, targets, [9, 9], { maxDrop: 1 });
+    expect(capped[10]).toBeCloseTo(1, 12);
+    expect(Math.max(...capped)).toBeLessThanOrEqual(1);
+    const dflt = rootLoweringForReach(new Float64Array(F), hips, targets, [9, 9]);
+    expect(dflt[10]).toBeCloseTo(0.15 * 9, 12);
+  });
+
+  it('never returns NaN and does not touch its inputs', () => {
+    const F = 12;
+    const { hips, targets } = scene(F);
+    targets[5 * 6 + 1] = Number.NaN;
+    const h0 = hips.slice(),
+      t0 = targets.slice();
+    const out = rootLoweringForReach(new Float64Array(F), hips, targets, [9, 9], {
+      smoothFrames: 0,
+    });
+    expect(out.every(Number.isFinite)).toBe(true);
+    expect(hips).toEqual(h0);
+    expect(Array.from(targets).map(String)).toEqual(Array.from(t0).map(String));
+  });
+});
