@@ -54,7 +54,9 @@ const docArbitrary = fc
         kind: fc.constant('file' as const),
         name: fc
           .string({ minLength: 1, maxLength: 255 })
-          .filter((s) => !/[\u0000-\u001f\u007f]/.test(s)),
+          .filter(
+            (s) => ![...s].some((ch) => ch.charCodeAt(0) < 0x20 || ch.charCodeAt(0) === 0x7f),
+          ),
         sha256: fc.stringMatching(/^[0-9a-f]{64}$/),
       }),
     ),

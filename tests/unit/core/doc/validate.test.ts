@@ -6,6 +6,9 @@ import type { EditDocument } from '../../../../src/core/doc/types';
 
 const SHA = 'a'.repeat(64);
 
+// eslint-disable-next-line @typescript-eslint/no-explicit-any -- tests poke arbitrary JSON shapes
+type Loose = Record<string, any>;
+
 function valid(): Record<string, unknown> {
   return {
     v: 1,
@@ -28,8 +31,8 @@ function valid(): Record<string, unknown> {
 }
 
 /** A deep copy with one change applied at `path` (dot/bracket-free list of keys). */
-function mutate(change: (doc: Record<string, any>) => void): unknown {
-  const doc = JSON.parse(JSON.stringify(valid())) as Record<string, any>;
+function mutate(change: (doc: Loose) => void): unknown {
+  const doc = JSON.parse(JSON.stringify(valid())) as Loose;
   change(doc);
   return doc;
 }
@@ -63,7 +66,7 @@ describe('validateDocument', () => {
     expect(validateDocument(url)).toEqual(url);
   });
 
-  const cases: [string, (d: Record<string, any>) => void, string, string][] = [
+  const cases: [string, (d: Loose) => void, string, string][] = [
     ['dx not finite', (d) => (d.moves[1].dx = 'x'), 'moves[1].dx', 'not a finite number'],
     ['dz too big', (d) => (d.moves[0].dz = 2e6), 'moves[0].dz', 'out of range'],
     ['index out of range', (d) => (d.moves[0].index = 6), 'moves[0].index', 'out of range'],
