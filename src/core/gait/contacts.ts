@@ -16,6 +16,10 @@
  * 4. Gaps shorter than MIN_GAP_S are filled, then contacts shorter than MIN_CONTACT_S dropped.
  * 5. Heel (ankle) and toe are detected separately; the foot is in contact when either is
  *    (heel strike → flat → toe off is one contact).
+ * 6. Treadmill clips (walking in place): the planted foot slides backwards at the walking
+ *    speed, so "still" is measured against the floor's own velocity — the median horizontal
+ *    velocity of the lowest foot point over the clip, which is ≈ 0 on a normal clip (set to
+ *    exactly 0 below BELT_MIN_SPEED leg lengths per second).
  *
  * Frames before `firstFrame` (e.g. the T-pose that cgspeed's conversions put at frame 0) are
  * not motion: they are never in contact and do not enter the ground estimate.
@@ -24,12 +28,17 @@ import type { AnalysisParams, Contacts, FootContacts, Interval } from './types';
 
 /** Leave contact only above this multiple of the enter thresholds (hysteresis). */
 export const EXIT_FACTOR = 1.5;
-/** Off-ground runs shorter than this (seconds) inside a contact are filled. */
-export const MIN_GAP_S = 0.05;
+/**
+ * Off-ground runs shorter than this (seconds) inside a contact are filled: a swing lasts
+ * ≥ 0.25 s even when running, a quick slide or a threshold flicker far less.
+ */
+export const MIN_GAP_S = 0.1;
 /** Contacts shorter than this (seconds) are dropped. */
 export const MIN_CONTACT_S = 0.05;
 /** Low percentile of a point's height taken as its rest level on the ground. */
 export const GROUND_PERCENTILE = 0.05;
+/** A floor velocity below this (leg lengths per second) is taken as a still floor. */
+export const BELT_MIN_SPEED = 0.2;
 /** Half-width of the speed estimate in seconds (central difference over ±this, at least 1 frame). */
 export const SPEED_HALF_WINDOW_S = 1 / 120;
 
@@ -59,7 +68,12 @@ export function detectContacts(
   const first = Math.min(Math.max(0, options.firstFrame ?? 0), frameCount);
   const empty: FootContacts = { intervals: [], heel: [], toe: [] };
   if (frameCount - first < 2 || !(legLength > 0) || !(frameTime > 0)) {
-    return { left: empty, right: empty, groundY: groundFromFirstFrame(footPositions, first) };
+    return {
+      left: empty,
+      right: empty,
+      groundY: lowestFootY(footPositions, first),
+      floorVelocity: [0, 0],
+    };
   }
 
   const heightOn = params.contactHeight * legLength;
@@ -68,6 +82,23 @@ export function detectContacts(
   const halfWindow = Math.max(1, Math.round(SPEED_HALF_WINDOW_S / frameTime));
   const minGap = Math.max(1, Math.round(MIN_GAP_S / frameTime));
   const minContact = Math.max(1, Math.round(MIN_CONTACT_S / frameTime));
+
+  const belt = floorVelocity(
+    footPositions,
+    frameCount,
+    first,
+    levels,
+    heightOn,
+    frameTime,
+    halfWindow,
+  );
+  const beltSpeed = Math.hypot(belt[0], belt[1]);
+  if (
+    beltSpeed < BELT_MIN_SPEED * legLength ||
+    feetTravelSpeed(footPositions, frameCount, first, frameTime) > 0.5 * beltSpeed
+  ) {
+    belt.fill(0); // a still floor, or feet that travel with the body: not a treadmill
+  }
 
   const perPoint: Interval[][] = [];
   for (let k = 0; k < POINTS; k++) {
@@ -81,30 +112,89 @@ export function detectContacts(
       speedOn,
       frameTime,
       halfWindow,
+      belt,
     );
     perPoint.push(dropShort(fillGaps(raw, minGap), minContact));
   }
 
-  const foot = (heel: Interval[], toe: Interval[]): FootContacts => ({
-    heel,
-    toe,
-    intervals: dropShort(fillGaps(unionIntervals(heel, toe), minGap), minContact),
-  });
+  const foot = (heel: Interval[], toe: Interval[]): FootContacts => {
+    const united = fillGaps(unionIntervals(heel, toe), minGap);
+    return { heel, toe, intervals: dropShort(united, minContact) };
+  };
   let groundY = Infinity;
   for (let k = 0; k < POINTS; k++) groundY = Math.min(groundY, levels[k]);
   return {
     left: foot(perPoint[0], perPoint[1]),
     right: foot(perPoint[2], perPoint[3]),
     groundY,
+    floorVelocity: [belt[0], belt[1]],
   };
 }
 
-function groundFromFirstFrame(footPositions: Float64Array, first: number): number {
-  const base = first * POINTS * 3;
+function lowestFootY(footPositions: Float64Array, frame: number): number {
+  const base = frame * POINTS * 3;
   if (footPositions.length < base + POINTS * 3) return 0;
   let low = Infinity;
   for (let k = 0; k < POINTS; k++) low = Math.min(low, footPositions[base + k * 3 + 1]);
   return low;
+}
+
+/** Net horizontal speed of the feet over the motion frames (mean of the four points). */
+function feetTravelSpeed(
+  footPositions: Float64Array,
+  frameCount: number,
+  first: number,
+  frameTime: number,
+): number {
+  let dx = 0;
+  let dz = 0;
+  for (let k = 0; k < POINTS; k++) {
+    const a = (first * POINTS + k) * 3;
+    const b = ((frameCount - 1) * POINTS + k) * 3;
+    dx += (footPositions[b] - footPositions[a]) / POINTS;
+    dz += (footPositions[b + 2] - footPositions[a + 2]) / POINTS;
+  }
+  return Math.hypot(dx, dz) / ((frameCount - 1 - first) * frameTime);
+}
+
+/**
+ * The floor's horizontal velocity (clip units per second): per frame, the velocity of the
+ * foot point lowest above its rest level, over the frames where that point is within `height`
+ * of the floor (so flight phases do not count); the per-axis median.
+ */
+export function floorVelocity(
+  footPositions: Float64Array,
+  frameCount: number,
+  first: number,
+  levels: Float64Array,
+  height: number,
+  frameTime: number,
+  halfWindow: number,
+): Float64Array {
+  const vx: number[] = [];
+  const vz: number[] = [];
+  for (let f = first; f < frameCount; f++) {
+    let lowest = 0;
+    let low = Infinity;
+    for (let k = 0; k < POINTS; k++) {
+      const h = footPositions[(f * POINTS + k) * 3 + 1] - levels[k];
+      if (h < low) {
+        low = h;
+        lowest = k;
+      }
+    }
+    const a = Math.max(first, f - halfWindow);
+    const b = Math.min(frameCount - 1, f + halfWindow);
+    if (b <= a || low > height) continue;
+    const ia = (a * POINTS + lowest) * 3;
+    const ib = (b * POINTS + lowest) * 3;
+    vx.push((footPositions[ib] - footPositions[ia]) / ((b - a) * frameTime));
+    vz.push((footPositions[ib + 2] - footPositions[ia + 2]) / ((b - a) * frameTime));
+  }
+  return Float64Array.of(
+    percentile(Float64Array.from(vx), 0.5),
+    percentile(Float64Array.from(vz), 0.5),
+  );
 }
 
 /**
@@ -155,6 +245,7 @@ function pointContacts(
   speedOn: number,
   frameTime: number,
   halfWindow: number,
+  belt: Float64Array,
 ): Interval[] {
   const heightOff = heightOn * EXIT_FACTOR;
   const speedOff = speedOn * EXIT_FACTOR;
@@ -163,7 +254,16 @@ function pointContacts(
   for (let f = first; f < frameCount; f++) {
     const i = (f * POINTS + k) * 3;
     const height = footPositions[i + 1] - level;
-    const speed = horizontalSpeed(footPositions, frameCount, first, k, f, frameTime, halfWindow);
+    const speed = horizontalSpeed(
+      footPositions,
+      frameCount,
+      first,
+      k,
+      f,
+      frameTime,
+      halfWindow,
+      belt,
+    );
     if (start < 0) {
       if (height <= heightOn && speed <= speedOn) start = f;
     } else if (height > heightOff || speed > speedOff) {
@@ -175,7 +275,10 @@ function pointContacts(
   return out;
 }
 
-/** Horizontal (x, z) speed of foot point k at frame f: central difference over ±halfWindow. */
+/**
+ * Horizontal (x, z) speed of foot point k at frame f relative to the floor velocity `belt`:
+ * central difference over ±halfWindow.
+ */
 export function horizontalSpeed(
   footPositions: Float64Array,
   frameCount: number,
@@ -184,15 +287,17 @@ export function horizontalSpeed(
   f: number,
   frameTime: number,
   halfWindow: number,
+  belt: ArrayLike<number> = [0, 0],
 ): number {
   const a = Math.max(first, f - halfWindow);
   const b = Math.min(frameCount - 1, f + halfWindow);
   if (b <= a) return 0;
   const ia = (a * POINTS + k) * 3;
   const ib = (b * POINTS + k) * 3;
-  const dx = footPositions[ib] - footPositions[ia];
-  const dz = footPositions[ib + 2] - footPositions[ia + 2];
-  return Math.hypot(dx, dz) / ((b - a) * frameTime);
+  const dt = (b - a) * frameTime;
+  const vx = (footPositions[ib] - footPositions[ia]) / dt - belt[0];
+  const vz = (footPositions[ib + 2] - footPositions[ia + 2]) / dt - belt[1];
+  return Math.hypot(vx, vz);
 }
 
 /** Merges intervals separated by fewer than `minGap` frames. Input sorted, disjoint. */

@@ -41,6 +41,12 @@ export interface Contacts {
   readonly right: FootContacts;
   /** Ground height (clip units, y) estimated from the clip. */
   readonly groundY: number;
+  /**
+   * Horizontal velocity of the floor, clip units per second, (x, z): [0, 0] on a normal clip,
+   * the belt speed on a treadmill / in-place clip (feet slide back while planted). Optional
+   * so hand-built Contacts stay valid.
+   */
+  readonly floorVelocity?: readonly [number, number];
 }
 
 /** Half of a motion cycle: one foot lifts (start) ... lands (landing) (paper §3.2). */

@@ -168,3 +168,21 @@ describe('interval helpers', () => {
     expect(Array.from(v)).toEqual([5, 1, 4, 2, 3]);
   });
 });
+
+describe('detectContacts on a treadmill (walking in place)', () => {
+  it('measures stillness against the sliding floor, so planted feet are found', () => {
+    const g = syntheticGait({ strides: 3 });
+    const inPlace = g.footPositions.slice();
+    for (let f = 0; f < g.frameCount; f++) {
+      for (let k = 0; k < 4; k++) {
+        inPlace[(f * 4 + k) * 3] -= g.rootXZ[f * 2];
+        inPlace[(f * 4 + k) * 3 + 2] -= g.rootXZ[f * 2 + 1];
+      }
+    }
+    const c = detectContacts(inPlace, g.frameCount, g.frameTime, g.legLength, params);
+    expect(c.floorVelocity?.[1]).toBeLessThan(-g.legLength);
+    expect(boundaryError(c.left.intervals, g.left, g.frameCount)).toBeLessThanOrEqual(1);
+    expect(boundaryError(c.right.intervals, g.right, g.frameCount)).toBeLessThanOrEqual(1);
+    expect(detect(g).floorVelocity).toEqual([0, 0]);
+  });
+});
