@@ -61,6 +61,19 @@ export interface BvhWarning {
   readonly message: string;
 }
 
+// C0 controls except tab, DEL and C1 controls, line/paragraph separators, bidi overrides.
+const UNSAFE_CHARS =
+  // eslint-disable-next-line no-control-regex
+  /[\u0000-\u0008\u000b-\u001f\u007f-\u009f\u2028\u2029\u202a-\u202e\u2066-\u2069]/g;
+
+/** A string quoted for a message: JSON escapes plus the characters UNSAFE_CHARS lists. */
+export function quote(s: string): string {
+  return JSON.stringify(s).replace(
+    UNSAFE_CHARS,
+    (ch) => '\\u' + ch.charCodeAt(0).toString(16).padStart(4, '0'),
+  );
+}
+
 /** Longest excerpt quoted in an error. */
 export const EXCERPT_MAX = 60;
 
@@ -84,7 +97,8 @@ export function lineExcerpt(text: string, lineStart: number, column = 1): string
     start = Math.max(lineStart, Math.min(at - (EXCERPT_MAX >> 2), end - EXCERPT_MAX));
     end = Math.min(end, start + EXCERPT_MAX);
   }
-  let s = text.slice(start, end);
+  // Control and bidi characters would garble a terminal or a page: show them as U+FFFD.
+  let s = text.slice(start, end).replace(UNSAFE_CHARS, '\uFFFD');
   if (start > lineStart) s = '…' + s.slice(1);
   if (end < limit && end - start >= EXCERPT_MAX) {
     const next = text.charCodeAt(end);

@@ -8,6 +8,8 @@
  * token, whose bounds the scanner has already validated (never a bare `parseFloat` on a prefix).
  */
 
+import { quote } from './errors';
+
 /** 10^k for k = 0..22, every one an exact double. */
 export const POW10: readonly number[] = [
   1, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17,
@@ -96,7 +98,7 @@ export function scanNumber(text: string, p: number): number {
 
 /** Why the token at `p` is not a number, naming the usual culprits. `token` is the raw token. */
 export function describeBadNumber(token: string): string {
-  const q = JSON.stringify(token);
+  const q = quote(token);
   if (/nan|inf|#ind|#qnan|#snan|#den/i.test(token)) return `${q} is not a finite number`;
   if (/^[+-]?\d*,\d/.test(token)) return `${q} is not a number (comma as decimal separator?)`;
   if (token.includes(',')) return `${q} is not a number (comma between values?)`;

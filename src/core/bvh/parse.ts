@@ -13,7 +13,7 @@
  * around it are dropped), kept exactly. Several ROOTs are read, each with parent -1. Every
  * rejected file raises one `BvhError`; oddities of accepted files come back as warnings.
  */
-import { BvhError, lineExcerpt, type BvhErrorKind, type BvhWarning } from './errors';
+import { BvhError, lineExcerpt, quote, type BvhErrorKind, type BvhWarning } from './errors';
 import { describeBadNumber, POW10, scanNumber, scannedValue } from './number';
 import type { ChannelId, EndSite, Joint, Motion, NodeRef, Skeleton } from '../motion/types';
 import { CHANNEL_NAMES } from '../motion/types';
@@ -261,13 +261,13 @@ class Reader {
   private endLine(after: string): void {
     this.skipInline();
     if (!this.atLineEnd()) {
-      this.fail('syntax', `unexpected ${JSON.stringify(this.tokenText(this.pos))} after ${after}`);
+      this.fail('syntax', `unexpected ${quote(this.tokenText(this.pos))} after ${after}`);
     }
     this.newline();
   }
 
   /** Reads a number on the current line (header use). */
-  private readNumber(what: string, kind: BvhErrorKind = 'number'): number {
+  private readNumber(what: string, kind: BvhErrorKind = 'syntax'): number {
     this.skipInline();
     if (this.atLineEnd()) {
       this.fail(this.pos >= this.end ? 'eof' : kind, `${what}: missing number`);
@@ -299,7 +299,7 @@ class Reader {
     }
     const b = this.rawTokenEnd(a);
     if (p === a || p !== b) {
-      this.fail(kind, `${what} must be a whole number, found ${JSON.stringify(this.tokenText(a))}`);
+      this.fail(kind, `${what} must be a whole number, found ${quote(this.tokenText(a))}`);
     }
     if (p - a > 15) this.fail('limit', `${what} ${this.tokenText(a)} is too large`);
     this.pos = p;
@@ -315,7 +315,7 @@ class Reader {
     let a = this.pos;
     let b = this.tokenEnd();
     if (!this.is(a, b, 'HIERARCHY')) {
-      this.fail('syntax', `expected HIERARCHY, found ${JSON.stringify(this.tokenText(a))}`);
+      this.fail('syntax', `expected HIERARCHY, found ${quote(this.tokenText(a))}`);
     }
     this.pos = b;
     this.endLine('HIERARCHY');
@@ -365,16 +365,13 @@ class Reader {
           const sa = this.pos;
           const sb = this.tokenEnd();
           if (!this.is(sa, sb, 'SITE')) {
-            this.fail('syntax', `expected "End Site", found ${JSON.stringify(this.tokenText(a))}`);
+            this.fail('syntax', `expected "End Site", found ${quote(this.tokenText(a))}`);
           }
           this.pos = sb;
         }
         this.skipInline();
         if (!this.atLineEnd() && this.text.charCodeAt(this.pos) !== 123) {
-          this.fail(
-            'syntax',
-            `unexpected ${JSON.stringify(this.tokenText(this.pos))} after End Site`,
-          );
+          this.fail('syntax', `unexpected ${quote(this.tokenText(this.pos))} after End Site`);
         }
         this.openEndSite(parent);
         awaitingBrace = true;
@@ -399,10 +396,7 @@ class Reader {
           if (scanNumber(this.text, this.pos) >= 0) {
             this.fail('syntax', 'OFFSET has more than 3 numbers');
           }
-          this.fail(
-            'syntax',
-            `unexpected ${JSON.stringify(this.tokenText(this.pos))} after OFFSET`,
-          );
+          this.fail('syntax', `unexpected ${quote(this.tokenText(this.pos))} after OFFSET`);
         }
       } else if (this.is(a, b, 'CHANNELS')) {
         if (top === undefined) this.fail('structure', 'CHANNELS outside any joint');
@@ -426,7 +420,7 @@ class Reader {
         this.endLine('MOTION');
         return;
       } else {
-        const found = JSON.stringify(this.tokenText(a));
+        const found = quote(this.tokenText(a));
         if (top === undefined) {
           this.fail('syntax', `expected ROOT or MOTION, found ${found}`);
         }
@@ -461,10 +455,10 @@ class Reader {
   private describeNode(node: OpenNode): string {
     if (node.joint >= 0) {
       const j = this.joints[node.joint]!;
-      return `${j.parent < 0 ? 'ROOT' : 'joint'} ${JSON.stringify(j.name)} (line ${j.line})`;
+      return `${j.parent < 0 ? 'ROOT' : 'joint'} ${quote(j.name)} (line ${j.line})`;
     }
     const parent = this.joints[this.endSites[node.endSite]!.parent]!;
-    return `the End Site of ${JSON.stringify(parent.name)} (line ${node.line})`;
+    return `the End Site of ${quote(parent.name)} (line ${node.line})`;
   }
 
   /** The joint a new JOINT or End Site hangs from; the open node must be a complete joint. */
@@ -570,7 +564,7 @@ class Reader {
         if (id < 0) {
           this.fail(
             'channels',
-            `unknown channel ${JSON.stringify(this.tokenText(a))} (expected Xposition … Zrotation)`,
+            `unknown channel ${quote(this.tokenText(a))} (expected Xposition … Zrotation)`,
             a,
           );
         }
@@ -612,7 +606,7 @@ class Reader {
     } else if (this.is(a, a + 7, 'FRAMES:')) {
       this.pos = a + 7; // "Frames:534"
     } else {
-      this.fail('syntax', `expected "Frames:", found ${JSON.stringify(this.tokenText(a))}`);
+      this.fail('syntax', `expected "Frames:", found ${quote(this.tokenText(a))}`);
     }
     const framesLine = this.line;
     const declared = this.readCount('Frames:', 'frames');
@@ -661,8 +655,7 @@ class Reader {
         ok = true;
       }
     }
-    if (!ok)
-      this.fail('syntax', `expected "Frame Time:", found ${JSON.stringify(this.tokenText(a))}`);
+    if (!ok) this.fail('syntax', `expected "Frame Time:", found ${quote(this.tokenText(a))}`);
     const timeAt = this.pos;
     const frameTime = this.readNumber('Frame Time', 'frames');
     if (!(frameTime > 0)) {
@@ -868,7 +861,7 @@ class Reader {
     for (const d of this.joints) {
       const seenLine = byName.get(d.name);
       if (seenLine !== undefined && d.name.length > 0) {
-        this.warn(d.line, `joint name ${JSON.stringify(d.name)} is also used on line ${seenLine}`);
+        this.warn(d.line, `joint name ${quote(d.name)} is also used on line ${seenLine}`);
       } else {
         byName.set(d.name, d.line);
       }
