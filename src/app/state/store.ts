@@ -90,6 +90,14 @@ function defaultPrefsStorage(): KeyValueStorage | null {
   }
 }
 
+/**
+ * Handle moves are kept to 1/1000 of a clip unit (a millimetre in metre clips): the document
+ * holds exactly what the link carries, and links stay short. `+ 0` turns -0 into 0.
+ */
+function roundMove(value: number): number {
+  return Math.round(value * 1000) / 1000 + 0;
+}
+
 function clamp(value: number, lo: number, hi: number): number {
   return value < lo ? lo : value > hi ? hi : value;
 }
@@ -446,7 +454,12 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
           const baseX = points[drag.index * 2]!;
           const baseZ = points[drag.index * 2 + 1]!;
           // Absolute: from the mark, never summed deltas (tldraw DraggingHandle).
-          const next = withMove(drag.startDoc, drag.index, x - baseX, z - baseZ);
+          const next = withMove(
+            drag.startDoc,
+            drag.index,
+            roundMove(x - baseX),
+            roundMove(z - baseZ),
+          );
           if (documentsEqual(next, get().doc)) return;
           set({ doc: next });
           requestRecompute();

@@ -8,6 +8,7 @@ import type { EditDocument } from '../../core/doc/types';
 import type { EditResult } from '../../core/edit/types';
 import type { AnalysisParams } from '../../core/gait/types';
 import type { Motion } from '../../core/motion/types';
+import { parseBvh } from '../../core/bvh/parse';
 
 export interface ParseOutput {
   readonly motion: Motion;
@@ -26,7 +27,7 @@ function notYet(name: string): never {
 
 /** The real core functions. */
 export const defaultCoreFns: CoreFns = {
-  parse: () => notYet('parseBvh'),
+  parse: (text, onProgress) => parseBvh(text, onProgress === undefined ? {} : { onProgress }),
   analyze: () => notYet('analyzeMotion'),
   applyEdit: () => notYet('applyEdit'),
 };
