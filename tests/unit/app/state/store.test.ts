@@ -128,23 +128,19 @@ describe('editor store: loading', () => {
     store.getState().expectFile('walk.bvh', sha, shared);
     expect(store.getState().session.status!.text).toContain('This link edits walk.bvh');
     // A different file: default document, the link still waits.
-    await store
-      .getState()
-      .loadClipText(fakeClipText(80), 'other.bvh', {
-        kind: 'file',
-        name: 'other.bvh',
-        sha256: 'e'.repeat(64),
-      });
+    await store.getState().loadClipText(fakeClipText(80), 'other.bvh', {
+      kind: 'file',
+      name: 'other.bvh',
+      sha256: 'e'.repeat(64),
+    });
     expect(store.getState().doc.moves).toEqual([]);
     expect(store.getState().session.pendingFile).not.toBeNull();
     // The right content under another name.
-    await store
-      .getState()
-      .loadClipText(fakeClipText(80), 'renamed.bvh', {
-        kind: 'file',
-        name: 'renamed.bvh',
-        sha256: sha,
-      });
+    await store.getState().loadClipText(fakeClipText(80), 'renamed.bvh', {
+      kind: 'file',
+      name: 'renamed.bvh',
+      sha256: sha,
+    });
     expect(store.getState().doc.moves).toEqual(shared.moves);
     expect(store.getState().session.pendingFile).toBeNull();
     expect(store.getState().session.status!.text).toContain('applied the shared edit');
