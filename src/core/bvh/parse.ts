@@ -23,7 +23,7 @@ export interface ParseLimits {
   /** Longest text, in UTF-16 code units (≈ bytes for ASCII files). */
   readonly maxBytes: number;
   readonly maxJoints: number;
-  /** Deepest nesting of joints (a ROOT is depth 1). */
+  /** Deepest nesting of joints (a ROOT is depth 1; End Sites do not count). */
   readonly maxDepth: number;
   /** Most frame values (frames × channels) held in memory: 8 bytes each. */
   readonly maxValues: number;
@@ -519,7 +519,7 @@ class Reader {
   }
 
   private openEndSite(parent: number): void {
-    this.checkDepth();
+    // End Sites do not count towards maxDepth: a chain of maxDepth joints may end in one.
     const index = this.endSites.length;
     this.endSites.push({ parent, offset: [0, 0, 0], line: this.line });
     this.order.push({ kind: 'end', index });
@@ -612,7 +612,10 @@ class Reader {
     const declared = this.readCount('Frames:', 'frames');
     const C = this.channelCount;
     if (C === 0) this.fail('channels', 'the skeleton has no channels: nothing to animate');
-    if (declared * C > this.limits.maxValues) {
+    // Refuse early only when the text could really hold that many values (≥ 2 characters each);
+    // a header that merely lies is reported where its data ends.
+    const maxValues = this.limits.maxValues;
+    if (declared * C > maxValues && this.end - this.pos >= 2 * maxValues) {
       this.fail(
         'limit',
         `${declared} frames × ${C} channels is more than the ${this.limits.maxValues}-value limit`,

@@ -47,7 +47,9 @@ const read = (file: string) => readFileSync(path.join(DIR, file), 'utf8');
 function expectSameValues(actual: Float64Array, expected: number[]): void {
   expect(actual.length).toBe(expected.length);
   // Object.is: -0 must stay -0.
-  expected.forEach((v, i) => expect(Object.is(actual[i], v), `value ${i}: ${actual[i]} vs ${v}`).toBe(true));
+  expected.forEach((v, i) =>
+    expect(Object.is(actual[i], v), `value ${i}: ${actual[i]} vs ${v}`).toBe(true),
+  );
 }
 
 describe('BVH corpus', () => {
