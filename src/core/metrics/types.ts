@@ -1,5 +1,37 @@
 /** Metrics of design §5: the same definitions in the app, the CLI report and the tests. */
 
+import type { Analysis } from '../analysis/types';
+import type { Motion, Pose } from '../motion/types';
+
+/** What computeMetrics measures (metrics/metrics.ts; definitions in metrics/CONTEXT.md). */
+export interface MetricsInput {
+  /** The clip measured: the input clip or an edit's output. */
+  readonly motion: Motion;
+  /** Its quaternion pose, if already at hand (else converted from motion, or analysis.pose). */
+  readonly pose?: Pose;
+  /** Analysis of the SOURCE clip: contacts, cycles, feet, units come from here. */
+  readonly analysis: Analysis;
+  /** Output frame → source frame whose pose it uses (F' values); identity for the input. */
+  readonly frameMap?: ArrayLike<number>;
+  /** M×2 polyline (x, z) the root should follow (the edited curve), i = m*2. */
+  readonly targetCurve?: Float64Array;
+  /** The measured motion's F'×4×3 foot positions (layout of Analysis.footPositions) if known. */
+  readonly footPositions?: Float64Array;
+  /** IK frames that missed their target and the largest miss, clip units (passed through). */
+  readonly reach?: { readonly frames: number; readonly maxMiss: number };
+}
+
+/** One source cycle found as a run in the output (speed ratio of design §5). */
+export interface CycleSpeed {
+  readonly sourceStart: number;
+  readonly sourceEnd: number;
+  /** Output frames of the run: source frame sourceStart at outputStart … sourceEnd at outputEnd. */
+  readonly outputStart: number;
+  readonly outputEnd: number;
+  /** Output root (x, z) displacement over the run / the source cycle's λ. */
+  readonly ratio: number;
+}
+
 export interface FootSkate {
   /** Number of consecutive contact-frame pairs measured. */
   readonly frames: number;
@@ -30,4 +62,10 @@ export interface MotionMetrics {
   readonly reach: { readonly frames: number; readonly maxMissCm: number };
   /** Largest relative change of any bone length against the input skeleton. */
   readonly boneLengthMaxError: number;
+  /** Clip units → cm factor used (analysis.cmPerUnit): divide any *Cm value by it for clip units. */
+  readonly cmPerUnit?: number;
+  /** Every output cycle behind speedRatio. */
+  readonly cycleSpeeds?: readonly CycleSpeed[];
+  /** Output frame f (≥ 1) where poseMaxDeltaDeg occurs: the change from f−1 to f; -1 if none. */
+  readonly poseMaxDeltaFrame?: number;
 }

@@ -1,0 +1,652 @@
+/**
+ * The metrics of design §5, one definition for the app, the CLI report, the quality table and
+ * the tests (definitions spelled out in metrics/CONTEXT.md). Runs inside every recompute, so
+ * it computes FK only for the motion root and the foot chains, and works in flat loops.
+ */
+import { percentile } from '../gait/contacts';
+import type { FootContacts, Interval } from '../gait/types';
+import { angleBetween } from '../math/quat';
+import { ancestorClosure, jointChainPositions } from '../motion/fk';
+import { poseFromMotion } from '../motion/pose';
+import type { Pose, Skeleton } from '../motion/types';
+import type { CycleSpeed, FootSkate, MetricsInput, MotionMetrics } from './types';
+
+export type MetricsErrorKind = 'shapeMismatch' | 'badFrameMap';
+
+/** Inputs that do not fit together (pose vs motion, frame map, foot positions). */
+export class MetricsError extends Error {
+  readonly kind: MetricsErrorKind;
+  /** Offending index (output frame for a frame map entry), -1 when not about one entry. */
+  readonly index: number;
+  constructor(kind: MetricsErrorKind, index: number, reason: string) {
+    super(`${kind}${index >= 0 ? ` at ${index}` : ''}: ${reason}`);
+    this.name = 'MetricsError';
+    this.kind = kind;
+    this.index = index;
+  }
+}
+
+/** Cycles with λ below this fraction of the leg length are in place: no speed ratio. */
+export const MIN_LAMBDA_LEG_FRACTION = 0.05;
+/** Quantile reported as p95. */
+const P95 = 0.95;
+const RAD2DEG = 180 / Math.PI;
+
+const NO_SKATE: FootSkate = { frames: 0, meanCm: 0, p95Cm: 0, cmPerMetre: 0 };
+
+/**
+ * Every metric of design §5 for one motion (the input clip, or an edit's output mapped to
+ * its source through frameMap). Pure: no input is modified.
+ */
+export function computeMetrics(input: MetricsInput): MotionMetrics {
+  const { motion, analysis } = input;
+  const skeleton = motion.skeleton;
+  const isSource = motion === analysis.motion;
+  const pose: Pose =
+    input.pose ??
+    (isSource && analysis.pose.frameCount === motion.frameCount
+      ? analysis.pose
+      : poseFromMotion(motion));
+  const F = pose.frameCount;
+  const J = skeleton.joints.length;
+  if (pose.jointCount !== J || F !== motion.frameCount) {
+    throw new MetricsError(
+      'shapeMismatch',
+      -1,
+      `pose has ${pose.jointCount} joints × ${F} frames, motion ${J} × ${motion.frameCount}`,
+    );
+  }
+  const Fs = analysis.motion.frameCount;
+  const frameMap = checkedFrameMap(input.frameMap, F, Fs);
+  const cmPerUnit = analysis.cmPerUnit;
+
+  // Root (x, z) per output frame, F×2, i = f*2; foot points F×4×3 when there are feet.
+  const rootXZ = new Float64Array(F * 2);
+  const feet = analysis.feet;
+  let footPositions: Float64Array | null = null;
+  let boneError = 0;
+  if (feet) {
+    if (input.footPositions) {
+      if (input.footPositions.length !== F * 12) {
+        throw new MetricsError(
+          'shapeMismatch',
+          -1,
+          `footPositions has ${input.footPositions.length} values, need ${F * 12}`,
+        );
+      }
+      footPositions = input.footPositions;
+      rootPositionsXZ(rootXZ, skeleton, pose, analysis.motionRoot);
+    } else if (isSource && input.pose === undefined && analysis.footPositions.length === F * 12) {
+      footPositions = analysis.footPositions;
+      rootPositionsXZ(rootXZ, skeleton, pose, analysis.motionRoot);
+    } else {
+      footPositions = new Float64Array(F * 12); // F×4×3, i = (f*4 + k)*3
+      boneError = feetAndRoot(footPositions, rootXZ, skeleton, pose, analysis);
+    }
+  } else {
+    rootPositionsXZ(rootXZ, skeleton, pose, analysis.motionRoot);
+  }
+
+  let travel = 0; // clip units
+  for (let f = 1; f < F; f++) {
+    travel += Math.hypot(rootXZ[f * 2] - rootXZ[f * 2 - 2], rootXZ[f * 2 + 1] - rootXZ[f * 2 - 1]);
+  }
+  const travelCm = travel * cmPerUnit;
+
+  const skate = footSkateMetrics(
+    footPositions,
+    frameMap,
+    analysis.contacts,
+    F,
+    Fs,
+    cmPerUnit,
+    travelCm,
+  );
+  const cycleSpeeds = cycleSpeedRatios(
+    rootXZ,
+    frameMap,
+    analysis.cycles,
+    MIN_LAMBDA_LEG_FRACTION * analysis.legLength,
+  );
+  let speedRatio: MotionMetrics['speedRatio'] = null;
+  if (cycleSpeeds.length > 0) {
+    let min = Infinity,
+      max = -Infinity;
+    for (const c of cycleSpeeds) {
+      if (c.ratio < min) min = c.ratio;
+      if (c.ratio > max) max = c.ratio;
+    }
+    speedRatio = { min, max };
+  }
+
+  let pathFidelity: MotionMetrics['pathFidelity'] = null;
+  if (input.targetCurve && input.targetCurve.length >= 2) {
+    const window = cycleWindow(analysis.cycles);
+    const smooth = cycleAveragedPath(new Float64Array(F * 2), rootXZ, window);
+    const d = distancesToPolyline(new Float64Array(F), smooth, input.targetCurve);
+    let sum = 0,
+      max = 0;
+    for (let f = 0; f < F; f++) {
+      sum += d[f];
+      if (d[f] > max) max = d[f];
+    }
+    pathFidelity = { meanCm: F > 0 ? (sum / F) * cmPerUnit : 0, maxCm: max * cmPerUnit };
+  }
+
+  const perFrame = poseDeltaPerFrame(new Float64Array(F), pose);
+  let poseMax = 0,
+    poseMaxFrame = -1;
+  for (let f = 1; f < F; f++) {
+    if (perFrame[f] > poseMax) {
+      poseMax = perFrame[f];
+      poseMaxFrame = f;
+    }
+  }
+
+  boneError = Math.max(
+    boneError,
+    boneLengthError(skeleton, pose, analysis.motionRoot, analysis.legLength),
+  );
+
+  const reach = input.reach;
+  return {
+    frames: F,
+    travelCm,
+    skate,
+    speedRatio,
+    pathFidelity,
+    poseMaxDeltaDeg: poseMax,
+    reach: {
+      frames: reach ? reach.frames : 0,
+      maxMissCm: reach ? finiteOr0(reach.maxMiss) * cmPerUnit : 0,
+    },
+    boneLengthMaxError: boneError,
+    cmPerUnit,
+    cycleSpeeds,
+    poseMaxDeltaFrame: poseMaxFrame,
+  };
+}
+
+function finiteOr0(v: number): number {
+  return Number.isFinite(v) ? v : 0;
+}
+
+/** The frame map as an Int32Array (identity when absent), each entry checked against [0, Fs). */
+function checkedFrameMap(map: ArrayLike<number> | undefined, F: number, Fs: number): Int32Array {
+  const out = new Int32Array(F);
+  if (map === undefined) {
+    if (F !== Fs) {
+      throw new MetricsError(
+        'badFrameMap',
+        -1,
+        `no frameMap, but ${F} frames measured and ${Fs} in the source`,
+      );
+    }
+    for (let f = 0; f < F; f++) out[f] = f;
+    return out;
+  }
+  if (map.length !== F) {
+    throw new MetricsError('badFrameMap', -1, `frameMap has ${map.length} entries for ${F} frames`);
+  }
+  for (let f = 0; f < F; f++) {
+    const g = map[f];
+    if (!Number.isInteger(g) || g < 0 || g >= Fs) {
+      throw new MetricsError('badFrameMap', f, `source frame ${g} is not in [0, ${Fs})`);
+    }
+    out[f] = g;
+  }
+  return out;
+}
+
+/** Motion root (x, z) at every pose frame, FK of the root's chain only. */
+function rootPositionsXZ(out: Float64Array, skeleton: Skeleton, pose: Pose, root: number): void {
+  const F = pose.frameCount;
+  const p = jointChainPositions(skeleton, pose, Int32Array.of(root), 0, F);
+  for (let f = 0; f < F; f++) {
+    out[f * 2] = p[f * 3];
+    out[f * 2 + 1] = p[f * 3 + 2];
+  }
+}
+
+/**
+ * Foot points (0 left ankle, 1 left toe, 2 right ankle, 3 right toe; toe = toe joint, else the
+ * toe End Site, else the ankle) and root (x, z) from one FK pass over the root and foot
+ * chains. Returns the largest relative bone-length error along those chains, measured on
+ * the FK positions (|gpos[j] − gpos[parent]| against |OFFSET|).
+ */
+function feetAndRoot(
+  footPositions: Float64Array,
+  rootXZ: Float64Array,
+  skeleton: Skeleton,
+  pose: Pose,
+  analysis: MetricsInput['analysis'],
+): number {
+  const feet = analysis.feet!;
+  const F = pose.frameCount;
+  const legs = [feet.left, feet.right];
+  const wanted: number[] = [analysis.motionRoot];
+  for (const leg of legs) {
+    wanted.push(leg.ankle);
+    if (leg.toe >= 0) wanted.push(leg.toe);
+    else if (leg.toeEnd >= 0) wanted.push(skeleton.endSites[leg.toeEnd].parent);
+  }
+  const chain = ancestorClosure(skeleton, wanted); // ascending joint indices
+  const N = chain.length;
+  const slot = new Int32Array(skeleton.joints.length).fill(-1);
+  for (let n = 0; n < N; n++) slot[chain[n]] = n;
+  const gpos = new Float64Array(F * N * 3); // F×N×3, i = (f*N + n)*3
+  const grot = new Float64Array(F * N * 4); // F×N×4, xyzw
+  jointChainPositions(skeleton, pose, chain, 0, F, gpos, grot);
+
+  const rootSlot = slot[analysis.motionRoot];
+  for (let f = 0; f < F; f++) {
+    rootXZ[f * 2] = gpos[(f * N + rootSlot) * 3];
+    rootXZ[f * 2 + 1] = gpos[(f * N + rootSlot) * 3 + 2];
+  }
+  for (let s = 0; s < 2; s++) {
+    const leg = legs[s];
+    const ankle = slot[leg.ankle];
+    const toeJoint = leg.toe >= 0 ? slot[leg.toe] : -1;
+    const site = leg.toe < 0 && leg.toeEnd >= 0 ? skeleton.endSites[leg.toeEnd] : null;
+    const siteOwner = site ? slot[site.parent] : -1;
+    for (let f = 0; f < F; f++) {
+      const a = (f * N + ankle) * 3;
+      const o = (f * 4 + s * 2) * 3;
+      footPositions[o] = gpos[a];
+      footPositions[o + 1] = gpos[a + 1];
+      footPositions[o + 2] = gpos[a + 2];
+      if (toeJoint >= 0) {
+        const t = (f * N + toeJoint) * 3;
+        footPositions[o + 3] = gpos[t];
+        footPositions[o + 4] = gpos[t + 1];
+        footPositions[o + 5] = gpos[t + 2];
+      } else if (site) {
+        siteInto(footPositions, o + 3, grot, gpos, f * N + siteOwner, site.offset);
+      } else {
+        footPositions[o + 3] = gpos[a];
+        footPositions[o + 4] = gpos[a + 1];
+        footPositions[o + 5] = gpos[a + 2];
+      }
+    }
+  }
+
+  // Bone lengths along the chains, from FK positions.
+  let worst = 0;
+  const floor = boneFloor(analysis.legLength);
+  for (let n = 0; n < N; n++) {
+    const j = chain[n];
+    const p = skeleton.joints[j].parent;
+    if (p < 0 || isTranslationJoint(skeleton, j, analysis.motionRoot)) continue;
+    const off = skeleton.joints[j].offset;
+    const rest = Math.hypot(off[0], off[1], off[2]);
+    const ps = slot[p];
+    for (let f = 0; f < F; f++) {
+      const a = (f * N + n) * 3,
+        b = (f * N + ps) * 3;
+      const l = Math.hypot(gpos[a] - gpos[b], gpos[a + 1] - gpos[b + 1], gpos[a + 2] - gpos[b + 2]);
+      const e = Math.abs(l - rest) / Math.max(rest, floor);
+      if (e > worst) worst = e;
+    }
+  }
+  return worst;
+}
+
+function siteInto(
+  out: Float64Array,
+  o: number,
+  grot: Float64Array,
+  gpos: Float64Array,
+  g: number,
+  v: readonly number[],
+): void {
+  const r = g * 4;
+  const px = grot[r],
+    py = grot[r + 1],
+    pz = grot[r + 2],
+    pw = grot[r + 3];
+  const tx = 2 * (py * v[2] - pz * v[1]);
+  const ty = 2 * (pz * v[0] - px * v[2]);
+  const tz = 2 * (px * v[1] - py * v[0]);
+  out[o] = gpos[g * 3] + v[0] + pw * tx + (py * tz - pz * ty);
+  out[o + 1] = gpos[g * 3 + 1] + v[1] + pw * ty + (pz * tx - px * tz);
+  out[o + 2] = gpos[g * 3 + 2] + v[2] + pw * tz + (px * ty - py * tx);
+}
+
+/** Zero-length OFFSETs are compared in units of 1 % of the leg length instead of 0. */
+function boneFloor(legLength: number): number {
+  return legLength > 0 ? 0.01 * legLength : 1e-9;
+}
+
+/** The motion root and its ancestors carry the clip's translation: not bones. */
+function isTranslationJoint(skeleton: Skeleton, j: number, motionRoot: number): boolean {
+  for (let k = motionRoot; k >= 0; k = skeleton.joints[k].parent) if (k === j) return true;
+  return false;
+}
+
+/**
+ * Largest relative bone-length change against the OFFSET lengths, all joints, all frames:
+ * FK places a joint at gpos[parent] + grot[parent]·lpos[j], so its bone length is |lpos[j]|
+ * exactly (a rotation keeps lengths); that is what is measured here, without FK's rounding.
+ * The motion root and its ancestors (the clip's translation) are skipped.
+ */
+export function boneLengthError(
+  skeleton: Skeleton,
+  pose: Pose,
+  motionRoot: number,
+  legLength: number,
+): number {
+  const J = pose.jointCount;
+  const F = pose.frameCount;
+  const floor = boneFloor(legLength);
+  let worst = 0;
+  for (let j = 0; j < J; j++) {
+    if (skeleton.joints[j].parent < 0 || isTranslationJoint(skeleton, j, motionRoot)) continue;
+    const off = skeleton.joints[j].offset;
+    const rest = Math.hypot(off[0], off[1], off[2]);
+    const scale = 1 / Math.max(rest, floor);
+    for (let f = 0; f < F; f++) {
+      const i = (f * J + j) * 3;
+      const e =
+        Math.abs(Math.hypot(pose.lpos[i], pose.lpos[i + 1], pose.lpos[i + 2]) - rest) * scale;
+      if (e > worst) worst = e;
+    }
+  }
+  return worst;
+}
+
+/** Per source frame: index of the contact interval holding it (-1 none). Fs values. */
+function intervalIndex(out: Int32Array, intervals: readonly Interval[]): Int32Array {
+  out.fill(-1);
+  for (let k = 0; k < intervals.length; k++) {
+    const [a, b] = intervals[k];
+    for (let f = Math.max(0, a); f < Math.min(b, out.length); f++) out[f] = k;
+  }
+  return out;
+}
+
+/**
+ * Foot skate (design §5): per foot, over consecutive output frame pairs (f−1, f) whose source
+ * frames lie in the same source contact interval, the horizontal (x, z) movement of the
+ * planted point — the toe when the toe is in contact at both source frames, else the ankle.
+ * Mean per pair, p95, and total per metre of root travel; cm.
+ */
+function footSkateMetrics(
+  footPositions: Float64Array | null,
+  frameMap: Int32Array,
+  contacts: MetricsInput['analysis']['contacts'],
+  F: number,
+  Fs: number,
+  cmPerUnit: number,
+  travelCm: number,
+): MotionMetrics['skate'] {
+  if (!footPositions || !contacts || F < 2) {
+    return { left: NO_SKATE, right: NO_SKATE, meanCm: 0, p95Cm: 0, cmPerMetre: 0 };
+  }
+  const travelM = travelCm / 100;
+  const slides = [
+    slidesOf(footPositions, frameMap, contacts.left, 0, F, Fs),
+    slidesOf(footPositions, frameMap, contacts.right, 1, F, Fs),
+  ];
+  const result: FootSkate[] = [];
+  let total = 0;
+  for (const s of slides) {
+    let sum = 0;
+    for (let i = 0; i < s.length; i++) sum += s[i];
+    sum *= cmPerUnit;
+    total += sum;
+    result.push({
+      frames: s.length,
+      meanCm: s.length > 0 ? sum / s.length : 0,
+      p95Cm: percentile(s, P95) * cmPerUnit,
+      cmPerMetre: travelM > 0 ? sum / travelM : 0,
+    });
+  }
+  const both = new Float64Array(slides[0].length + slides[1].length);
+  both.set(slides[0], 0);
+  both.set(slides[1], slides[0].length);
+  return {
+    left: result[0],
+    right: result[1],
+    meanCm: both.length > 0 ? total / both.length : 0,
+    p95Cm: percentile(both, P95) * cmPerUnit,
+    cmPerMetre: travelM > 0 ? total / travelM : 0,
+  };
+}
+
+/** The per-pair slides of one foot (side 0 left, 1 right), clip units. */
+function slidesOf(
+  footPositions: Float64Array,
+  frameMap: Int32Array,
+  foot: FootContacts,
+  side: number,
+  F: number,
+  Fs: number,
+): Float64Array {
+  const contactOf = intervalIndex(new Int32Array(Fs), foot.intervals);
+  const toeOf = intervalIndex(new Int32Array(Fs), foot.toe);
+  const out = new Float64Array(F);
+  let n = 0;
+  for (let f = 1; f < F; f++) {
+    const g0 = frameMap[f - 1],
+      g1 = frameMap[f];
+    const c = contactOf[g1];
+    if (c < 0 || contactOf[g0] !== c) continue;
+    const k = side * 2 + (toeOf[g0] >= 0 && toeOf[g1] >= 0 ? 1 : 0);
+    const i0 = ((f - 1) * 4 + k) * 3,
+      i1 = (f * 4 + k) * 3;
+    out[n++] = Math.hypot(
+      footPositions[i1] - footPositions[i0],
+      footPositions[i1 + 2] - footPositions[i0 + 2],
+    );
+  }
+  return out.slice(0, n);
+}
+
+/**
+ * Speed ratio (design §5): every source cycle [a, d) (λ = |root(d) − root(a)| in (x, z),
+ * gait/cycles.ts) whose source frames a … d appear in the output as one run — output frames
+ * [o, p] with frameMap[o] = a, frameMap[p] = d, non-decreasing and inside [a, d] between
+ * (retiming may repeat or skip frames; a splice inside the cycle breaks the run) — gives
+ * |root_out(p) − root_out(o)| / λ. Cycles with λ < minLambda (in place) are skipped.
+ */
+export function cycleSpeedRatios(
+  rootXZ: Float64Array,
+  frameMap: ArrayLike<number>,
+  cycles: MetricsInput['analysis']['cycles'],
+  minLambda: number,
+): CycleSpeed[] {
+  const F = frameMap.length;
+  const out: CycleSpeed[] = [];
+  for (const cycle of cycles) {
+    const a = cycle.start,
+      d = cycle.end;
+    if (!(cycle.lambda > minLambda) || !(cycle.lambda > 0)) continue;
+    for (let o = 0; o < F; o++) {
+      if (frameMap[o] !== a) continue;
+      // Skip repeats of a: the run starts at the last output frame showing a.
+      if (o + 1 < F && frameMap[o + 1] === a) continue;
+      let p = o + 1;
+      while (p < F && frameMap[p] >= frameMap[p - 1] && frameMap[p] < d) p++;
+      if (p < F && frameMap[p] === d && frameMap[p] >= frameMap[p - 1]) {
+        const dist = Math.hypot(
+          rootXZ[p * 2] - rootXZ[o * 2],
+          rootXZ[p * 2 + 1] - rootXZ[o * 2 + 1],
+        );
+        out.push({
+          sourceStart: a,
+          sourceEnd: d,
+          outputStart: o,
+          outputEnd: p,
+          ratio: dist / cycle.lambda,
+        });
+      }
+    }
+  }
+  out.sort((x, y) => x.outputStart - y.outputStart);
+  return out;
+}
+
+/** Mean cycle length in frames of the source cycles (the sway period); 1 without cycles. */
+function cycleWindow(cycles: MetricsInput['analysis']['cycles']): number {
+  if (cycles.length === 0) return 1;
+  let sum = 0;
+  for (const c of cycles) sum += c.end - c.start;
+  return Math.max(1, Math.round(sum / cycles.length));
+}
+
+/**
+ * The root path averaged over a window of `window` frames centred on each frame (removes the
+ * pelvis sway, whose period is one cycle). Near the ends the window shrinks symmetrically so
+ * it stays centred. xz, out: F×2, i = f*2.
+ */
+export function cycleAveragedPath(
+  out: Float64Array,
+  xz: Float64Array,
+  window: number,
+): Float64Array {
+  const F = xz.length >> 1;
+  const half = Math.max(0, Math.floor(window / 2));
+  // Prefix sums, (F+1)×2.
+  const pre = new Float64Array((F + 1) * 2);
+  for (let f = 0; f < F; f++) {
+    pre[(f + 1) * 2] = pre[f * 2] + xz[f * 2];
+    pre[(f + 1) * 2 + 1] = pre[f * 2 + 1] + xz[f * 2 + 1];
+  }
+  for (let f = 0; f < F; f++) {
+    const h = Math.min(half, f, F - 1 - f);
+    const lo = f - h,
+      hi = f + h + 1;
+    const n = hi - lo;
+    out[f * 2] = (pre[hi * 2] - pre[lo * 2]) / n;
+    out[f * 2 + 1] = (pre[hi * 2 + 1] - pre[lo * 2 + 1]) / n;
+  }
+  return out;
+}
+
+/** Distance from (px, pz) to segment m of the polyline (points m and m+1). */
+function segmentDistance(curve: Float64Array, m: number, px: number, pz: number): number {
+  const ax = curve[m * 2],
+    az = curve[m * 2 + 1];
+  const bx = curve[m * 2 + 2],
+    bz = curve[m * 2 + 3];
+  const ex = bx - ax,
+    ez = bz - az;
+  const l2 = ex * ex + ez * ez;
+  let t = l2 > 0 ? ((px - ax) * ex + (pz - az) * ez) / l2 : 0;
+  t = t < 0 ? 0 : t > 1 ? 1 : t;
+  return Math.hypot(px - ax - t * ex, pz - az - t * ez);
+}
+
+/** Segments per bounding box in distancesToPolyline. */
+const BLOCK = 16;
+
+/**
+ * Distance of every point of `xz` (F×2) to the polyline `curve` (M×2): the exact global
+ * minimum over its segments. Points follow the curve, so a walk from the previous point's
+ * nearest segment gives a tight upper bound first; then only blocks of BLOCK segments whose
+ * bounding box is nearer than that bound are scanned (a curve that loops back is handled).
+ */
+export function distancesToPolyline(
+  out: Float64Array,
+  xz: Float64Array,
+  curve: Float64Array,
+): Float64Array {
+  const F = xz.length >> 1;
+  const M = curve.length >> 1;
+  if (M === 1) {
+    for (let f = 0; f < F; f++) out[f] = Math.hypot(xz[f * 2] - curve[0], xz[f * 2 + 1] - curve[1]);
+    return out;
+  }
+  const S = M - 1; // segments
+  const nb = Math.ceil(S / BLOCK);
+  const box = new Float64Array(nb * 4); // nb×4: minX, minZ, maxX, maxZ of each block's points
+  for (let b = 0; b < nb; b++) {
+    let x0 = Infinity,
+      z0 = Infinity,
+      x1 = -Infinity,
+      z1 = -Infinity;
+    const last = Math.min(S, (b + 1) * BLOCK); // points b*BLOCK … last
+    for (let m = b * BLOCK; m <= last; m++) {
+      const x = curve[m * 2],
+        z = curve[m * 2 + 1];
+      if (x < x0) x0 = x;
+      if (x > x1) x1 = x;
+      if (z < z0) z0 = z;
+      if (z > z1) z1 = z;
+    }
+    box[b * 4] = x0;
+    box[b * 4 + 1] = z0;
+    box[b * 4 + 2] = x1;
+    box[b * 4 + 3] = z1;
+  }
+  const MARGIN = 4;
+  let best = 0;
+  for (let f = 0; f < F; f++) {
+    const px = xz[f * 2],
+      pz = xz[f * 2 + 1];
+    // Upper bound from the neighbourhood of the previous nearest segment.
+    let bd = Infinity;
+    let bi = best;
+    const lo = Math.max(0, best - MARGIN);
+    const hi = Math.min(S - 1, best + MARGIN);
+    for (let m = lo; m <= hi; m++) {
+      const d = segmentDistance(curve, m, px, pz);
+      if (d < bd) {
+        bd = d;
+        bi = m;
+      }
+    }
+    for (let b = 0; b < nb; b++) {
+      const dx = Math.max(box[b * 4] - px, 0, px - box[b * 4 + 2]);
+      const dz = Math.max(box[b * 4 + 1] - pz, 0, pz - box[b * 4 + 3]);
+      if (dx * dx + dz * dz >= bd * bd) continue;
+      const end = Math.min(S, (b + 1) * BLOCK);
+      for (let m = b * BLOCK; m < end; m++) {
+        const d = segmentDistance(curve, m, px, pz);
+        if (d < bd) {
+          bd = d;
+          bi = m;
+        }
+      }
+    }
+    best = bi;
+    out[f] = bd;
+  }
+  return out;
+}
+
+/**
+ * Pose continuity (design §5): out[f] = the largest rotation change of any joint's local
+ * rotation from frame f−1 to f, degrees (quaternion angle, sign-independent); out[0] = 0.
+ * The per-frame curve lets seams be checked against the input's largest change.
+ */
+export function poseDeltaPerFrame(out: Float64Array, pose: Pose): Float64Array {
+  const F = pose.frameCount;
+  const J = pose.jointCount;
+  const lrot = pose.lrot;
+  if (F > 0) out[0] = 0;
+  for (let f = 1; f < F; f++) {
+    // The angle grows as |q0·q1| falls: find the joint with the smallest |dot|, then take
+    // its exact angle.
+    let minDot = Infinity,
+      worst = 0;
+    const b0 = (f - 1) * J * 4,
+      b1 = f * J * 4;
+    for (let j = 0; j < J; j++) {
+      const i0 = b0 + j * 4,
+        i1 = b1 + j * 4;
+      const d = Math.abs(
+        lrot[i0] * lrot[i1] +
+          lrot[i0 + 1] * lrot[i1 + 1] +
+          lrot[i0 + 2] * lrot[i1 + 2] +
+          lrot[i0 + 3] * lrot[i1 + 3],
+      );
+      if (d < minDot) {
+        minDot = d;
+        worst = j;
+      }
+    }
+    out[f] = J > 0 ? angleBetween(lrot, b0 + worst * 4, lrot, b1 + worst * 4) * RAD2DEG : 0;
+  }
+  return out;
+}

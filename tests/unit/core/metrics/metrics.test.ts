@@ -1,0 +1,548 @@
+import { describe, expect, it } from 'vitest';
+import {
+  MetricsError,
+  computeMetrics,
+  cycleAveragedPath,
+  distancesToPolyline,
+  poseDeltaPerFrame,
+} from '../../../../src/core/metrics/metrics';
+import { fromAxisAngle } from '../../../../src/core/math/quat';
+import type { Analysis } from '../../../../src/core/analysis/types';
+import type { Contacts, Cycle, Interval } from '../../../../src/core/gait/types';
+import { DEFAULT_ANALYSIS_PARAMS } from '../../../../src/core/gait/types';
+import type { Motion, Pose } from '../../../../src/core/motion/types';
+import {
+  LEFT_LEG,
+  RIGHT_LEG,
+  biped,
+  fkOracle,
+  pos,
+  restPose,
+  setPos,
+  setRot,
+} from '../ik/legFixture';
+
+const skeleton = biped();
+const CM = 5.64;
+
+function motionOf(frames: number): Motion {
+  return {
+    skeleton,
+    frameCount: frames,
+    frameTime: 1 / 120,
+    data: new Float64Array(frames * skeleton.channelCount),
+  };
+}
+
+function footContacts(intervals: Interval[], toe: Interval[] = []): Contacts['left'] {
+  return { intervals, heel: intervals, toe };
+}
+
+function cycle(start: number, end: number, lambda: number): Cycle {
+  return {
+    start,
+    end,
+    lambda,
+    general: true,
+    turnDeg: 0,
+    halves: [
+      { side: 'left', start, landing: start + 1, turnDeg: 0 },
+      { side: 'right', start: start + 1, landing: end, turnDeg: 0 },
+    ],
+  };
+}
+
+/** A source analysis over `pose`, with hand-set contacts and cycles. */
+function analysisOf(
+  motion: Motion,
+  pose: Pose,
+  opts: {
+    contacts?: Contacts | null;
+    cycles?: Cycle[];
+    footPositions?: Float64Array;
+    legLength?: number;
+  } = {},
+): Analysis {
+  const F = motion.frameCount;
+  return {
+    motion,
+    params: DEFAULT_ANALYSIS_PARAMS,
+    pose,
+    motionRoot: 0,
+    feet: { left: LEFT_LEG, right: RIGHT_LEG },
+    legLength: opts.legLength ?? 16,
+    cmPerUnit: CM,
+    footPositions: opts.footPositions ?? new Float64Array(F * 12),
+    contacts:
+      opts.contacts === undefined
+        ? { left: footContacts([]), right: footContacts([]), groundY: 0 }
+        : opts.contacts,
+    events: [],
+    cycles: opts.cycles ?? [],
+    lambda: null,
+    path: {
+      points: new Float64Array(F * 2),
+      heading: new Float64Array(F),
+      arcLength: new Float64Array(F),
+      controlFrames: [0, F - 1],
+      controlPoints: new Float64Array(4),
+      segmentLengths: [0],
+      slopeZeroFrames: [],
+    },
+    warnings: [],
+  };
+}
+
+/** A pose whose root walks +z `speed` units per frame (x = sway(f)). */
+function walkingPose(F: number, speed: number, sway: (f: number) => number = () => 0): Pose {
+  const pose = restPose(skeleton, F);
+  for (let f = 0; f < F; f++) setPos(pose, f, 0, [sway(f), 16, f * speed]);
+  return pose;
+}
+
+/** F×4×3 foot positions: every point at (x, 0, z) given per frame and point. */
+function feet(F: number, at: (f: number, k: number) => [number, number]): Float64Array {
+  const out = new Float64Array(F * 12);
+  for (let f = 0; f < F; f++) {
+    for (let k = 0; k < 4; k++) {
+      const [x, z] = at(f, k);
+      out[(f * 4 + k) * 3] = x;
+      out[(f * 4 + k) * 3 + 2] = z;
+    }
+  }
+  return out;
+}
+
+describe('computeMetrics: foot skate', () => {
+  it('is 0 for feet that stay put during contact', () => {
+    const F = 40;
+    const pose = walkingPose(F, 0.5);
+    const motion = motionOf(F);
+    // Left planted [0, 20) at z = 3; right planted [20, 40) at z = 15; swinging otherwise.
+    const fp = feet(F, (f, k) => (k < 2 ? [1, f < 20 ? 3 : f] : [-1, f >= 20 ? 15 : f]));
+    const contacts = {
+      left: footContacts([[0, 20]]),
+      right: footContacts([[20, 40]]),
+      groundY: 0,
+    };
+    const m = computeMetrics({
+      motion,
+      pose,
+      analysis: analysisOf(motion, pose, { contacts }),
+      footPositions: fp,
+    });
+    expect(m.skate.left.frames).toBe(19);
+    expect(m.skate.right.frames).toBe(19);
+    expect(m.skate.meanCm).toBe(0);
+    expect(m.skate.p95Cm).toBe(0);
+    expect(m.skate.cmPerMetre).toBe(0);
+  });
+
+  it('is 1 unit × cmPerUnit per frame for a foot sliding 1 unit per frame', () => {
+    const F = 30;
+    const pose = walkingPose(F, 1);
+    const motion = motionOf(F);
+    // Left ankle slides 0.6 in x and 0.8 in z per frame (1 unit) during [5, 15); right static.
+    const fp = feet(F, (f, k) => (k < 2 ? [0.6 * f, 0.8 * f] : [-1, 2]));
+    const contacts = {
+      left: footContacts([[5, 15]]),
+      right: footContacts([[0, 30]]),
+      groundY: 0,
+    };
+    const m = computeMetrics({
+      motion,
+      pose,
+      analysis: analysisOf(motion, pose, { contacts }),
+      footPositions: fp,
+    });
+    expect(m.skate.left.frames).toBe(9);
+    expect(m.skate.left.meanCm).toBeCloseTo(CM, 12);
+    expect(m.skate.left.p95Cm).toBeCloseTo(CM, 12);
+    expect(m.skate.right.meanCm).toBe(0);
+    // Travel: 29 units of root motion.
+    expect(m.travelCm).toBeCloseTo(29 * CM, 9);
+    expect(m.skate.left.cmPerMetre).toBeCloseTo((9 * CM) / ((29 * CM) / 100), 9);
+    // Combined: 9 sliding pairs of 1 unit and 29 static pairs.
+    expect(m.skate.meanCm).toBeCloseTo((9 * CM) / 38, 12);
+    expect(m.skate.cmPerMetre).toBeCloseTo(m.skate.left.cmPerMetre, 9);
+  });
+
+  it('measures the toe while the toe is in contact, the ankle otherwise', () => {
+    const F = 20;
+    const pose = walkingPose(F, 1);
+    const motion = motionOf(F);
+    // Left contact [0, 20): toe contact [10, 20). The ankle slides all along (heel rolling
+    // off), the toe stays put.
+    const fp = feet(F, (f, k) => (k === 0 ? [0, 0.5 * f] : k === 1 ? [0, 7] : [-1, -1]));
+    const contacts = {
+      left: footContacts([[0, 20]], [[10, 20]]),
+      right: footContacts([]),
+      groundY: 0,
+    };
+    const m = computeMetrics({
+      motion,
+      pose,
+      analysis: analysisOf(motion, pose, { contacts }),
+      footPositions: fp,
+    });
+    // Pairs (f−1, f) for f = 1..19: ankle measured for f ≤ 10 (10 pairs of 0.5), toe after.
+    expect(m.skate.left.frames).toBe(19);
+    expect(m.skate.left.meanCm).toBeCloseTo((10 * 0.5 * CM) / 19, 12);
+  });
+
+  it('maps output frames to source contacts and skips pairs across a splice', () => {
+    const Fs = 40;
+    const src = motionOf(Fs);
+    const srcPose = walkingPose(Fs, 1);
+    const contacts = {
+      left: footContacts([
+        [0, 12],
+        [25, 40],
+      ]),
+      right: footContacts([]),
+      groundY: 0,
+    };
+    const analysis = analysisOf(src, srcPose, { contacts });
+    // Output: source frames 0..9 then 30..39 (a deletion); the planted left foot sits at z = 0
+    // for the first run and at z = 50 for the second, so the seam jumps 50 units.
+    const frameMap = [...Array(10).keys(), ...Array.from({ length: 10 }, (_, i) => 30 + i)];
+    const F = frameMap.length;
+    const out = motionOf(F);
+    const outPose = walkingPose(F, 1);
+    const fp = feet(F, (f, k) => (k < 2 ? [0, f < 10 ? 0 : 50] : [9, 9]));
+    const m = computeMetrics({ motion: out, pose: outPose, analysis, frameMap, footPositions: fp });
+    expect(m.skate.left.frames).toBe(9 + 9);
+    expect(m.skate.left.meanCm).toBe(0);
+    expect(m.frames).toBe(20);
+  });
+
+  it('computes foot positions by FK when none are given, matching an FK oracle', () => {
+    const F = 12;
+    const pose = walkingPose(F, 0.7);
+    for (let f = 0; f < F; f++) {
+      setRot(pose, f, LEFT_LEG.hip, [1, 0, 0], 0.05 * f);
+      setRot(pose, f, RIGHT_LEG.knee, [1, 0.2, 0], 0.03 * f);
+      setRot(pose, f, 0, [0, 1, 0], 0.02 * f);
+    }
+    const motion = motionOf(F);
+    const contacts = {
+      left: footContacts([[0, F]], [[4, F]]),
+      right: footContacts([[2, 9]]),
+      groundY: 0,
+    };
+    const analysis = analysisOf(motion, pose, { contacts });
+    const fp = new Float64Array(F * 12);
+    for (let f = 0; f < F; f++) {
+      const fk = fkOracle(skeleton, pose, f);
+      const pts = [LEFT_LEG.ankle, LEFT_LEG.toe, RIGHT_LEG.ankle, RIGHT_LEG.toe];
+      pts.forEach((j, k) => fp.set(pos(fk, j), (f * 4 + k) * 3));
+    }
+    const other = motionOf(F); // not the source motion: forces the FK path
+    const viaFk = computeMetrics({ motion: other, pose, analysis });
+    const given = computeMetrics({ motion: other, pose, analysis, footPositions: fp });
+    expect(viaFk.skate.left.meanCm).toBeGreaterThan(0);
+    expect(viaFk.skate.left.meanCm).toBeCloseTo(given.skate.left.meanCm, 10);
+    expect(viaFk.skate.right.p95Cm).toBeCloseTo(given.skate.right.p95Cm, 10);
+    expect(viaFk.travelCm).toBeCloseTo(0.7 * (F - 1) * CM, 9);
+    expect(viaFk.boneLengthMaxError).toBeLessThan(1e-12);
+  });
+
+  it('uses the toe End Site when the foot has no toe joint', () => {
+    const F = 6;
+    const pose = walkingPose(F, 1);
+    for (let f = 0; f < F; f++) setRot(pose, f, LEFT_LEG.ankle, [0, 1, 0], 0.2 * f); // toe swivels
+    const motion = motionOf(F);
+    const contacts = {
+      left: footContacts([[0, F]], [[0, F]]),
+      right: footContacts([]),
+      groundY: 0,
+    };
+    const base = analysisOf(motion, pose, { contacts });
+    // Pretend the ankle has only an End Site at the toe's place (offset of LeftToeBase).
+    const noToe: Analysis = {
+      ...base,
+      feet: { left: { ...LEFT_LEG, toe: -1, toeEnd: 3 }, right: RIGHT_LEG },
+    };
+    const sk = {
+      ...skeleton,
+      endSites: [
+        ...skeleton.endSites,
+        {
+          parent: LEFT_LEG.ankle,
+          offset: skeleton.joints[LEFT_LEG.toe].offset,
+          name: 'x',
+          line: 0,
+        },
+      ],
+    };
+    const m1 = computeMetrics({ motion: { ...motion, skeleton: sk }, pose, analysis: noToe });
+    const m2 = computeMetrics({ motion: motionOf(F), pose, analysis: base });
+    expect(m1.skate.left.meanCm).toBeGreaterThan(0);
+    expect(m1.skate.left.meanCm).toBeCloseTo(m2.skate.left.meanCm, 10);
+  });
+});
+
+describe('computeMetrics: speed ratio', () => {
+  it('is 1 on the source and 2 for a cycle traversed at double speed', () => {
+    const Fs = 60;
+    const srcPose = walkingPose(Fs, 1);
+    const src = motionOf(Fs);
+    const cycles = [cycle(10, 30, 20), cycle(30, 50, 20)];
+    const analysis = analysisOf(src, srcPose, { cycles });
+    const m0 = computeMetrics({ motion: src, analysis });
+    expect(m0.speedRatio!.min).toBeCloseTo(1, 12);
+    expect(m0.speedRatio!.max).toBeCloseTo(1, 12);
+    const fast = walkingPose(Fs, 2);
+    const m1 = computeMetrics({ motion: motionOf(Fs), pose: fast, analysis });
+    expect(m1.speedRatio!.min).toBeCloseTo(2, 12);
+    expect(m1.cycleSpeeds).toHaveLength(2);
+  });
+
+  it('follows cycles through deletions and retiming, and drops cycles cut by a splice', () => {
+    const Fs = 70;
+    const srcPose = walkingPose(Fs, 1);
+    const src = motionOf(Fs);
+    const analysis = analysisOf(src, srcPose, {
+      cycles: [cycle(5, 25, 20), cycle(25, 45, 20), cycle(45, 65, 20)],
+    });
+    // Output: 0..29 then 50..69 (cycle 25–45 cut), with frame 10 shown twice (retiming).
+    const frameMap: number[] = [];
+    for (let g = 0; g < 30; g++) {
+      frameMap.push(g);
+      if (g === 10) frameMap.push(10);
+    }
+    for (let g = 50; g < 70; g++) frameMap.push(g);
+    const F = frameMap.length;
+    // Root moves 1.5 per output frame.
+    const pose = walkingPose(F, 1.5);
+    const m = computeMetrics({ motion: motionOf(F), pose, analysis, frameMap });
+    expect(m.cycleSpeeds!.map((c) => [c.sourceStart, c.outputStart, c.outputEnd])).toEqual([
+      [5, 5, 26],
+    ]);
+    expect(m.speedRatio!.min).toBeCloseTo((21 * 1.5) / 20, 12);
+  });
+
+  it('is null without cycles and skips in-place cycles', () => {
+    const F = 30;
+    const pose = walkingPose(F, 0);
+    const analysis = analysisOf(motionOf(F), pose, { cycles: [cycle(2, 20, 0.01)] });
+    expect(computeMetrics({ motion: analysis.motion, analysis }).speedRatio).toBeNull();
+  });
+});
+
+describe('computeMetrics: path fidelity', () => {
+  it('is the offset distance for a root parallel to the target curve', () => {
+    const F = 50;
+    const pose = walkingPose(F, 1, () => 3);
+    const motion = motionOf(F);
+    const analysis = analysisOf(motion, pose, { cycles: [cycle(0, 21, 21)] });
+    const targetCurve = Float64Array.of(0, -10, 0, 100);
+    const m = computeMetrics({ motion, pose, analysis, targetCurve });
+    expect(m.pathFidelity!.meanCm).toBeCloseTo(3 * CM, 9);
+    expect(m.pathFidelity!.maxCm).toBeCloseTo(3 * CM, 9);
+  });
+
+  it('removes a sway whose period is the cycle length', () => {
+    const F = 210;
+    const sway = (f: number) => Math.sin((2 * Math.PI * f) / 21);
+    const pose = walkingPose(F, 1, sway);
+    const motion = motionOf(F);
+    const analysis = analysisOf(motion, pose, { cycles: [cycle(0, 21, 21), cycle(21, 42, 21)] });
+    const targetCurve = Float64Array.of(0, -10, 0, 300);
+    const m = computeMetrics({ motion, pose, analysis, targetCurve });
+    // Raw sway would average 2/π ≈ 0.64 units; only the shrinking end windows keep some.
+    expect(m.pathFidelity!.meanCm).toBeLessThan(0.1 * CM);
+    expect(m.pathFidelity!.maxCm).toBeLessThanOrEqual(1 * CM + 1e-9);
+  });
+
+  it('is null without a target curve', () => {
+    const F = 5;
+    const pose = walkingPose(F, 1);
+    const analysis = analysisOf(motionOf(F), pose);
+    expect(computeMetrics({ motion: analysis.motion, analysis }).pathFidelity).toBeNull();
+  });
+});
+
+describe('cycleAveragedPath', () => {
+  it('cancels a full-period sway exactly away from the ends and keeps a straight line', () => {
+    const F = 100;
+    const xz = new Float64Array(F * 2);
+    for (let f = 0; f < F; f++) {
+      xz[f * 2] = 2 + Math.sin((2 * Math.PI * f) / 11);
+      xz[f * 2 + 1] = 0.5 * f;
+    }
+    const out = cycleAveragedPath(new Float64Array(F * 2), xz, 11);
+    for (let f = 5; f < F - 5; f++) {
+      expect(out[f * 2]).toBeCloseTo(2, 12);
+      expect(out[f * 2 + 1]).toBeCloseTo(0.5 * f, 12);
+    }
+    expect(out[0]).toBe(xz[0]);
+  });
+});
+
+describe('distancesToPolyline', () => {
+  it('matches a brute-force scan on a looping curve', () => {
+    const M = 400;
+    const curve = new Float64Array(M * 2);
+    for (let m = 0; m < M; m++) {
+      const t = (m / (M - 1)) * 2.2 * Math.PI; // more than a full circle: the curve overlaps itself
+      curve[m * 2] = 10 * Math.cos(t);
+      curve[m * 2 + 1] = 10 * Math.sin(t);
+    }
+    const F = 300;
+    const xz = new Float64Array(F * 2);
+    for (let f = 0; f < F; f++) {
+      const t = (f / (F - 1)) * 2.2 * Math.PI;
+      const r = 10 + 0.7 * Math.sin(f * 0.37);
+      xz[f * 2] = r * Math.cos(t);
+      xz[f * 2 + 1] = r * Math.sin(t);
+    }
+    const fast = distancesToPolyline(new Float64Array(F), xz, curve);
+    for (let f = 0; f < F; f++) {
+      let best = Infinity;
+      for (let m = 0; m + 1 < M; m++) {
+        const ax = curve[m * 2],
+          az = curve[m * 2 + 1];
+        const ex = curve[m * 2 + 2] - ax,
+          ez = curve[m * 2 + 3] - az;
+        const t = Math.min(
+          1,
+          Math.max(0, ((xz[f * 2] - ax) * ex + (xz[f * 2 + 1] - az) * ez) / (ex * ex + ez * ez)),
+        );
+        best = Math.min(best, Math.hypot(xz[f * 2] - ax - t * ex, xz[f * 2 + 1] - az - t * ez));
+      }
+      expect(fast[f]).toBeCloseTo(best, 12);
+    }
+  });
+
+  it('handles a one-point curve and a jump back to the start', () => {
+    expect(
+      distancesToPolyline(new Float64Array(1), Float64Array.of(3, 4), Float64Array.of(0, 0))[0],
+    ).toBe(5);
+    const curve = Float64Array.of(0, 0, 10, 0, 20, 0, 30, 0);
+    const d = distancesToPolyline(new Float64Array(2), Float64Array.of(29, 1, 1, 2), curve);
+    expect(d[0]).toBeCloseTo(1, 12);
+    expect(d[1]).toBeCloseTo(2, 12);
+  });
+});
+
+describe('poseDeltaPerFrame and poseMaxDeltaDeg', () => {
+  it('finds 1° per frame and the 5° seam', () => {
+    const F = 20;
+    const pose = restPose(skeleton, F);
+    const deg = Math.PI / 180;
+    for (let f = 0; f < F; f++) {
+      setRot(pose, f, 3, [1, 0, 0], (f < 10 ? f : f + 4) * deg); // jump of 5° at frame 10
+      setRot(pose, f, 12, [0, 0, 1], -0.5 * f * deg);
+    }
+    const per = poseDeltaPerFrame(new Float64Array(F), pose);
+    expect(per[0]).toBe(0);
+    expect(per[5]).toBeCloseTo(1, 9);
+    expect(per[10]).toBeCloseTo(5, 9);
+    const motion = motionOf(F);
+    const m = computeMetrics({ motion, pose, analysis: analysisOf(motion, pose) });
+    expect(m.poseMaxDeltaDeg).toBeCloseTo(5, 9);
+    expect(m.poseMaxDeltaFrame).toBe(10);
+  });
+
+  it('treats q and −q as the same rotation', () => {
+    const pose = restPose(skeleton, 2);
+    fromAxisAngle(pose.lrot, 3 * 4, 0, 1, 0, 0.3);
+    fromAxisAngle(pose.lrot, (pose.jointCount + 3) * 4, 0, 1, 0, 0.3);
+    for (let c = 0; c < 4; c++) pose.lrot[(pose.jointCount + 3) * 4 + c] *= -1;
+    expect(poseDeltaPerFrame(new Float64Array(2), pose)[1]).toBeLessThan(1e-9);
+  });
+});
+
+describe('computeMetrics: reach, bones, purity, errors', () => {
+  it('passes reach through in cm', () => {
+    const F = 4;
+    const pose = walkingPose(F, 1);
+    const analysis = analysisOf(motionOf(F), pose);
+    const m = computeMetrics({
+      motion: analysis.motion,
+      analysis,
+      reach: { frames: 3, maxMiss: 0.5 },
+    });
+    expect(m.reach).toEqual({ frames: 3, maxMissCm: 0.5 * CM });
+    expect(computeMetrics({ motion: analysis.motion, analysis }).reach).toEqual({
+      frames: 0,
+      maxMissCm: 0,
+    });
+  });
+
+  it('reports a stretched bone as its relative length change', () => {
+    const F = 5;
+    const pose = walkingPose(F, 1);
+    const o = skeleton.joints[LEFT_LEG.knee].offset;
+    setPos(pose, 3, LEFT_LEG.knee, [o[0] * 1.1, o[1] * 1.1, o[2] * 1.1]);
+    const other = motionOf(F);
+    const analysis = analysisOf(other, pose);
+    const m = computeMetrics({ motion: motionOf(F), pose, analysis });
+    expect(m.boneLengthMaxError).toBeCloseTo(0.1, 12);
+    // The root's own translation is not a bone.
+    const still = walkingPose(F, 3);
+    expect(
+      computeMetrics({ motion: motionOf(F), pose: still, analysis }).boneLengthMaxError,
+    ).toBeLessThan(1e-12);
+  });
+
+  it('converts the motion when no pose is given and leaves every input unchanged', () => {
+    const F = 8;
+    const motion = motionOf(F);
+    for (let f = 0; f < F; f++) {
+      motion.data[f * skeleton.channelCount + 2] = f; // root z position channel
+      motion.data[f * skeleton.channelCount + 1] = 16;
+    }
+    const srcPose = walkingPose(F, 1);
+    const analysis = analysisOf(motionOf(F), srcPose, {
+      cycles: [cycle(1, 7, 6)],
+      contacts: { left: footContacts([[0, 8]]), right: footContacts([[0, 8]]), groundY: 0 },
+    });
+    const data0 = motion.data.slice();
+    const lrot0 = srcPose.lrot.slice();
+    const m = computeMetrics({ motion, analysis, targetCurve: Float64Array.of(0, 0, 0, 10) });
+    expect(m.travelCm).toBeCloseTo(7 * CM, 9);
+    expect(m.speedRatio!.min).toBeCloseTo(1, 12);
+    expect(motion.data).toEqual(data0);
+    expect(srcPose.lrot).toEqual(lrot0);
+    expect(Object.values(m.skate).every((v) => typeof v === 'object' || Number.isFinite(v))).toBe(
+      true,
+    );
+  });
+
+  it('throws MetricsError for a bad frame map or mismatched shapes', () => {
+    const F = 6;
+    const pose = walkingPose(F, 1);
+    const analysis = analysisOf(motionOf(F), pose);
+    const run = (input: Partial<Parameters<typeof computeMetrics>[0]>) => () =>
+      computeMetrics({ motion: analysis.motion, analysis, ...input });
+    expect(run({ frameMap: [0, 1, 2] })).toThrow(MetricsError);
+    try {
+      run({ frameMap: [0, 1, 2, 9, 4, 5] })();
+      expect.unreachable();
+    } catch (e) {
+      expect((e as MetricsError).kind).toBe('badFrameMap');
+      expect((e as MetricsError).index).toBe(3);
+    }
+    expect(run({ pose: walkingPose(F + 1, 1) })).toThrow(MetricsError);
+    expect(run({ footPositions: new Float64Array(3) })).toThrow(MetricsError);
+    expect(() =>
+      computeMetrics({ motion: motionOf(F + 2), pose: walkingPose(F + 2, 1), analysis }),
+    ).toThrow(MetricsError);
+  });
+
+  it('handles a clip without feet or contacts', () => {
+    const F = 5;
+    const pose = walkingPose(F, 1);
+    const analysis: Analysis = {
+      ...analysisOf(motionOf(F), pose, { contacts: null }),
+      feet: null,
+      footPositions: new Float64Array(0),
+    };
+    const m = computeMetrics({ motion: analysis.motion, analysis });
+    expect(m.skate.left.frames).toBe(0);
+    expect(m.skate.meanCm).toBe(0);
+    expect(m.travelCm).toBeCloseTo(4 * CM, 9);
+  });
+});
