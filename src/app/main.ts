@@ -1,0 +1,440 @@
+/**
+ * The editor page: creates the store and the view and wires them together. The store owns
+ * every decision (what is loaded, the document, undo, recompute); this file only forwards
+ * input to store actions and pushes store changes into the view, rendering on demand.
+ */
+import './styles.css';
+import { writeBvh } from '../core/bvh/write';
+import { decodeDocument, encodeDocument } from '../core/doc/encode';
+import type { EditDocument } from '../core/doc/types';
+import { DragController, type DragHost, type PointerInput } from './interaction/dragController';
+import { commandFor } from './interaction/shortcuts';
+import { exportGlb } from './scene/exportGlb';
+import { Viewer } from './scene/viewer';
+import { describeError } from './state/errors';
+import {
+  canRedo,
+  canUndo,
+  handlePositions,
+  originalHandlePositions,
+  sourceFrameAt,
+} from './state/selectors';
+import { createEditorStore } from './state/store';
+import type { EditorState } from './state/types';
+import { $, download, outputName, setText } from './ui/dom';
+import { clipSummary } from './ui/format';
+import { HelpOverlay } from './ui/help';
+import { MessageArea } from './ui/messages';
+import { MetricsPanel } from './ui/metrics';
+import { checkSourceUrl, fetchClipText, nameFromUrl, openFile, wireFileInputs } from './ui/open';
+import { ParamPanel } from './ui/panel';
+import { ProgressBar } from './ui/progress';
+import { installTestHook, LatencyProbe } from './ui/testHook';
+import { Timeline } from './ui/timeline';
+import { createMainThreadEngine } from './worker/engine';
+
+const store = createEditorStore({ engine: createMainThreadEngine() });
+const actions = (): EditorState => store.getState();
+
+// ---- view ----
+const viewer = new Viewer($('.viewport'));
+const messages = new MessageArea(() => actions().clearStatus());
+const progress = new ProgressBar();
+const metrics = new MetricsPanel($('.metrics'));
+const panel = new ParamPanel($('.panel'), {
+  setMethod: (m) => actions().setMethod(m),
+  setCompare: (m) => actions().setCompare(m),
+  setParams: (p) => actions().setParams(p),
+});
+const help = new HelpOverlay(() => toggleHelp(false));
+const timeline = new Timeline($<HTMLCanvasElement>('.timeline-canvas'), (f) => {
+  actions().setPlaying(false);
+  actions().setPlayhead(f);
+});
+const latency = new LatencyProbe(store, viewer);
+
+const clipName = $('.clip-name');
+const clipMeta = $('.clip-meta');
+const frameLabel = $('.frame-label');
+const playButton = $('[data-action="play"]');
+const followButton = $('[data-action="follow"]');
+const undoButton = $<HTMLButtonElement>('[data-action="undo"]');
+const redoButton = $<HTMLButtonElement>('[data-action="redo"]');
+const speedSelect = $<HTMLSelectElement>('[data-testid="speed"]');
+const loopBox = $<HTMLInputElement>('[data-testid="loop"]');
+
+function toggleHelp(on?: boolean): void {
+  const s = actions();
+  const next = on ?? !s.prefs.panels.help;
+  s.setPrefs({ panels: { ...s.prefs.panels, help: next } });
+}
+
+// ---- store → view (one listener, reference checks on the slices it draws) ----
+let seen: Partial<{
+  clip: EditorState['session']['clip'];
+  analysis: EditorState['session']['analysis'];
+  result: EditorState['session']['result'];
+  compare: EditorState['session']['compareResult'];
+  doc: EditorState['doc'];
+  hover: number | null;
+  drag: EditorState['session']['drag'];
+  playhead: number;
+  follow: boolean;
+}> = {};
+
+function sync(s: EditorState): void {
+  const { session, prefs, doc } = s;
+  let scene = false;
+  const clip = session.clip;
+  if (clip !== seen.clip) {
+    setText(clipName, clip ? clip.name : 'no clip');
+    clipName.title = clip ? clip.name : '';
+    setText(clipMeta, clip ? clipSummary(clip.frameCount, clip.fps, clip.duration) : '');
+    if (clip) viewer.setClip(clip.motion, session.analysis);
+    seen = { clip, analysis: session.analysis };
+    scene = true;
+  } else if (session.analysis !== seen.analysis) {
+    viewer.setAnalysis(session.analysis);
+    seen.analysis = session.analysis;
+    seen.result = undefined;
+    scene = true;
+  }
+  if (session.result !== seen.result || session.compareResult !== seen.compare) {
+    viewer.setResult(session.result, session.compareResult);
+    seen.result = session.result;
+    seen.compare = session.compareResult;
+    seen.playhead = undefined;
+    latency.resultArrived(session.timing.editMs);
+    scene = true;
+  }
+  if (doc !== seen.doc || session.hover !== seen.hover || session.drag !== seen.drag || scene) {
+    const analysis = session.analysis;
+    viewer.setHandles(
+      handlePositions(s),
+      originalHandlePositions(s),
+      session.hover ?? -1,
+      session.drag ? session.drag.index : -1,
+    );
+    panel.measuredLambda = analysis?.lambda ?? null;
+    seen.doc = doc;
+    seen.hover = session.hover;
+    seen.drag = session.drag;
+    scene = true;
+  }
+  if (session.playhead !== seen.playhead) {
+    viewer.setFrame(session.playhead);
+    seen.playhead = session.playhead;
+    scene = true;
+  }
+  if (prefs.followCamera !== seen.follow) {
+    viewer.setFollow(prefs.followCamera);
+    followButton.classList.toggle('on', prefs.followCamera);
+    seen.follow = prefs.followCamera;
+    scene = true;
+  }
+  const frames = session.result ? session.result.report.framesOut : (clip?.frameCount ?? 0);
+  const source = sourceFrameAt(s);
+  timeline.setData(session.analysis, session.result, clip?.frameCount ?? 0);
+  timeline.draw(session.playhead, source);
+  setText(
+    frameLabel,
+    frames > 0 ? `frame ${session.playhead + 1} / ${frames} · source ${source + 1}` : 'no frames',
+  );
+  setText(playButton, session.playing ? 'Pause' : 'Play');
+  undoButton.disabled = !canUndo(s);
+  redoButton.disabled = !canRedo(s);
+  if (speedSelect.value !== String(prefs.speed)) speedSelect.value = String(prefs.speed);
+  loopBox.checked = prefs.loop;
+  metrics.show(session.result, session.analysis?.cmPerUnit ?? 1, session.timing.recomputeMs);
+  panel.sync(doc, prefs, clip !== null && clip.frameCount >= 2 && session.drag === null);
+  messages.show(session.status);
+  progress.show(session.loading);
+  help.show(prefs.panels.help);
+  document.body.dataset.busy = String(session.busy);
+  playback(session.playing);
+  if (scene) viewer.invalidate();
+}
+store.subscribe((s) => sync(s));
+
+// ---- playback: a loop only while playing ----
+let playing = false;
+let lastTick = 0;
+function playback(on: boolean): void {
+  if (on === playing) return;
+  playing = on;
+  if (!on) return;
+  lastTick = performance.now();
+  const loop = (time: number) => {
+    if (!playing) return;
+    const dt = Math.min(0.1, Math.max(0, (time - lastTick) / 1000));
+    lastTick = time;
+    actions().tick(dt);
+    requestAnimationFrame(loop);
+  };
+  requestAnimationFrame(loop);
+}
+
+// ---- pointer input → drag controller ----
+const canvas = viewer.canvas;
+const dragHost: DragHost = {
+  pickHandle: (x, y) => viewer.pickHandle(x, y),
+  groundAt: (out, x, y) => viewer.groundAt(out, x, y),
+  handlePosition(out, index) {
+    const h = handlePositions(actions());
+    if (h === null || index < 0 || index * 2 >= h.length) return false;
+    out.x = h[index * 2];
+    out.z = h[index * 2 + 1];
+    return true;
+  },
+  setHover: (index) => actions().setHover(index),
+  beginDrag: (index) => actions().beginDrag(index),
+  dragTo: (x, z) => actions().dragTo(x, z),
+  endDrag: () => actions().endDrag(),
+  cancelDrag: () => actions().cancelDrag(),
+  setOrbitEnabled: (on) => {
+    viewer.controls.enabled = on;
+  },
+  capturePointer: (id) => {
+    try {
+      canvas.setPointerCapture(id);
+    } catch {
+      // The pointer is already gone (released between down and capture): nothing to hold.
+    }
+  },
+  releasePointer: (id) => {
+    if (canvas.hasPointerCapture(id)) canvas.releasePointerCapture(id);
+  },
+  moved: (t) => latency.moved(t),
+};
+const drag = new DragController(dragHost);
+const toInput = (e: PointerEvent): PointerInput => {
+  const rect = canvas.getBoundingClientRect();
+  return {
+    pointerId: e.pointerId,
+    x: e.clientX - rect.left,
+    y: e.clientY - rect.top,
+    button: e.button,
+    timeStamp: e.timeStamp,
+  };
+};
+// Capture phase on the canvas runs before OrbitControls' own listener, so a handle press
+// never starts an orbit.
+canvas.addEventListener(
+  'pointerdown',
+  (e) => {
+    if (drag.pointerDown(toInput(e))) {
+      e.stopImmediatePropagation();
+      e.preventDefault();
+    }
+  },
+  { capture: true },
+);
+canvas.addEventListener('pointermove', (e) => {
+  // Coalesced events would only repeat work: the store recomputes once per frame anyway.
+  drag.pointerMove(toInput(e));
+});
+canvas.addEventListener('pointerup', (e) => drag.pointerUp(toInput(e)));
+canvas.addEventListener('pointercancel', (e) => drag.pointerCancel(toInput(e)));
+canvas.addEventListener('pointerleave', () => drag.pointerLeave());
+
+// ---- keyboard ----
+window.addEventListener('keydown', (e) => {
+  const command = commandFor(e);
+  if (command === null) return;
+  const target = e.target as HTMLElement | null;
+  const typing =
+    target !== null &&
+    (target.tagName === 'INPUT' || target.tagName === 'SELECT' || target.tagName === 'TEXTAREA');
+  if (typing && command !== 'cancel' && command !== 'undo' && command !== 'redo') return;
+  const s = actions();
+  switch (command) {
+    case 'cancel':
+      if (!drag.keyDown('Escape') && s.prefs.panels.help) toggleHelp(false);
+      break;
+    case 'togglePlay':
+      s.togglePlay();
+      break;
+    case 'stepBack':
+      s.step(-1);
+      break;
+    case 'stepForward':
+      s.step(1);
+      break;
+    case 'home':
+      s.setPlaying(false);
+      s.setPlayhead(0);
+      break;
+    case 'end':
+      s.setPlaying(false);
+      s.setPlayhead(Number.MAX_SAFE_INTEGER);
+      break;
+    case 'undo':
+      s.undo();
+      break;
+    case 'redo':
+      s.redo();
+      break;
+    case 'help':
+      toggleHelp();
+      break;
+    case 'frame':
+      viewer.frameCharacter();
+      break;
+    case 'follow':
+      s.setPrefs({ followCamera: !s.prefs.followCamera });
+      break;
+  }
+  e.preventDefault();
+});
+
+// ---- buttons ----
+function linkFor(doc: EditDocument): string {
+  const url = new URL(location.href);
+  url.hash = `e=${encodeDocument(doc)}`;
+  return url.href;
+}
+
+async function copyLink(): Promise<void> {
+  const s = actions();
+  if (!s.session.clip) return;
+  const link = linkFor(s.doc);
+  history.replaceState(null, '', link);
+  let copied = false;
+  try {
+    await navigator.clipboard.writeText(link);
+    copied = true;
+  } catch {
+    // Clipboard refused (no permission, insecure context): the address bar has the link.
+  }
+  const local =
+    s.doc.source.kind === 'file'
+      ? ' It names a local file: whoever opens it must open the same file.'
+      : '';
+  s.setStatus(
+    'info',
+    `${copied ? 'Link copied' : 'Link is in the address bar (copy it from there)'} (${link.length} characters).${local}`,
+  );
+  document.body.dataset.lastLink = link;
+}
+
+async function exportAction(kind: 'bvh' | 'report' | 'glb'): Promise<void> {
+  const s = actions();
+  const clip = s.session.clip;
+  const result = s.session.result;
+  if (!clip) return;
+  try {
+    if (kind === 'bvh') {
+      const motion = result ? result.motion : clip.motion;
+      download(
+        outputName(clip.name, '-edited', 'bvh'),
+        new Blob([writeBvh(motion)], { type: 'text/plain' }),
+      );
+    } else if (kind === 'report') {
+      if (!result) throw new Error('no edit to report on');
+      const body = JSON.stringify({ clip: clip.name, doc: s.doc, report: result.report }, null, 1);
+      download(
+        outputName(clip.name, '-report', 'json'),
+        new Blob([body], { type: 'application/json' }),
+      );
+    } else {
+      const motion = result ? result.motion : clip.motion;
+      const metres = (s.session.analysis?.cmPerUnit ?? 100) / 100;
+      const glb = await exportGlb(motion, metres, outputName(clip.name, '-edited', 'bvh'));
+      download(
+        outputName(clip.name, '-edited', 'glb'),
+        new Blob([glb], { type: 'model/gltf-binary' }),
+      );
+    }
+  } catch (error) {
+    s.setStatus('error', `Export failed: ${describeError(error)}`);
+  }
+}
+
+const buttons: Record<string, () => void> = {
+  undo: () => actions().undo(),
+  redo: () => actions().redo(),
+  new: () => actions().newDocument(),
+  revert: () => actions().revert(),
+  'copy-link': () => void copyLink(),
+  'export-bvh': () => void exportAction('bvh'),
+  'export-report': () => void exportAction('report'),
+  'export-glb': () => void exportAction('glb'),
+  help: () => toggleHelp(),
+  frame: () => viewer.frameCharacter(),
+  follow: () => actions().setPrefs({ followCamera: !actions().prefs.followCamera }),
+  play: () => actions().togglePlay(),
+  'step-back': () => actions().step(-1),
+  'step-forward': () => actions().step(1),
+};
+document.addEventListener('click', (e) => {
+  const button = (e.target as HTMLElement | null)?.closest<HTMLElement>('[data-action]');
+  const action = button?.dataset.action;
+  if (action && buttons[action]) buttons[action]();
+});
+speedSelect.addEventListener('change', () => actions().setSpeed(Number(speedSelect.value)));
+loopBox.addEventListener('change', () => actions().setLoop(loopBox.checked));
+
+wireFileInputs($<HTMLInputElement>('[data-testid="file-input"]'), $('.drop-hint'), (file) => {
+  void openFile(actions(), file);
+});
+
+// ---- start: a shared link, ?src=, the autosave, or the sample ----
+async function start(): Promise<void> {
+  const s = actions();
+  const params = new URLSearchParams(location.search);
+  const hash = new URLSearchParams(location.hash.slice(1));
+  let linked: EditDocument | undefined;
+  const encoded = hash.get('e');
+  if (encoded !== null) {
+    try {
+      linked = decodeDocument(encoded);
+    } catch (error) {
+      s.setStatus(
+        'error',
+        `The link's edit could not be read (${describeError(error)}); opened the sample instead.`,
+      );
+    }
+  }
+  const src = params.get('src') ?? (linked?.source.kind === 'url' ? linked.source.url : null);
+  if (src !== null) {
+    const checked = checkSourceUrl(src);
+    if ('error' in checked) {
+      s.setStatus('error', `${checked.error}; opened the sample instead.`);
+    } else {
+      try {
+        const text = await fetchClipText(checked.url);
+        const ok = await s.loadClipText(
+          text,
+          nameFromUrl(checked.url),
+          { kind: 'url', url: checked.url.href },
+          linked,
+        );
+        if (ok) return;
+        const failed = actions().session.status?.text ?? 'it could not be read';
+        await s.loadSample();
+        actions().setStatus('error', `${checked.url.href}: ${failed} — opened the sample instead.`);
+        return;
+      } catch (error) {
+        s.setStatus('error', `${describeError(error)}; opened the sample instead.`);
+      }
+    }
+  }
+  if (linked?.source.kind === 'file') {
+    const { name, sha256 } = linked.source;
+    s.expectFile(name, sha256, linked);
+    await s.loadSample();
+    actions().setStatus(
+      'info',
+      `This link edits the local file “${name}”. Open that file (Open… or drop it here) to see the edit.`,
+    );
+    return;
+  }
+  if (linked?.source.kind === 'sample') {
+    await s.loadSample(linked);
+    return;
+  }
+  await s.loadSample();
+}
+
+installTestHook(store, viewer, latency);
+void start();

@@ -1,0 +1,50 @@
+/**
+ * Every colour the editor draws with, in one place: the scene, the timeline strip and the
+ * help legend all read from here, so the legend cannot drift from what is on screen.
+ */
+export const COLORS = {
+  background: 0x1d2026,
+  gridMajor: 0x4a505c,
+  gridMinor: 0x30343c,
+  /** Unlit bone colour: the e2e test counts pixels of exactly this colour. */
+  bone: 0xe8d5b7,
+  joint: 0xf4f1ea,
+  /** Ankle, toe and toe End Site of both legs. */
+  foot: 0xff4fa3,
+  ghost: 0x9d8cff,
+  originalPath: 0x8d99ae,
+  editedPath: 0x3ddc97,
+  editedCurve: 0xb8f5d9,
+  handle: 0x4dabf7,
+  handleHover: 0xffffff,
+  handleDrag: 0xffc857,
+  originalFootprint: 0x8d99ae,
+  editedFootprint: 0x3ddc97,
+  deleted: 0xff5d73,
+  inserted: 0xc77dff,
+  cycleGeneral: 0x5c7cfa,
+  cycleSpecial: 0xffa94d,
+  playhead: 0xffffff,
+} as const;
+
+export type ColorName = keyof typeof COLORS;
+
+/** `#rrggbb` for CSS and the 2D canvas. */
+export function cssColor(name: ColorName): string {
+  return '#' + COLORS[name].toString(16).padStart(6, '0');
+}
+
+/** Legend rows for the help overlay: colour name and what it means. */
+export const LEGEND: readonly (readonly [ColorName, string])[] = [
+  ['bone', 'skeleton (bones)'],
+  ['foot', 'feet (ankle, toe)'],
+  ['ghost', 'compare ghost (second method)'],
+  ['originalPath', 'original root path and footprints'],
+  ['editedPath', 'edited root path and footprints'],
+  ['editedCurve', 'edited spline through the handles'],
+  ['handle', 'path handle (drag it; white when under the cursor)'],
+  ['deleted', 'deleted cycle (on the original path) / seam'],
+  ['inserted', 'inserted cycle (on the edited path)'],
+  ['cycleGeneral', 'general cycle (timeline)'],
+  ['cycleSpecial', 'special cycle, a turn above the limit (timeline)'],
+];

@@ -1,0 +1,445 @@
+/**
+ * The three.js view: renderer, camera, orbit controls, ground grid, skeleton(s) and path
+ * overlays. It knows nothing about the store: main.ts pushes state in through the set*
+ * methods and calls `invalidate()`; a frame is rendered only when something changed
+ * (react-three-fiber's "demand" frameloop).
+ */
+import * as THREE from 'three';
+import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+import type { Analysis } from '../../core/analysis/types';
+import type { EditResult } from '../../core/edit/types';
+import type { FootJoints } from '../../core/gait/types';
+import type { Motion } from '../../core/motion/types';
+import { COLORS } from './colors';
+import { plantedFrames } from './footprints';
+import { FramePositions } from './framePositions';
+import { PathView, type FootprintPlacement } from './pathView';
+import { SkeletonView } from './skeletonView';
+
+const _v = new THREE.Vector3();
+const _w = new THREE.Vector3();
+const _ndc = new THREE.Vector2();
+const _plane = new THREE.Plane(new THREE.Vector3(0, 1, 0), 0);
+const _ray = new THREE.Raycaster();
+const _box = new THREE.Box3();
+
+export interface ScreenPoint {
+  x: number;
+  y: number;
+}
+
+/** Node index (into FramePositions' buffer) of a foot's ankle and its toe or toe End Site. */
+function footNodes(foot: FootJoints, jointCount: number): [number, number] {
+  const toe = foot.toe >= 0 ? foot.toe : foot.toeEnd >= 0 ? jointCount + foot.toeEnd : foot.ankle;
+  return [foot.ankle, toe];
+}
+
+function placement(ax: number, az: number, tx: number, tz: number): FootprintPlacement {
+  const dx = tx - ax;
+  const dz = tz - az;
+  const len = Math.hypot(dx, dz);
+  return { x: ax + dx * 0.4, z: az + dz * 0.4, yaw: Math.atan2(dx, dz), length: len * 1.5 };
+}
+
+export class Viewer {
+  readonly canvas: HTMLCanvasElement;
+  readonly renderer: THREE.WebGLRenderer;
+  readonly camera: THREE.PerspectiveCamera;
+  readonly controls: OrbitControls;
+  private readonly scene = new THREE.Scene();
+  private readonly container: HTMLElement;
+  private grid: THREE.GridHelper | null = null;
+  private readonly path = new PathView();
+  private skeleton: SkeletonView | null = null;
+  private ghost: SkeletonView | null = null;
+  private sourceMotion: Motion | null = null;
+  private outputFrames: FramePositions | null = null;
+  private compareFrames: FramePositions | null = null;
+  private groundY = 0;
+  private legLength = 1;
+  private frame = 0;
+  private follow = false;
+  private readonly followAnchor = new THREE.Vector3();
+  private followValid = false;
+  private frameRequested = false;
+  private readonly afterRender: ((time: number) => void)[] = [];
+  /** Frames rendered since start (tests and the benchmark read it). */
+  renderCount = 0;
+
+  constructor(container: HTMLElement) {
+    this.container = container;
+    this.renderer = new THREE.WebGLRenderer({
+      antialias: true,
+      powerPreference: 'high-performance',
+    });
+    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
+    this.renderer.setClearColor(COLORS.background);
+    this.canvas = this.renderer.domElement;
+    this.canvas.dataset.testid = 'viewport';
+    container.appendChild(this.canvas);
+    this.camera = new THREE.PerspectiveCamera(45, 1, 0.1, 10000);
+    this.camera.position.set(40, 30, 60);
+    this.controls = new OrbitControls(this.camera, this.canvas);
+    this.controls.enableDamping = false;
+    this.controls.addEventListener('change', () => this.invalidate());
+
+    this.scene.add(new THREE.HemisphereLight(0xffffff, 0x404050, 2.2));
+    const sun = new THREE.DirectionalLight(0xffffff, 1.6);
+    sun.position.set(0.5, 1, 0.8);
+    this.scene.add(sun);
+    this.scene.add(this.path.group);
+
+    new ResizeObserver(() => this.resize()).observe(container);
+    this.resize();
+  }
+
+  /** Schedules one render on the next animation frame (coalesced). */
+  invalidate(): void {
+    if (this.frameRequested) return;
+    this.frameRequested = true;
+    requestAnimationFrame((time) => {
+      this.frameRequested = false;
+      this.render(time);
+    });
+  }
+
+  /** Renders now (also used by the test hook before reading pixels). */
+  render(time = performance.now()): void {
+    this.renderer.render(this.scene, this.camera);
+    this.renderCount++;
+    for (const callback of this.afterRender) callback(time);
+  }
+
+  onAfterRender(callback: (time: number) => void): void {
+    this.afterRender.push(callback);
+  }
+
+  private resize(): void {
+    const width = Math.max(1, this.container.clientWidth);
+    const height = Math.max(1, this.container.clientHeight);
+    this.renderer.setSize(width, height, true);
+    this.camera.aspect = width / height;
+    this.camera.updateProjectionMatrix();
+    this.invalidate();
+  }
+
+  /** A new source clip: skeleton, grid, original path and prints; frames the whole path. */
+  setClip(motion: Motion, analysis: Analysis | null): void {
+    this.skeleton?.dispose();
+    this.ghost?.dispose();
+    if (this.skeleton) this.scene.remove(this.skeleton.group);
+    if (this.ghost) this.scene.remove(this.ghost.group);
+    this.sourceMotion = motion;
+    this.legLength =
+      analysis && analysis.legLength > 0 ? analysis.legLength : this.estimateSize(motion);
+    this.groundY = analysis?.contacts?.groundY ?? 0;
+    const J = motion.skeleton.joints.length;
+    const feetNodes = new Set<number>();
+    if (analysis?.feet) {
+      for (const foot of [analysis.feet.left, analysis.feet.right]) {
+        feetNodes.add(foot.ankle);
+        if (foot.toe >= 0) feetNodes.add(foot.toe);
+        if (foot.toeEnd >= 0) feetNodes.add(J + foot.toeEnd);
+      }
+    }
+    const style = { jointRadius: this.legLength * 0.035, boneRadius: this.legLength * 0.016 };
+    this.skeleton = new SkeletonView(motion.skeleton, feetNodes, { ...style, ghost: false });
+    this.ghost = new SkeletonView(motion.skeleton, feetNodes, { ...style, ghost: true });
+    this.ghost.group.visible = false;
+    this.scene.add(this.skeleton.group, this.ghost.group);
+    this.path.setStyle({ groundY: this.groundY, legLength: this.legLength });
+    this.outputFrames = new FramePositions(motion);
+    this.compareFrames = null;
+    this.setAnalysis(analysis);
+    this.followValid = false;
+    this.frameAll();
+  }
+
+  /** Size guess for a clip without analysis: the span of frame 0. */
+  private estimateSize(motion: Motion): number {
+    const p = new FramePositions(motion).evaluate(0);
+    _box.makeEmpty();
+    for (let i = 0; i < p.length; i += 3) _box.expandByPoint(_v.set(p[i], p[i + 1], p[i + 2]));
+    return Math.max(1e-3, (_box.max.y - _box.min.y) * 0.5);
+  }
+
+  /** The analysis of the source: original path, grid, original footprints. */
+  setAnalysis(analysis: Analysis | null): void {
+    this.analysis = analysis;
+    if (analysis === null || this.sourceMotion === null) {
+      this.path.setOriginalPath([], 0);
+      return;
+    }
+    const points = analysis.path.points;
+    this.path.setOriginalPath(points, points.length / 2);
+    this.rebuildGrid(points);
+    this.originalPrints = [];
+    if (analysis.feet && analysis.contacts) {
+      const fp = analysis.footPositions;
+      const F = analysis.motion.frameCount;
+      const sides = [analysis.contacts.left, analysis.contacts.right];
+      for (let s = 0; s < 2; s++) {
+        for (const f of plantedFrames(sides[s].intervals, null, F)) {
+          const a = (f * 4 + s * 2) * 3;
+          const t = (f * 4 + s * 2 + 1) * 3;
+          this.originalPrints.push(placement(fp[a], fp[a + 2], fp[t], fp[t + 2]));
+        }
+      }
+    }
+    this.path.setFootprints(this.originalPrints, this.editedPrints);
+  }
+
+  private analysis: Analysis | null = null;
+  private originalPrints: FootprintPlacement[] = [];
+  private editedPrints: FootprintPlacement[] = [];
+
+  private rebuildGrid(points: ArrayLike<number>): void {
+    if (this.grid) {
+      this.scene.remove(this.grid);
+      this.grid.geometry.dispose();
+      (this.grid.material as THREE.Material).dispose();
+    }
+    let minX = Infinity,
+      maxX = -Infinity,
+      minZ = Infinity,
+      maxZ = -Infinity;
+    for (let i = 0; i < points.length; i += 2) {
+      minX = Math.min(minX, points[i]);
+      maxX = Math.max(maxX, points[i]);
+      minZ = Math.min(minZ, points[i + 1]);
+      maxZ = Math.max(maxZ, points[i + 1]);
+    }
+    if (!Number.isFinite(minX)) minX = maxX = minZ = maxZ = 0;
+    const cmPerUnit =
+      this.analysis?.cmPerUnit && this.analysis.cmPerUnit > 0 ? this.analysis.cmPerUnit : 100;
+    const cell = 100 / cmPerUnit; // one metre
+    const span = Math.max(maxX - minX, maxZ - minZ) + this.legLength * 8;
+    const divisions = Math.min(400, Math.max(4, Math.ceil(span / cell)));
+    this.grid = new THREE.GridHelper(
+      divisions * cell,
+      divisions,
+      COLORS.gridMajor,
+      COLORS.gridMinor,
+    );
+    this.grid.position.set(
+      Math.round((minX + maxX) / 2 / cell) * cell,
+      this.groundY - this.legLength * 0.002,
+      Math.round((minZ + maxZ) / 2 / cell) * cell,
+    );
+    this.scene.add(this.grid);
+  }
+
+  /** The edited result (and optional compare result as a ghost). */
+  setResult(result: EditResult | null, compare: EditResult | null): void {
+    const analysis = this.analysis;
+    if (result === null || analysis === null) {
+      this.path.setEditedPath(null, 0, null, 0);
+      this.path.setSplices([], [], null, []);
+      this.editedPrints = [];
+      this.path.setFootprints(this.originalPrints, this.editedPrints);
+      if (this.sourceMotion) this.outputFrames = new FramePositions(this.sourceMotion);
+      this.setCompare(null);
+      return;
+    }
+    this.outputFrames = new FramePositions(result.motion);
+    const rootPath = result.rootPath;
+    this.path.setEditedPath(
+      rootPath,
+      rootPath.length / 2,
+      result.editedCurve,
+      result.editedCurve.length / 2,
+    );
+    const deleted: [number, number][] = [];
+    const inserted: [number, number][] = [];
+    for (const splice of result.report.splices) {
+      if (splice.kind === 'deleted') deleted.push([splice.sourceStart, splice.sourceEnd]);
+      else
+        inserted.push([
+          splice.outputFrame,
+          splice.outputFrame + (splice.sourceEnd - splice.sourceStart),
+        ]);
+    }
+    this.path.setSplices(analysis.path.points, deleted, rootPath, inserted);
+    this.editedPrints = [];
+    if (analysis.feet && analysis.contacts) {
+      const probe = new FramePositions(result.motion);
+      const J = result.motion.skeleton.joints.length;
+      const feet = [analysis.feet.left, analysis.feet.right];
+      const sides = [analysis.contacts.left, analysis.contacts.right];
+      const map = result.report.frameMap;
+      for (let s = 0; s < 2; s++) {
+        const [ankle, toe] = footNodes(feet[s], J);
+        for (const f of plantedFrames(sides[s].intervals, map, result.motion.frameCount)) {
+          const p = probe.evaluate(f);
+          this.editedPrints.push(
+            placement(p[ankle * 3], p[ankle * 3 + 2], p[toe * 3], p[toe * 3 + 2]),
+          );
+        }
+      }
+    }
+    this.path.setFootprints(this.originalPrints, this.editedPrints);
+    this.setCompare(compare);
+  }
+
+  private setCompare(compare: EditResult | null): void {
+    this.compareFrames = compare ? new FramePositions(compare.motion) : null;
+    if (this.ghost) this.ghost.group.visible = compare !== null;
+    this.path.setComparePath(
+      compare ? compare.rootPath : null,
+      compare ? compare.rootPath.length / 2 : 0,
+    );
+  }
+
+  setHandles(
+    handles: ArrayLike<number> | null,
+    original: ArrayLike<number> | null,
+    hover: number,
+    dragged: number,
+  ): void {
+    this.path.setHandles(handles, original, hover, dragged);
+  }
+
+  /** Shows output frame `frame` (and the ghost at the same fraction of its own clip). */
+  setFrame(frame: number): void {
+    this.frame = frame;
+    const frames = this.outputFrames;
+    if (!frames || !this.skeleton) return;
+    const positions = frames.evaluate(frame);
+    this.skeleton.setPose(positions);
+    if (this.compareFrames && this.ghost) {
+      const n = frames.frameCount;
+      const m = this.compareFrames.frameCount;
+      const g = n > 1 ? Math.round((frame * (m - 1)) / (n - 1)) : 0;
+      this.ghost.setPose(this.compareFrames.evaluate(g));
+    }
+    if (this.follow) this.followCharacter(positions);
+  }
+
+  setFollow(on: boolean): void {
+    this.follow = on;
+    this.followValid = false;
+    if (on && this.outputFrames) this.followCharacter(this.outputFrames.evaluate(this.frame));
+  }
+
+  /** Moves camera and target by the root's horizontal travel since the last frame. */
+  private followCharacter(positions: Float64Array): void {
+    const root = this.analysis?.motionRoot ?? 0;
+    _v.set(positions[root * 3], this.groundY, positions[root * 3 + 2]);
+    if (this.followValid) {
+      _w.subVectors(_v, this.followAnchor);
+      this.camera.position.add(_w);
+      this.controls.target.add(_w);
+      this.controls.update();
+    }
+    this.followAnchor.copy(_v);
+    this.followValid = true;
+  }
+
+  /** Puts the character in the middle of the view at a comfortable distance. */
+  frameCharacter(): void {
+    if (!this.outputFrames) return;
+    const p = this.outputFrames.evaluate(this.frame);
+    _box.makeEmpty();
+    for (let i = 0; i < p.length; i += 3) _box.expandByPoint(_v.set(p[i], p[i + 1], p[i + 2]));
+    this.fitBox(_box, 1.1);
+  }
+
+  /** The whole original path plus the character. */
+  frameAll(): void {
+    _box.makeEmpty();
+    const points = this.analysis?.path.points;
+    if (points) {
+      for (let i = 0; i < points.length; i += 2)
+        _box.expandByPoint(_v.set(points[i], this.groundY, points[i + 1]));
+    }
+    if (this.outputFrames) {
+      const p = this.outputFrames.evaluate(this.frame);
+      for (let i = 0; i < p.length; i += 3) _box.expandByPoint(_v.set(p[i], p[i + 1], p[i + 2]));
+    }
+    if (!_box.isEmpty()) this.fitBox(_box, 0.85);
+  }
+
+  private fitBox(box: THREE.Box3, margin: number): void {
+    const center = box.getCenter(new THREE.Vector3());
+    const radius = Math.max(box.getSize(new THREE.Vector3()).length() / 2, this.legLength);
+    const fov = (this.camera.fov * Math.PI) / 180;
+    const distance = (radius / Math.sin(fov / 2)) * margin;
+    // View from the front-right and above, looking down ~35°.
+    const dir = new THREE.Vector3(0.55, 0.62, 0.85).normalize();
+    this.controls.target.copy(center);
+    this.camera.position.copy(center).addScaledVector(dir, distance);
+    this.camera.near = Math.max(distance / 1000, 1e-3);
+    this.camera.far = distance * 20;
+    this.camera.updateProjectionMatrix();
+    this.controls.update();
+    this.followValid = false;
+    this.invalidate();
+  }
+
+  /** CSS px of a world point relative to the canvas; null when behind the camera. */
+  projectWorld(out: ScreenPoint, point: THREE.Vector3): ScreenPoint | null {
+    _v.copy(point).project(this.camera);
+    if (_v.z > 1 || _v.z < -1) return null;
+    const rect = this.canvas.getBoundingClientRect();
+    out.x = ((_v.x + 1) / 2) * rect.width;
+    out.y = ((1 - _v.y) / 2) * rect.height;
+    return out;
+  }
+
+  /** Handle under canvas CSS px (x, y): nearest projected centre within its radius + 6 px. */
+  pickHandle(x: number, y: number): number {
+    const n = this.path.handleTotal;
+    let best = -1;
+    let bestD = Infinity;
+    const screen = { x: 0, y: 0 };
+    for (let k = 0; k < n; k++) {
+      if (!this.path.handleCenter(_w, k)) continue;
+      if (!this.projectWorld(screen, _w)) continue;
+      // On-screen radius: project a point one radius above the centre.
+      const cx = screen.x,
+        cy = screen.y;
+      _w.y += this.path.handleRadius;
+      if (!this.projectWorld(screen, _w)) continue;
+      const r = Math.hypot(screen.x - cx, screen.y - cy) + 6;
+      const d = Math.hypot(x - cx, y - cy);
+      if (d <= r && d < bestD) {
+        bestD = d;
+        best = k;
+      }
+    }
+    return best;
+  }
+
+  /** Ground-plane point (y = ground) under canvas CSS px; false when the ray misses it. */
+  groundAt(out: { x: number; z: number }, x: number, y: number): boolean {
+    const rect = this.canvas.getBoundingClientRect();
+    _ndc.set((x / rect.width) * 2 - 1, -(y / rect.height) * 2 + 1);
+    _ray.setFromCamera(_ndc, this.camera);
+    _plane.constant = -this.groundY;
+    if (_ray.ray.intersectPlane(_plane, _v) === null) return false;
+    // Reject hits near the horizon: a tiny pointer move would fling the handle away.
+    if (_v.distanceTo(this.camera.position) > this.camera.far * 0.5) return false;
+    out.x = _v.x;
+    out.z = _v.z;
+    return true;
+  }
+
+  /** Screen position (canvas CSS px) of a handle or a node of the drawn skeleton. */
+  project(kind: 'handle' | 'node', index: number): ScreenPoint | null {
+    if (kind === 'handle') {
+      if (!this.path.handleCenter(_w, index)) return null;
+      return this.projectWorld({ x: 0, y: 0 }, _w.clone());
+    }
+    if (!this.outputFrames) return null;
+    const p = this.outputFrames.evaluate(this.frame);
+    if (index < 0 || index * 3 >= p.length) return null;
+    return this.projectWorld(
+      { x: 0, y: 0 },
+      new THREE.Vector3(p[index * 3], p[index * 3 + 1], p[index * 3 + 2]),
+    );
+  }
+
+  get ground(): number {
+    return this.groundY;
+  }
+}

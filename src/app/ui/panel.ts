@@ -1,0 +1,120 @@
+/**
+ * The lil-gui panel: method, compare ghost, handles N, tension and the analysis parameters.
+ * Each finished change is one store action (one undo step); the panel re-reads the document
+ * after undo/redo so it always shows what the edit really uses.
+ */
+import GUI, { type Controller } from 'lil-gui';
+import type { EditDocument, Method } from '../../core/doc/types';
+import { METHODS } from '../../core/doc/types';
+import type { AnalysisParams } from '../../core/gait/types';
+import type { Preferences } from '../state/types';
+
+export interface PanelActions {
+  setMethod(method: Method): void;
+  setCompare(method: Method | null): void;
+  setParams(partial: Partial<AnalysisParams>): void;
+}
+
+interface Model {
+  method: Method;
+  compare: string;
+  controls: number;
+  tension: number;
+  contactHeight: number;
+  contactSpeed: number;
+  lambdaAuto: boolean;
+  lambda: number;
+  turnLimitDeg: number;
+  slopeWindow: number;
+}
+
+export class ParamPanel {
+  private readonly gui: GUI;
+  private readonly model: Model;
+  private readonly controllers: Controller[] = [];
+  private lambdaController: Controller;
+  private lastDoc: EditDocument | null = null;
+  private lastCompare: Method | null | undefined;
+  /** Measured λ of the clip, used as the starting value when λ is switched to fixed. */
+  measuredLambda: number | null = null;
+
+  constructor(container: HTMLElement, actions: PanelActions) {
+    this.gui = new GUI({ container, title: 'Edit', width: 290 });
+    this.gui.domElement.dataset.testid = 'gui';
+    this.model = {
+      method: 'footpath',
+      compare: 'none',
+      controls: 4,
+      tension: 0,
+      contactHeight: 0.06,
+      contactSpeed: 0.6,
+      lambdaAuto: true,
+      lambda: 1,
+      turnLimitDeg: 60,
+      slopeWindow: 5,
+    };
+    const m = this.model;
+    const add = (c: Controller) => {
+      this.controllers.push(c);
+      return c;
+    };
+    add(this.gui.add(m, 'method', [...METHODS]).name('method')).onChange((v: Method) =>
+      actions.setMethod(v),
+    );
+    add(this.gui.add(m, 'compare', ['none', ...METHODS]).name('compare (ghost)')).onChange(
+      (v: string) => actions.setCompare(v === 'none' ? null : (v as Method)),
+    );
+    add(this.gui.add(m, 'controls', 4, 16, 1).name('handles N')).onFinishChange((v: number) =>
+      actions.setParams({ controls: Math.round(v) }),
+    );
+    add(this.gui.add(m, 'tension', -0.5, 0.9, 0.05).name('tension')).onFinishChange((v: number) =>
+      actions.setParams({ tension: v }),
+    );
+    const analysis = this.gui.addFolder('Analysis');
+    add(
+      analysis.add(m, 'contactHeight', 0.01, 0.25, 0.005).name('contact height ×leg'),
+    ).onFinishChange((v: number) => actions.setParams({ contactHeight: v }));
+    add(analysis.add(m, 'contactSpeed', 0.05, 3, 0.05).name('contact speed leg/s')).onFinishChange(
+      (v: number) => actions.setParams({ contactSpeed: v }),
+    );
+    add(analysis.add(m, 'lambdaAuto').name('λ auto')).onChange((auto: boolean) =>
+      actions.setParams({ lambda: auto ? null : m.lambda }),
+    );
+    this.lambdaController = add(
+      analysis.add(m, 'lambda', 0.01, 1000).name('λ fixed (units)'),
+    ).onFinishChange((v: number) => {
+      if (!m.lambdaAuto && v > 0) actions.setParams({ lambda: v });
+    });
+    add(analysis.add(m, 'turnLimitDeg', 10, 120, 1).name('turn limit °')).onFinishChange(
+      (v: number) => actions.setParams({ turnLimitDeg: v }),
+    );
+    add(analysis.add(m, 'slopeWindow', 5, 10, 1).name('slope window m')).onFinishChange(
+      (v: number) => actions.setParams({ slopeWindow: Math.round(v) }),
+    );
+  }
+
+  /** Mirrors the document and preferences into the controls (after undo, load, links). */
+  sync(doc: EditDocument, prefs: Preferences, enabled: boolean): void {
+    if (doc === this.lastDoc && prefs.compare === this.lastCompare) return;
+    this.lastDoc = doc;
+    this.lastCompare = prefs.compare;
+    const m = this.model;
+    const p = doc.params;
+    m.method = doc.method;
+    m.compare = prefs.compare ?? 'none';
+    m.controls = p.controls;
+    m.tension = p.tension;
+    m.contactHeight = p.contactHeight;
+    m.contactSpeed = p.contactSpeed;
+    m.lambdaAuto = p.lambda === null;
+    if (p.lambda !== null) m.lambda = p.lambda;
+    else if (this.measuredLambda !== null) m.lambda = Number(this.measuredLambda.toFixed(2));
+    m.turnLimitDeg = p.turnLimitDeg;
+    m.slopeWindow = p.slopeWindow;
+    for (const c of this.controllers) {
+      c.updateDisplay();
+      c.enable(enabled);
+    }
+    this.lambdaController.enable(enabled && !m.lambdaAuto);
+  }
+}

@@ -1,0 +1,164 @@
+/**
+ * The timeline strip: two rows on a 2D canvas.
+ *   top    — the SOURCE clip: its motion cycles (general / special), deleted runs in red,
+ *            a tick at the source frame being shown;
+ *   bottom — the OUTPUT clip: each column coloured by the cycle of its source frame
+ *            (report.frameMap), inserted runs in violet, seams of deletions as red ticks,
+ *            and the playhead.
+ * The static part is drawn once per result into an offscreen canvas; a playhead move only
+ * blits it and draws two lines. Pointer down / drag scrubs.
+ */
+import type { Analysis } from '../../core/analysis/types';
+import type { Cycle } from '../../core/gait/types';
+import type { EditResult } from '../../core/edit/types';
+import { cssColor } from '../scene/colors';
+
+function cycleAt(cycles: readonly Cycle[], frame: number): Cycle | null {
+  let lo = 0;
+  let hi = cycles.length - 1;
+  while (lo <= hi) {
+    const mid = (lo + hi) >> 1;
+    const c = cycles[mid];
+    if (frame < c.start) hi = mid - 1;
+    else if (frame >= c.end) lo = mid + 1;
+    else return c;
+  }
+  return null;
+}
+
+export class Timeline {
+  private readonly canvas: HTMLCanvasElement;
+  private readonly cache = document.createElement('canvas');
+  private analysis: Analysis | null = null;
+  private result: EditResult | null = null;
+  private framesOut = 0;
+  private framesIn = 0;
+  private dirty = true;
+  private scrubbing = -1;
+
+  constructor(canvas: HTMLCanvasElement, onScrub: (frame: number) => void) {
+    this.canvas = canvas;
+    const toFrame = (clientX: number): number => {
+      const rect = canvas.getBoundingClientRect();
+      const t = Math.max(0, Math.min(1, (clientX - rect.left) / Math.max(1, rect.width)));
+      return Math.round(t * Math.max(0, this.framesOut - 1));
+    };
+    canvas.addEventListener('pointerdown', (e) => {
+      if (this.framesOut === 0) return;
+      this.scrubbing = e.pointerId;
+      canvas.setPointerCapture(e.pointerId);
+      onScrub(toFrame(e.clientX));
+    });
+    canvas.addEventListener('pointermove', (e) => {
+      if (e.pointerId === this.scrubbing) onScrub(toFrame(e.clientX));
+    });
+    const stop = (e: PointerEvent) => {
+      if (e.pointerId === this.scrubbing) this.scrubbing = -1;
+    };
+    canvas.addEventListener('pointerup', stop);
+    canvas.addEventListener('pointercancel', stop);
+    new ResizeObserver(() => {
+      this.dirty = true;
+      this.draw(this.lastPlayhead, this.lastSource);
+    }).observe(canvas);
+  }
+
+  setData(analysis: Analysis | null, result: EditResult | null, framesIn: number): void {
+    if (analysis === this.analysis && result === this.result && framesIn === this.framesIn) return;
+    this.analysis = analysis;
+    this.result = result;
+    this.framesIn = framesIn;
+    this.framesOut = result ? result.report.framesOut : framesIn;
+    this.dirty = true;
+  }
+
+  private lastPlayhead = 0;
+  private lastSource = 0;
+
+  draw(playhead: number, sourceFrame: number): void {
+    this.lastPlayhead = playhead;
+    this.lastSource = sourceFrame;
+    const dpr = Math.min(window.devicePixelRatio || 1, 2);
+    const width = Math.max(1, Math.round(this.canvas.clientWidth * dpr));
+    const height = Math.max(1, Math.round(this.canvas.clientHeight * dpr));
+    if (this.canvas.width !== width || this.canvas.height !== height) {
+      this.canvas.width = width;
+      this.canvas.height = height;
+      this.dirty = true;
+    }
+    if (this.dirty) this.drawStatic(width, height);
+    const ctx = this.canvas.getContext('2d');
+    if (!ctx) return;
+    ctx.clearRect(0, 0, width, height);
+    ctx.drawImage(this.cache, 0, 0);
+    const half = height / 2;
+    ctx.fillStyle = cssColor('playhead');
+    if (this.framesIn > 1) {
+      const xs = (sourceFrame / (this.framesIn - 1)) * (width - 1);
+      ctx.fillRect(Math.round(xs) - 1, 0, 2 * dpr, half - dpr);
+    }
+    if (this.framesOut > 1) {
+      const xo = (playhead / (this.framesOut - 1)) * (width - 1);
+      ctx.fillRect(Math.round(xo) - 1, half, 2 * dpr, half);
+    }
+  }
+
+  private drawStatic(width: number, height: number): void {
+    this.dirty = false;
+    this.cache.width = width;
+    this.cache.height = height;
+    const ctx = this.cache.getContext('2d');
+    if (!ctx) return;
+    const half = height / 2;
+    const gap = Math.max(1, Math.round(height * 0.06));
+    ctx.fillStyle = '#15171b';
+    ctx.fillRect(0, 0, width, height);
+    const cycles = this.analysis?.cycles ?? [];
+    const general = cssColor('cycleGeneral');
+    const special = cssColor('cycleSpecial');
+    const nIn = this.framesIn;
+    // Source row: cycles, alternating shade so neighbours are told apart.
+    for (let x = 0; x < width && nIn > 0; x++) {
+      const f = Math.round((x / Math.max(1, width - 1)) * (nIn - 1));
+      const c = cycleAt(cycles, f);
+      if (!c) continue;
+      ctx.fillStyle = c.general ? general : special;
+      ctx.globalAlpha = cycles.indexOf(c) % 2 === 0 ? 1 : 0.7;
+      ctx.fillRect(x, 0, 1, half - gap);
+    }
+    ctx.globalAlpha = 1;
+    const result = this.result;
+    if (result) {
+      const map = result.report.frameMap;
+      const nOut = result.report.framesOut;
+      for (let x = 0; x < width && nOut > 0; x++) {
+        const f = Math.round((x / Math.max(1, width - 1)) * (nOut - 1));
+        const c = cycleAt(cycles, map[f] ?? f);
+        if (!c) continue;
+        ctx.fillStyle = c.general ? general : special;
+        ctx.globalAlpha = cycles.indexOf(c) % 2 === 0 ? 1 : 0.7;
+        ctx.fillRect(x, half, 1, half);
+      }
+      ctx.globalAlpha = 1;
+      for (const s of result.report.splices) {
+        const len = s.sourceEnd - s.sourceStart;
+        if (s.kind === 'deleted') {
+          ctx.fillStyle = cssColor('deleted');
+          if (nIn > 1) {
+            const x0 = (s.sourceStart / (nIn - 1)) * width;
+            ctx.fillRect(x0, 0, Math.max(2, (len / (nIn - 1)) * width), half - gap);
+          }
+          if (nOut > 1) ctx.fillRect((s.outputFrame / (nOut - 1)) * width - 1, half, 3, half);
+        } else if (nOut > 1) {
+          ctx.fillStyle = cssColor('inserted');
+          ctx.fillRect(
+            (s.outputFrame / (nOut - 1)) * width,
+            half,
+            Math.max(2, (len / (nOut - 1)) * width),
+            half,
+          );
+        }
+      }
+    }
+  }
+}
