@@ -9,8 +9,12 @@
  *    clip (the ankle joint rests higher than the toe joint), guarded so that a foot held up
  *    for the whole clip is judged against the other foot's level. `groundY` is the lowest
  *    rest level.
- * 2. Height AND horizontal speed, both scaled by leg length (H = contactHeight·leg,
- *    V = contactSpeed·leg per second): a point is planted when it is low and still.
+ * 2. Height AND speed, both scaled by leg length (H = contactHeight·leg, V = contactSpeed·leg
+ *    per second): a point is planted when it is low and still. Still is judged one-sided, so
+ *    the boundaries land on the right frame: a touch-down is the first frame from which the
+ *    point stays put (forward difference), a lift-off the first frame it has moved to
+ *    (backward difference). Speed is horizontal plus vertical: a toe 2 cm up and dropping
+ *    fast is not planted yet.
  * 3. Hysteresis: a point enters contact under (H, V) and leaves it only above
  *    (EXIT_FACTOR·H, EXIT_FACTOR·V), so jitter around a threshold does not chatter.
  * 4. Gaps shorter than MIN_GAP_S are filled, then contacts shorter than MIN_CONTACT_S dropped.
@@ -39,7 +43,7 @@ export const MIN_CONTACT_S = 0.05;
 export const GROUND_PERCENTILE = 0.05;
 /** A floor velocity below this (leg lengths per second) is taken as a still floor. */
 export const BELT_MIN_SPEED = 0.2;
-/** Half-width of the speed estimate in seconds (central difference over ±this, at least 1 frame). */
+/** Span of the one-sided speed estimate in seconds (at least 1 frame). */
 export const SPEED_HALF_WINDOW_S = 1 / 120;
 
 export interface ContactOptions {
@@ -254,21 +258,19 @@ function pointContacts(
   for (let f = first; f < frameCount; f++) {
     const i = (f * POINTS + k) * 3;
     const height = footPositions[i + 1] - level;
-    const speed = horizontalSpeed(
-      footPositions,
-      frameCount,
-      first,
-      k,
-      f,
-      frameTime,
-      halfWindow,
-      belt,
-    );
     if (start < 0) {
+      // touch-down: the first frame from which the point stays low and still
+      const ahead = Math.min(frameCount - 1, f + halfWindow);
+      const speed = pointSpeed(footPositions, k, f, ahead, frameTime, belt);
       if (height <= heightOn && speed <= speedOn) start = f;
-    } else if (height > heightOff || speed > speedOff) {
-      out.push([start, f]);
-      start = -1;
+    } else {
+      // lift-off: the first frame the point has risen or moved away to
+      const behind = Math.max(first, f - halfWindow);
+      const speed = pointSpeed(footPositions, k, behind, f, frameTime, belt);
+      if (height > heightOff || speed > speedOff) {
+        out.push([start, f]);
+        start = -1;
+      }
     }
   }
   if (start >= 0) out.push([start, frameCount]);
@@ -276,28 +278,26 @@ function pointContacts(
 }
 
 /**
- * Horizontal (x, z) speed of foot point k at frame f relative to the floor velocity `belt`:
- * central difference over ±halfWindow.
+ * Speed of foot point k between frames a < b relative to the floor (which moves by `belt`
+ * horizontally): horizontal and vertical, since a point dropping onto the floor or rising
+ * off it is not planted. 0 when a = b.
  */
-export function horizontalSpeed(
+export function pointSpeed(
   footPositions: Float64Array,
-  frameCount: number,
-  first: number,
   k: number,
-  f: number,
+  a: number,
+  b: number,
   frameTime: number,
-  halfWindow: number,
   belt: ArrayLike<number> = [0, 0],
 ): number {
-  const a = Math.max(first, f - halfWindow);
-  const b = Math.min(frameCount - 1, f + halfWindow);
   if (b <= a) return 0;
   const ia = (a * POINTS + k) * 3;
   const ib = (b * POINTS + k) * 3;
   const dt = (b - a) * frameTime;
   const vx = (footPositions[ib] - footPositions[ia]) / dt - belt[0];
+  const vy = (footPositions[ib + 1] - footPositions[ia + 1]) / dt;
   const vz = (footPositions[ib + 2] - footPositions[ia + 2]) / dt - belt[1];
-  return Math.hypot(vx, vz);
+  return Math.hypot(vx, vy, vz);
 }
 
 /** Merges intervals separated by fewer than `minGap` frames. Input sorted, disjoint. */

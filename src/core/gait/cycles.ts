@@ -9,14 +9,21 @@
  * The exact rule (the paper gives only the event order; this makes it precise):
  * - a is a left lift-off; b the first left touch-down after a; c the first right lift-off
  *   after a; d the first right touch-down after c.
- * - Support must alternate: the right swing [c, d) may not lie inside the left swing
- *   (d > b), and the left foot may not complete another swing inside the right one (its next
- *   touch-down after b is after d). A hop on one foot breaks this: the hopping foot lifts and
- *   lands while the other foot is up, so no cycle is built across it.
+ * - Support must alternate:
+ *   - the right foot is on the ground at the middle frame of the left swing [a, b), and the
+ *     left foot at the middle of the right swing [c, d) (walking: the other foot stands all
+ *     swing long; running: its stance is centred on the swing) — a two-foot jump, where both
+ *     feet are up together, is not a cycle;
+ *   - the right swing may not lie inside the left swing (d > b), and the left foot may not
+ *     complete another swing inside the right one (its next touch-down after b is after d) —
+ *     a hop on one foot (it lifts and lands again while the other foot is up) is not a cycle.
  * - c may come before b (running: the right foot leaves the ground before the left lands, a
  *   flight phase) or after it (walking: double support).
  * - The cycle lasts at most MAX_CYCLE_S (a step, a long stand, then a step is not a cycle).
- * - Cycles do not overlap: the next one starts at a left lift-off at or after d.
+ * - Each left stride opens at most one cycle: the next candidate lift-off comes after the left
+ *   landing b. In a walk that is after d, so cycles are disjoint; in a run the next left
+ *   lift-off precedes the right landing d (flight), so consecutive run cycles overlap by the
+ *   flight phase — whoever deletes cycles must pick disjoint ones.
  *
  * General vs special: at each landing (b, d) the heading is compared with the heading at the
  * lift that opened that half-cycle (a, c); the cycle is general when both changes are
@@ -64,7 +71,7 @@ export function findCycles(
   const cycles: Cycle[] = [];
   let earliest = -1;
   for (const a of leftLift) {
-    if (a < earliest) continue;
+    if (a <= earliest) continue;
     const b = firstAfter(leftLand, a);
     const c = firstAfter(rightLift, a);
     if (b < 0 || c < 0) break;
@@ -74,6 +81,9 @@ export function findCycles(
     const leftNext = firstAfter(leftLand, b);
     if (leftNext >= 0 && leftNext <= d) continue; // the left foot hopped during the right swing
     if (d - a > maxFrames) continue;
+    const midLeft = Math.floor((a + b) / 2);
+    const midRight = Math.floor((c + d) / 2);
+    if (!onGround(events, 'right', midLeft) || !onGround(events, 'left', midRight)) continue; // a jump
     const left = halfCycle('left', a, b, heading);
     const right = halfCycle('right', c, d, heading);
     const turnDeg =
@@ -86,9 +96,27 @@ export function findCycles(
       turnDeg,
       halves: [left, right],
     });
-    earliest = d;
+    earliest = b;
   }
   return cycles;
+}
+
+/**
+ * True when the foot on `side` is on the ground at `frame`: its last event at or before the
+ * frame is a touch-down, or (no event yet) its first event is a lift-off.
+ */
+export function onGround(
+  events: readonly GaitEvent[],
+  side: GaitEvent['side'],
+  frame: number,
+): boolean {
+  let last: GaitEvent | null = null;
+  for (const e of events) {
+    if (e.side !== side) continue;
+    if (e.frame > frame) return last ? last.kind === 'touchDown' : e.kind === 'liftOff';
+    last = e;
+  }
+  return last !== null && last.kind === 'touchDown';
 }
 
 function halfCycle(

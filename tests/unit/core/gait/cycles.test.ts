@@ -1,5 +1,10 @@
 import { describe, expect, it } from 'vitest';
-import { angleDifference, cycleStepLength, findCycles } from '../../../../src/core/gait/cycles';
+import {
+  angleDifference,
+  cycleStepLength,
+  findCycles,
+  onGround,
+} from '../../../../src/core/gait/cycles';
 import { contactEvents, eventFrames } from '../../../../src/core/gait/events';
 import type { Contacts, Cycle, GaitEvent, Interval } from '../../../../src/core/gait/types';
 import { DEFAULT_ANALYSIS_PARAMS } from '../../../../src/core/gait/types';
@@ -100,8 +105,10 @@ describe('findCycles (paper §3.2)', () => {
       [98, 108],
     ];
     const cycles = cyclesOf(left, right, 110);
+    // one cycle per left stride; consecutive run cycles overlap by the flight phase
     expect(cycles.map((c) => [c.start, c.end])).toEqual([
       [10, 42],
+      [38, 70],
       [66, 98],
     ]);
     expect(cycles[0].halves[1].start).toBe(24);
@@ -123,6 +130,40 @@ describe('findCycles (paper §3.2)', () => {
     ];
     const cycles = cyclesOf(left, right, 240);
     expect(cycles.map((c) => [c.start, c.end])).toEqual([[20, 90]]);
+  });
+
+  it('does not count two-foot jumps as cycles', () => {
+    // both feet take off together (20/21) and land together (60/61), twice, then walk on
+    const left: Interval[] = [
+      [0, 20],
+      [60, 100],
+      [140, 200],
+    ];
+    const right: Interval[] = [
+      [0, 21],
+      [61, 101],
+      [141, 200],
+    ];
+    expect(cyclesOf(left, right, 200)).toEqual([]);
+  });
+
+  it('knows which foot is on the ground from the events alone', () => {
+    const events = contactEvents(
+      contactsOf(
+        [
+          [0, 10],
+          [30, 50],
+        ],
+        [[20, 40]],
+      ),
+      50,
+    );
+    expect(onGround(events, 'left', 5)).toBe(true);
+    expect(onGround(events, 'left', 10)).toBe(false);
+    expect(onGround(events, 'left', 30)).toBe(true);
+    expect(onGround(events, 'right', 5)).toBe(false);
+    expect(onGround(events, 'right', 39)).toBe(true);
+    expect(onGround(events, 'right', 45)).toBe(false);
   });
 
   it('does not count a left hop inside the right swing', () => {
