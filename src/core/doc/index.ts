@@ -11,7 +11,7 @@ export {
   withParams,
   withSource,
 } from './document';
-export { DOC_LIMITS, validateDocument, validateParams } from './validate';
+export { DOC_LIMITS, validateDocument, validateParams, validateSource } from './validate';
 export {
   MAX_DECODED_BYTES,
   MAX_ENCODED_CHARS,

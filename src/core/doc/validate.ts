@@ -114,7 +114,9 @@ function text(value: unknown, path: string, max: number): string {
 const SAMPLE_ID = /^[A-Za-z0-9._-]+$/;
 const SHA256_HEX = /^[0-9a-f]{64}$/;
 
-function source(value: unknown, path: string): SourceRef {
+/** A clip reference from untrusted input (links, autosave); throws DocError. */
+export function validateSource(value: unknown, path = 'source'): SourceRef {
+  if (typeof value === 'object' && value !== null) refuseForbiddenKeys(value, path);
   if (typeof value !== 'object' || value === null || Array.isArray(value)) {
     fail(path, `expected an object, got ${describe(value)}`);
   }
@@ -202,8 +204,8 @@ const MAX_NODES = 10_000;
  * field, so the error names the key rather than whatever else is wrong. Iterative (no
  * recursion on attacker-controlled depth) and bounded in size.
  */
-function refuseForbiddenKeys(root: object): void {
-  const stack: [unknown, string][] = [[root, '']];
+function refuseForbiddenKeys(root: object, basePath = ''): void {
+  const stack: [unknown, string][] = [[root, basePath]];
   let visited = 0;
   while (stack.length > 0) {
     const [value, path] = stack.pop()!;
@@ -244,7 +246,7 @@ export function validateDocument(json: unknown): EditDocument {
   const params = validateParams(r.params);
   return {
     v: DOC_VERSION,
-    source: source(r.source, 'source'),
+    source: validateSource(r.source, 'source'),
     method: method(r.method, 'method'),
     params,
     moves: moves(r.moves, params.controls),
