@@ -11,8 +11,14 @@ export interface SegmentReport {
   readonly lengthAfter: number;
   readonly cyclesDeleted: number;
   readonly cyclesInserted: number;
-  /** Root travel per frame after / before, over this segment's output frames. Ideal 1. */
+  /**
+   * Residual stride ratio: the segment's root travel after / before per SOURCE frame shown
+   * (i.e. per step of the gait; the footpath time warp keeps the travel per output frame).
+   * Ideal 1.
+   */
   readonly speedRatio: number;
+  /** Output frames / kept source frames of the segment (footpath time warp; 1 = none). */
+  readonly timeScale?: number;
   /** Which detector fired for this segment (paper §3.4): 'length', 'slope', both or none. */
   readonly detected: readonly ('length' | 'slope')[];
 }

@@ -1,0 +1,312 @@
+/**
+ * Everything the edit pipeline derives from an Analysis alone, computed once per Analysis
+ * (cached in a WeakMap) and shared by every recompute of an edit: the original editing spline,
+ * each source frame's path-relative coordinates (Gleicher 2001, design §2.1), world transforms
+ * of the motion root and the ankles, contact ids and the splice candidates of design §2.3–4.
+ */
+import type { Analysis } from '../analysis/types';
+import type { Cycle, FootJoints } from '../gait/types';
+import { channelLayout, type ChannelLayout } from '../motion/pose';
+import { jointChainPositions } from '../motion/fk';
+import { angleBetween, fromYaw, multiply } from '../math/quat';
+import type { Skeleton } from '../motion/types';
+import { buildCurve, pointAtFraction, type EditCurve } from './curve';
+
+/** A general cycle usable for deletion or insertion: splice source frames [start, end). */
+export interface SpliceCandidate {
+  readonly segment: number;
+  readonly cycle: number;
+  readonly start: number;
+  readonly end: number;
+  /** Pose mismatch of the join (lower is better): Σ squared joint angles, rad². */
+  readonly cost: number;
+  /** Fine-path root travel over [start, end), clip units. */
+  readonly travel: number;
+}
+
+export interface EditBase {
+  readonly analysis: Analysis;
+  readonly skeleton: Skeleton;
+  readonly layout: ChannelLayout;
+  readonly frames: number;
+  readonly joints: number;
+  readonly motionRoot: number;
+  /** Parent of the motion root, −1 when it is a BVH ROOT. */
+  readonly rootParent: number;
+  readonly curve: EditCurve;
+  readonly controlFrames: readonly number[];
+  /** Per segment k: source frames [segStart[k], segEnd[k]) (the last segment ends at F). */
+  readonly segStart: Int32Array;
+  readonly segEnd: Int32Array;
+  /** Per segment: fine-path arc length between its control frames, clip units. */
+  readonly segTravel: Float64Array;
+  /** F: segment of each frame; F: arc-length fraction within it (design §2.2). */
+  readonly segOf: Int32Array;
+  readonly phi: Float64Array;
+  /** F×3, i = f*3: the frame's reference on the original spline (x, z, tangent heading). */
+  readonly ref: Float64Array;
+  /** F×3 / F×4: world position and rotation of the motion root. */
+  readonly rootPos: Float64Array;
+  readonly rootRot: Float64Array;
+  /** F×3, i = f*3: root offset in the reference's tangent frame (lateral, y, along). */
+  readonly rel: Float64Array;
+  /** F×4: root world rotation with the reference heading removed, Yaw(−θ)·q. */
+  readonly relRot: Float64Array;
+  /** F×3 / F×4: world transform of the motion root's parent (only when rootParent ≥ 0). */
+  readonly parentPos: Float64Array;
+  readonly parentRot: Float64Array;
+  /** [left, right] leg chains, or null without feet. */
+  readonly legs: readonly [FootJoints, FootJoints] | null;
+  /** F×2×4, i = (f*2 + s)*4: source ankle world rotation. Empty without feet. */
+  readonly ankleRot: Float64Array;
+  /** F×2×3, i = (f*2 + s)*3: source ankle world position. Empty without feet. */
+  readonly anklePos: Float64Array;
+  /** F×2, i = f*2 + s: index of the source contact interval holding frame f, −1 in swing. */
+  readonly contactId: Int32Array;
+  /** Frames of the seam blend on each side of a splice (design §2.5: ≈ 4 at 60 fps). */
+  readonly blendHalf: number;
+  /** Frames kept clear of control frames by splices. */
+  readonly margin: number;
+  /** General, plausible cycles per segment with their best splice, cheapest first. */
+  readonly candidates: readonly (readonly SpliceCandidate[])[];
+  /** Largest per-frame local rotation change of any joint in the input, radians. */
+  readonly maxJointStep: number;
+}
+
+const cache = new WeakMap<Analysis, EditBase>();
+
+/** The EditBase of an analysis (cached per Analysis object). */
+export function editBase(analysis: Analysis): EditBase {
+  const hit = cache.get(analysis);
+  if (hit) return hit;
+  const base = buildBase(analysis);
+  cache.set(analysis, base);
+  return base;
+}
+
+const _yaw = new Float64Array(4);
+
+function buildBase(analysis: Analysis): EditBase {
+  const { motion, pose, path } = analysis;
+  const skeleton = motion.skeleton;
+  const layout = channelLayout(skeleton);
+  const F = motion.frameCount;
+  const J = skeleton.joints.length;
+  const m = analysis.motionRoot;
+  const rootParent = F > 0 ? skeleton.joints[m].parent : -1;
+  const curve = buildCurve(path.controlPoints, analysis.params.tension);
+  const cf = path.controlFrames;
+  const S = Math.max(0, cf.length - 1);
+  const segStart = new Int32Array(S);
+  const segEnd = new Int32Array(S);
+  const segTravel = new Float64Array(S);
+  const arc = path.arcLength;
+  for (let k = 0; k < S; k++) {
+    segStart[k] = cf[k];
+    segEnd[k] = k === S - 1 ? F : cf[k + 1];
+    segTravel[k] = arc[cf[k + 1]] - arc[cf[k]];
+  }
+  const segOf = new Int32Array(F);
+  const phi = new Float64Array(F);
+  const ref = new Float64Array(F * 3); // F×3, i = f*3: x, z, heading
+  for (let k = 0; k < S; k++) {
+    const a = segStart[k];
+    const last = k === S - 1;
+    const n = segEnd[k] - a;
+    for (let f = a; f < segEnd[k]; f++) {
+      segOf[f] = k;
+      phi[f] = frameFraction(arc[f] - arc[a], segTravel[k], f - a, last ? n - 1 : n);
+      pointAtFraction(ref, f * 3, curve, k, phi[f]);
+    }
+  }
+  if (S === 0) {
+    for (let f = 0; f < F; f++) {
+      ref[f * 3] = path.points[f * 2];
+      ref[f * 3 + 1] = path.points[f * 2 + 1];
+    }
+  }
+
+  const rootPos = new Float64Array(F * 3);
+  const rootRot = new Float64Array(F * 4);
+  if (F > 0) jointChainPositions(skeleton, pose, Int32Array.of(m), 0, F, rootPos, rootRot);
+  const parentPos = new Float64Array(rootParent >= 0 ? F * 3 : 0);
+  const parentRot = new Float64Array(rootParent >= 0 ? F * 4 : 0);
+  if (rootParent >= 0) {
+    jointChainPositions(skeleton, pose, Int32Array.of(rootParent), 0, F, parentPos, parentRot);
+  }
+
+  const rel = new Float64Array(F * 3); // F×3: lateral, y, along
+  const relRot = new Float64Array(F * 4);
+  for (let f = 0; f < F; f++) {
+    const h = ref[f * 3 + 2];
+    const c = Math.cos(h),
+      s = Math.sin(h);
+    const dx = rootPos[f * 3] - ref[f * 3],
+      dz = rootPos[f * 3 + 2] - ref[f * 3 + 1];
+    rel[f * 3] = dx * c - dz * s;
+    rel[f * 3 + 1] = rootPos[f * 3 + 1];
+    rel[f * 3 + 2] = dx * s + dz * c;
+    fromYaw(_yaw, 0, -h);
+    multiply(relRot, f * 4, _yaw, 0, rootRot, f * 4);
+  }
+
+  const feet = analysis.feet;
+  const legs: readonly [FootJoints, FootJoints] | null = feet ? [feet.left, feet.right] : null;
+  const ankleRot = new Float64Array(legs && F > 0 ? F * 8 : 0);
+  const anklePos = new Float64Array(legs && F > 0 ? F * 6 : 0);
+  if (legs && F > 0) {
+    const ankles = Int32Array.of(legs[0].ankle, legs[1].ankle);
+    jointChainPositions(skeleton, pose, ankles, 0, F, anklePos, ankleRot);
+  }
+  const contactId = new Int32Array(F * 2).fill(-1);
+  if (analysis.contacts) {
+    const sides = [analysis.contacts.left.intervals, analysis.contacts.right.intervals];
+    for (let s = 0; s < 2; s++) {
+      sides[s].forEach(([a, b], id) => {
+        for (let f = Math.max(0, a); f < Math.min(F, b); f++) contactId[f * 2 + s] = id;
+      });
+    }
+  }
+
+  const fps = 1 / motion.frameTime;
+  const blendHalf = Math.max(2, Math.round((4 * fps) / 60));
+  const margin = blendHalf + Math.max(1, Math.round(0.05 * fps));
+  const maxJointStep = largestJointStep(pose.lrot, F, J);
+  const base: EditBase = {
+    analysis,
+    skeleton,
+    layout,
+    frames: F,
+    joints: J,
+    motionRoot: m,
+    rootParent,
+    curve,
+    controlFrames: cf,
+    segStart,
+    segEnd,
+    segTravel,
+    segOf,
+    phi,
+    ref,
+    rootPos,
+    rootRot,
+    rel,
+    relRot,
+    parentPos,
+    parentRot,
+    legs,
+    ankleRot,
+    anklePos,
+    contactId,
+    blendHalf,
+    margin,
+    candidates: [],
+    maxJointStep,
+  };
+  return { ...base, candidates: findCandidates(base) };
+}
+
+/**
+ * Arc-length fraction of a frame within its segment (design §2.2); a segment whose root does
+ * not travel falls back to the frame-count fraction so its frames still spread along it.
+ */
+export function frameFraction(
+  travelled: number,
+  total: number,
+  index: number,
+  count: number,
+): number {
+  if (total > 0) return travelled / total;
+  return count > 0 ? index / count : 0;
+}
+
+function largestJointStep(lrot: Float64Array, F: number, J: number): number {
+  let best = 0;
+  for (let f = 1; f < F; f++) {
+    for (let j = 0; j < J; j++) {
+      const a = angleBetween(lrot, ((f - 1) * J + j) * 4, lrot, (f * J + j) * 4);
+      if (a > best) best = a;
+    }
+  }
+  return best;
+}
+
+/**
+ * Pose mismatch of joining source frame x to source frame y (x's successor replaced by y):
+ * Σ over joints below the motion root of the squared angle between frames x+1 and y, and
+ * between x and y−1 (pose and velocity), plus the root's path-relative rotation and height.
+ */
+export function joinCost(base: EditBase, x: number, y: number): number {
+  const { joints: J, motionRoot: m, rel, relRot } = base;
+  const lrot = base.analysis.pose.lrot;
+  const F = base.frames;
+  const a1 = Math.min(F - 1, x + 1),
+    b0 = Math.max(0, y - 1);
+  let cost = 0;
+  for (let j = m + 1; j < J; j++) {
+    const d1 = angleBetween(lrot, (a1 * J + j) * 4, lrot, (y * J + j) * 4);
+    const d2 = angleBetween(lrot, (x * J + j) * 4, lrot, (b0 * J + j) * 4);
+    cost += d1 * d1 + d2 * d2;
+  }
+  const r = angleBetween(relRot, a1 * 4, relRot, y * 4);
+  const scale = base.analysis.legLength > 0 ? base.analysis.legLength : 1;
+  const dy = (rel[a1 * 3 + 1] - rel[y * 3 + 1]) / scale;
+  const dl = (rel[a1 * 3] - rel[y * 3]) / scale;
+  return cost + r * r + dy * dy + dl * dl;
+}
+
+/**
+ * Splice candidates (design §2.3–4): general cycles whose λ and duration are within a factor
+ * of the clip's typical ones (so a hop or a stumble is never cut), lying inside one segment
+ * and at least `margin` frames away from its control frames. Each gets the splice [E, F):
+ * E = the cycle's left lift-off, F searched near the cycle end (the next left lift-off comes
+ * just after the right landing) for the best pose match of the join E−1 → F.
+ */
+function findCandidates(base: EditBase): SpliceCandidate[][] {
+  const { analysis, segStart, segEnd, margin, blendHalf } = base;
+  const S = segStart.length;
+  const out: SpliceCandidate[][] = [];
+  for (let k = 0; k < S; k++) out.push([]);
+  const lambda = analysis.lambda;
+  if (lambda === null || !(lambda > 0)) return out;
+  const general = analysis.cycles.filter((c) => c.general);
+  if (general.length === 0) return out;
+  const durations = general.map((c) => c.end - c.start).sort((a, b) => a - b);
+  const typical = durations[durations.length >> 1];
+  const fps = 1 / analysis.motion.frameTime;
+  const before = Math.max(1, Math.round(0.05 * fps));
+  const after = Math.max(2, Math.round(0.25 * fps));
+  const arc = analysis.path.arcLength;
+  analysis.cycles.forEach((c: Cycle, index) => {
+    if (!c.general) return;
+    if (c.lambda < 0.5 * lambda || c.lambda > 1.6 * lambda) return;
+    const dur = c.end - c.start;
+    if (dur < 0.5 * typical || dur > 1.6 * typical) return;
+    const k = base.segOf[c.start];
+    const lo = segStart[k] + margin;
+    const hi = segEnd[k] - 1 - margin; // last frame a splice may touch
+    const E = c.start;
+    if (E - 1 < lo) return;
+    let bestF = -1;
+    let bestCost = Infinity;
+    for (let f = c.end - before; f <= c.end + after; f++) {
+      if (f > hi || f - E < 2 * blendHalf + 2) continue;
+      const cost = joinCost(base, E - 1, f);
+      if (cost < bestCost) {
+        bestCost = cost;
+        bestF = f;
+      }
+    }
+    if (bestF < 0) return;
+    out[k].push({
+      segment: k,
+      cycle: index,
+      start: E,
+      end: bestF,
+      cost: bestCost,
+      travel: arc[bestF] - arc[E],
+    });
+  });
+  for (const list of out) list.sort((a, b) => a.cost - b.cost);
+  return out;
+}

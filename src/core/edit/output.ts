@@ -1,0 +1,147 @@
+/**
+ * The edited Motion from the output pose (design §3: same hierarchy, channel orders, frame
+ * time). Fast path: a frame whose pose is its source frame's copies the raw channel row, then
+ * rewrites only the joints the edit changed there (the motion root, the IK'd leg joints) —
+ * Euler conversion only where needed, so unchanged values are the input's bit for bit.
+ */
+import { DEG2RAD, RAD2DEG, quatToEuler } from '../math/euler';
+import type { ChannelLayout } from '../motion/pose';
+import type { Motion, Pose, Skeleton } from '../motion/types';
+
+/** Which joints each output frame must write from the pose. */
+export interface OutputFlags {
+  /** F': 1 when the pose of the frame is its source frame's (every joint). */
+  readonly raw: Uint8Array;
+  /** F': 1 when the motion root's local transform differs from the source frame's. */
+  readonly rootChanged: Uint8Array;
+  /** F'×2, i = o*2 + s: 1 when leg s (hip, knee, ankle) was changed by IK. */
+  readonly legChanged: Uint8Array;
+}
+
+const _near = new Float64Array(3);
+
+/**
+ * Writes joint j of output frame o from the pose (rotation channels via quatToEuler nearest to
+ * `near`, position channels from lpos) into data.
+ */
+function writeJoint(
+  skeleton: Skeleton,
+  layout: ChannelLayout,
+  pose: Pose,
+  o: number,
+  j: number,
+  data: Float64Array,
+  row: number,
+  near: Float64Array,
+  angles: Float64Array,
+): void {
+  const J = pose.jointCount;
+  const j3 = j * 3;
+  quatToEuler(angles, pose.lrot, (o * J + j) * 4, layout.order[j], near, j3, 0);
+  const joint = skeleton.joints[j];
+  if (layout.euler[j] === 1) {
+    data[row + layout.rotCol[j3]] = angles[j3] * RAD2DEG;
+    data[row + layout.rotCol[j3 + 1]] = angles[j3 + 1] * RAD2DEG;
+    data[row + layout.rotCol[j3 + 2]] = angles[j3 + 2] * RAD2DEG;
+  } else {
+    // Generic joint: write each listed rotation axis (first occurrence) from its slot.
+    const ord = layout.order[j];
+    const seen = [false, false, false];
+    for (let n = 0; n < joint.channels.length; n++) {
+      const ch = joint.channels[n];
+      if (ch < 3) continue;
+      const col = row + joint.channelStart + n;
+      if (seen[ch - 3]) {
+        data[col] = 0;
+        continue;
+      }
+      seen[ch - 3] = true;
+      data[col] = angles[j3 + ord.indexOf('XYZ'[ch - 3])] * RAD2DEG;
+    }
+  }
+  const p = (o * J + j) * 3;
+  const cx = layout.posCol[j3],
+    cy = layout.posCol[j3 + 1],
+    cz = layout.posCol[j3 + 2];
+  if (cx >= 0) data[row + cx] = pose.lpos[p];
+  if (cy >= 0) data[row + cy] = pose.lpos[p + 1];
+  if (cz >= 0) data[row + cz] = pose.lpos[p + 2];
+}
+
+/** The joint's angles of a raw row (radians, its layout order) into near[0..2]. */
+function readNear(
+  skeleton: Skeleton,
+  layout: ChannelLayout,
+  j: number,
+  src: Float64Array,
+  row: number,
+): void {
+  const j3 = j * 3;
+  if (layout.euler[j] === 1) {
+    _near[0] = src[row + layout.rotCol[j3]] * DEG2RAD;
+    _near[1] = src[row + layout.rotCol[j3 + 1]] * DEG2RAD;
+    _near[2] = src[row + layout.rotCol[j3 + 2]] * DEG2RAD;
+    return;
+  }
+  const joint = skeleton.joints[j];
+  const ord = layout.order[j];
+  _near[0] = 0;
+  _near[1] = 0;
+  _near[2] = 0;
+  for (let n = 0; n < joint.channels.length; n++) {
+    const ch = joint.channels[n];
+    if (ch < 3) continue;
+    _near[ord.indexOf('XYZ'[ch - 3])] = src[row + joint.channelStart + n] * DEG2RAD;
+  }
+}
+
+/**
+ * Builds the output Motion. `source[o]` is the source frame whose raw row a raw frame copies
+ * and whose angles seed the Euler branch choice; after the first written frame of a joint the
+ * previous output frame's angles are used instead, so curves stay continuous through heading
+ * changes and seams.
+ */
+export function buildOutputMotion(
+  template: Motion,
+  layout: ChannelLayout,
+  pose: Pose,
+  source: Int32Array,
+  flags: OutputFlags,
+  legJoints: readonly (readonly number[])[],
+  motionRoot: number,
+): Motion {
+  const { skeleton } = template;
+  const C = layout.channelCount;
+  const J = layout.jointCount;
+  const Fo = pose.frameCount;
+  const src = template.data;
+  const data = new Float64Array(Fo * C); // F'×C, i = o*C + c, degrees for rotations
+  const angles = new Float64Array(J * 3); // J×3: last written angles (radians)
+  const written = new Int32Array(J).fill(-2); // output frame each joint was last written at
+  const writeOne = (o: number, j: number, row: number): void => {
+    if (written[j] === o - 1) {
+      _near[0] = angles[j * 3];
+      _near[1] = angles[j * 3 + 1];
+      _near[2] = angles[j * 3 + 2];
+    } else {
+      readNear(skeleton, layout, j, src, (o > 0 ? source[o - 1] : source[0]) * C);
+    }
+    writeJoint(skeleton, layout, pose, o, j, data, row, _near, angles);
+    written[j] = o;
+  };
+  for (let o = 0; o < Fo; o++) {
+    const row = o * C;
+    const srow = source[o] * C;
+    if (flags.raw[o] === 1) {
+      for (let c = 0; c < C; c++) data[row + c] = src[srow + c];
+      if (flags.rootChanged[o] === 1) writeOne(o, motionRoot, row);
+      for (let s = 0; s < legJoints.length; s++) {
+        if (flags.legChanged[o * 2 + s] !== 1) continue;
+        for (const j of legJoints[s]) writeOne(o, j, row);
+      }
+    } else {
+      for (let j = 0; j < J; j++) writeOne(o, j, row);
+    }
+  }
+  return { skeleton, frameCount: Fo, frameTime: template.frameTime, data };
+}

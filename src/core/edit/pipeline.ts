@@ -1,0 +1,714 @@
+/**
+ * applyEdit: the one pure function the browser, the worker, the CLI and the tests call
+ * (design §1–2, §5–6; issue 4). Three methods, one pipeline:
+ *
+ * - `footpath` (default): path-relative placement by arc length (identity when nothing moved),
+ *   per segment the cycle count that minimises the residual (deleting or inserting general
+ *   cycles at matching poses), a time warp for the rest, slerp seam blending, rigid foot plants
+ *   with two-bone IK and root lowering.
+ * - `paper`: §3.3 placement by uniform u, §3.4 detection, eq. (2) deletion, eq. (5)/(6)
+ *   retiming, §3.6 plants — see paper.ts.
+ * - `naive`: the footpath placement alone (the baseline).
+ *
+ * Everything derived from the Analysis alone is cached per Analysis (base.ts); an edit
+ * recomputes only the root, the legs and the frames it touches. Inputs are never mutated.
+ *
+ * N (doc.params.controls) must equal analysis.params.controls: handles are indices into the
+ * analysis's control points, so a different N means the caller re-analyses first.
+ */
+import type { Analysis } from '../analysis/types';
+import type { EditDocument } from '../doc/types';
+import { computeMetrics } from '../metrics/metrics';
+import type { MotionMetrics } from '../metrics/types';
+import { nodePositions } from '../motion/fk';
+import type { Motion, NodeRef, Pose } from '../motion/types';
+import { fromYaw, multiply, conjugate, rotateVec3, slerp } from '../math/quat';
+import type { FootJoints } from '../gait/types';
+import { editBase, type EditBase } from './base';
+import { buildCurve, pointAtFraction, sameSegment, sampleCurve, type EditCurve } from './curve';
+import { EditError } from './errors';
+import { buildOutputMotion, type OutputFlags } from './output';
+import {
+  cyclesToDelete,
+  lengthShrank,
+  paperDeletion,
+  paperFrames,
+  paperParameter,
+  paperStep,
+  slopeDetector,
+  type PaperDeletion,
+} from './paper';
+import { angleDiff, placeDelta, referenceTransform } from './placement';
+import { footpathPlants, paperPlants, type PlantResult } from './plants';
+import { blendSeamJoints, seamWeight } from './seams';
+import {
+  buildTimeline,
+  chooseCycleCount,
+  keptTotals,
+  pickSplices,
+  type SegmentPlan,
+  type Timeline,
+} from './timeline';
+import type { ControlReport, EditReport, EditResult, SegmentReport, SpliceReport } from './types';
+
+/** Largest time-warp factor per segment; beyond it the stride changes instead. */
+export const MAX_TIME_SCALE = 3;
+
+/**
+ * The N×2 control points after the document's moves (a new array; the analysis is untouched).
+ * @throws EditError for a handle outside [0, N), a repeated handle or a non-finite move.
+ */
+export function editedControlPoints(analysis: Analysis, doc: EditDocument): Float64Array {
+  const P = analysis.path.controlPoints.slice();
+  const N = P.length >> 1;
+  const seen = new Set<number>();
+  for (const mv of doc.moves) {
+    if (!Number.isInteger(mv.index) || mv.index < 0 || mv.index >= N) {
+      throw new EditError('handleOutOfRange', `handle ${mv.index} is outside [0, ${N})`, {
+        handle: mv.index,
+      });
+    }
+    if (seen.has(mv.index)) {
+      throw new EditError('duplicateHandle', 'more than one move for this handle', {
+        handle: mv.index,
+      });
+    }
+    if (!Number.isFinite(mv.dx) || !Number.isFinite(mv.dz)) {
+      throw new EditError('badMove', 'move displacement is not a finite number', {
+        handle: mv.index,
+      });
+    }
+    seen.add(mv.index);
+    P[mv.index * 2] += mv.dx;
+    P[mv.index * 2 + 1] += mv.dz;
+  }
+  return P;
+}
+
+const inputMetricsCache = new WeakMap<Analysis, MotionMetrics>();
+
+function inputMetrics(analysis: Analysis): MotionMetrics {
+  let m = inputMetricsCache.get(analysis);
+  if (!m) {
+    m = computeMetrics({ motion: analysis.motion, analysis });
+    inputMetricsCache.set(analysis, m);
+  }
+  return m;
+}
+
+const _ref = new Float64Array(3);
+const _q = new Float64Array(4);
+const _v = new Float64Array(3);
+const _p2 = new Float64Array(2);
+
+interface Placed {
+  readonly tl: Timeline;
+  readonly pose: Pose;
+  readonly xf: Float64Array;
+  readonly rootWorld: Float64Array; // F'×3
+  readonly flags: OutputFlags;
+}
+
+/** Applies an edit document to an analysed clip. Pure: neither input is modified. */
+export function applyEdit(analysis: Analysis, doc: EditDocument): EditResult {
+  const t0 = performance.now();
+  if (doc.params.controls !== analysis.params.controls) {
+    throw new EditError(
+      'controlsMismatch',
+      `the document has ${doc.params.controls} handles, the analysis ${analysis.params.controls}: re-analyse with the document's parameters`,
+    );
+  }
+  const moved = editedControlPoints(analysis, doc);
+  const base = editBase(analysis);
+  const warnings: string[] = [];
+  const method = doc.method;
+  const edited = buildCurve(moved, analysis.params.tension, base.curve);
+  const S = base.segStart.length;
+  const lambda = analysis.lambda;
+
+  if (method !== 'naive') {
+    if (!base.legs) warnings.push('no feet found: foot plants skipped');
+    if (lambda === null || analysis.cycles.length === 0) {
+      warnings.push('no motion cycles (λ unknown): no cycles deleted or inserted, retiming only');
+    }
+  }
+
+  const lengthsBefore = base.curve.lengths;
+  const lengthsAfter = edited.lengths;
+  const slopeFired =
+    S > 0 && base.frames > 0
+      ? slopeDetector(base, edited, analysis.params.slopeWindow, lengthsBefore, lengthsAfter)
+      : [];
+  const segments: SegmentReport[] = [];
+  const splices: SpliceReport[] = [];
+  let placed: Placed;
+  let plants: PlantResult = { unreachable: 0, maxMiss: 0, maxDrop: 0 };
+
+  if (method === 'paper') {
+    const deletions: PaperDeletion[] = [];
+    for (let k = 0; k < S; k++) {
+      if (!lengthShrank(lengthsBefore[k], lengthsAfter[k]) || lambda === null) continue;
+      const wanted = cyclesToDelete(lengthsBefore[k], lengthsAfter[k], lambda);
+      const d = paperDeletion(base, k, wanted);
+      if (d.cycles < wanted) {
+        warnings.push(
+          `segment ${k}: eq. (2) asks for ${wanted} cycles, ${d.cycles} general cycles fit`,
+        );
+      }
+      deletions.push(d);
+    }
+    placed = placePaper(base, edited, deletions);
+    plants = paperPlants(base, placed.tl, placed.pose, placed.flags);
+    const arc = analysis.path.arcLength;
+    for (let k = 0; k < S; k++) {
+      const d = deletions.find((x) => x.segment === k);
+      const removed = d && d.F > d.E ? arc[d.F] - arc[d.E] : 0;
+      segments.push(
+        segmentReport(
+          base,
+          k,
+          lengthsBefore[k],
+          lengthsAfter[k],
+          d?.cycles ?? 0,
+          0,
+          removed,
+          0,
+          slopeFired[k],
+        ),
+      );
+      if (d && d.F > d.E) {
+        let out = 0;
+        while (out < placed.tl.count && placed.tl.fa[out] < d.F) out++;
+        splices.push({
+          kind: 'deleted',
+          segment: k,
+          sourceStart: d.E,
+          sourceEnd: d.F,
+          outputFrame: out,
+        });
+      }
+    }
+  } else {
+    const plans: SegmentPlan[] = [];
+    const counts: { deleted: number; inserted: number }[] = [];
+    for (let k = 0; k < S; k++) {
+      const n = base.segEnd[k] - base.segStart[k];
+      const last = k === S - 1;
+      const L = lengthsBefore[k],
+        Ln = lengthsAfter[k];
+      if (method === 'naive' || sameSegment(base.curve.points, edited.points, edited.count, k)) {
+        plans.push({ splices: [], outFrames: n });
+        counts.push({ deleted: 0, inserted: 0 });
+        continue;
+      }
+      const want = lambda !== null ? chooseCycleCount(L, Ln, lambda) : 0;
+      let chosen = pickSplices(base.candidates[k], want, 2 * base.blendHalf);
+      // Never delete so much that the segment loses its own root travel or its ends.
+      while (chosen.length > 0) {
+        const kt = keptTotals(base, k, chosen);
+        if (kt.frames >= 2 * base.margin + 2 && kt.travel > 0.1 * base.segTravel[k]) break;
+        chosen = chosen.slice(0, -1);
+      }
+      const got = chosen.reduce((a, s) => a + s.copies, 0);
+      if (want !== 0 && got < Math.abs(want)) {
+        warnings.push(
+          `segment ${k}: ${Math.abs(want)} cycle(s) to ${want > 0 ? 'delete' : 'insert'}, ${got} usable general cycle(s)`,
+        );
+      }
+      const kept = keptTotals(base, k, chosen);
+      const Lkept = base.segTravel[k] > 0 ? (L * kept.travel) / base.segTravel[k] : L;
+      let r = Lkept > 0 ? Ln / Lkept : 1;
+      if (!(r > 0)) r = 1;
+      if (r > MAX_TIME_SCALE || r < 1 / MAX_TIME_SCALE) {
+        warnings.push(`segment ${k}: time warp ×${r.toFixed(2)} clamped to ×${MAX_TIME_SCALE}`);
+        r = Math.min(MAX_TIME_SCALE, Math.max(1 / MAX_TIME_SCALE, r));
+      }
+      const outFrames = last
+        ? Math.max(1, Math.round((kept.frames - 1) * r) + 1)
+        : Math.max(1, Math.round(kept.frames * r));
+      plans.push({ splices: chosen, outFrames });
+      counts.push({
+        deleted: chosen.filter((s) => s.kind === 'deleted').length,
+        inserted: chosen.filter((s) => s.kind === 'inserted').reduce((a, s) => a + s.copies, 0),
+      });
+    }
+    const tl = S > 0 ? buildTimeline(base, plans) : identityTimeline(base.frames);
+    placed = placeFootpath(base, edited, tl, moved, method === 'footpath');
+    if (method === 'footpath') {
+      plants = footpathPlants(base, tl, placed.pose, placed.xf, placed.flags);
+    }
+    for (let k = 0; k < S; k++) {
+      const plan = plans[k];
+      let removed = 0,
+        added = 0;
+      for (const s of plan.splices) {
+        if (s.kind === 'deleted') removed += s.travel;
+        else added += s.travel * s.copies;
+      }
+      segments.push(
+        segmentReport(
+          base,
+          k,
+          lengthsBefore[k],
+          lengthsAfter[k],
+          counts[k].deleted,
+          counts[k].inserted,
+          removed,
+          added,
+          slopeFired[k],
+          tl.segCount[k] / Math.max(1, tl.keptFrames[k]),
+        ),
+      );
+    }
+    for (const seam of tl.seams) {
+      splices.push({
+        kind: seam.splice.kind,
+        segment: seam.segment,
+        sourceStart: seam.splice.start,
+        sourceEnd: seam.splice.end,
+        outputFrame: seam.output,
+      });
+    }
+  }
+
+  const { tl, pose, flags, rootWorld } = placed;
+  const legJoints = base.legs ? base.legs.map((l) => [l.hip, l.knee, l.ankle]) : [];
+  const motion = buildOutputMotion(
+    analysis.motion,
+    base.layout,
+    pose,
+    tl.nearest,
+    flags,
+    legJoints,
+    base.motionRoot,
+  );
+  const rootPath = new Float64Array(tl.count * 2); // F'×2, i = o*2
+  for (let o = 0; o < tl.count; o++) {
+    rootPath[o * 2] = rootWorld[o * 3];
+    rootPath[o * 2 + 1] = rootWorld[o * 3 + 2];
+  }
+  if (plants.maxDrop > 0) {
+    // root world y was lowered in the pose only; the path is (x, z) so it is unaffected.
+  }
+  const editedCurve = S > 0 ? sampleCurve(edited) : moved.slice();
+  const footPositions = base.legs ? outputFeet(base, pose, base.legs) : undefined;
+  const frameMap = Array.from(tl.nearest);
+  const metricsIn = inputMetrics(analysis);
+  const metricsOut = computeMetrics({
+    motion,
+    pose,
+    analysis,
+    frameMap,
+    targetCurve: editedCurve,
+    footPositions,
+    reach: { frames: plants.unreachable, maxMiss: plants.maxMiss },
+  });
+  if (plants.unreachable > 0) {
+    warnings.push(`${plants.unreachable} leg-frames could not reach their foot target`);
+  }
+  const controls: ControlReport[] = [];
+  for (let i = 0; i < base.curve.count; i++) {
+    controls.push({
+      index: i,
+      frame: base.controlFrames[i],
+      before: [base.curve.points[i * 2], base.curve.points[i * 2 + 1]],
+      after: [moved[i * 2], moved[i * 2 + 1]],
+    });
+  }
+  const report: EditReport = {
+    method,
+    framesIn: base.frames,
+    framesOut: tl.count,
+    frameMap,
+    controls,
+    segments,
+    splices,
+    metrics: { input: metricsIn, output: metricsOut },
+    warnings: [...warnings],
+    ms: performance.now() - t0,
+  };
+  return { motion, report, rootPath, editedCurve };
+}
+
+function segmentReport(
+  base: EditBase,
+  k: number,
+  L: number,
+  Ln: number,
+  deleted: number,
+  inserted: number,
+  removedTravel: number,
+  addedTravel: number,
+  slope: boolean | undefined,
+  timeScale = 1,
+): SegmentReport {
+  const T = base.segTravel[k];
+  const keptTravel = T - removedTravel + addedTravel;
+  const Lkept = T > 0 ? (L * keptTravel) / T : L;
+  const detected: ('length' | 'slope')[] = [];
+  if (lengthShrank(L, Ln)) detected.push('length');
+  if (slope) detected.push('slope');
+  return {
+    from: k,
+    to: k + 1,
+    lengthBefore: L,
+    lengthAfter: Ln,
+    cyclesDeleted: deleted,
+    cyclesInserted: inserted,
+    speedRatio: Lkept > 0 ? Ln / Lkept : 1,
+    timeScale,
+    detected,
+  };
+}
+
+function identityTimeline(F: number): Timeline {
+  const fa = new Int32Array(F);
+  for (let f = 0; f < F; f++) fa[f] = f;
+  return {
+    count: F,
+    fa,
+    fb: fa.slice(),
+    w: new Float64Array(F),
+    nearest: fa.slice(),
+    seg: new Int32Array(F),
+    phi: new Float64Array(F),
+    jump: new Uint8Array(F),
+    seams: [],
+    segOut: new Int32Array(0),
+    segCount: new Int32Array(0),
+    keptFrames: new Int32Array(0),
+    keptTravel: new Float64Array(0),
+  };
+}
+
+/** Output pose buffers with every frame copied (w = 0) or slerped from its source frames. */
+function assemblePose(base: EditBase, tl: Timeline): { pose: Pose; raw: Uint8Array } {
+  const J = base.joints;
+  const Fo = tl.count;
+  const src = base.analysis.pose;
+  const lrot = new Float64Array(Fo * J * 4); // F'×J×4, i = (o*J + j)*4, xyzw
+  const lpos = new Float64Array(Fo * J * 3); // F'×J×3, i = (o*J + j)*3
+  const raw = new Uint8Array(Fo);
+  for (let o = 0; o < Fo; o++) {
+    const a = tl.fa[o];
+    const w = tl.w[o];
+    if (w === 0) {
+      lrot.set(src.lrot.subarray(a * J * 4, (a + 1) * J * 4), o * J * 4);
+      lpos.set(src.lpos.subarray(a * J * 3, (a + 1) * J * 3), o * J * 3);
+      raw[o] = 1;
+      continue;
+    }
+    const b = tl.fb[o];
+    for (let j = 0; j < J; j++) {
+      slerp(lrot, (o * J + j) * 4, src.lrot, (a * J + j) * 4, src.lrot, (b * J + j) * 4, w);
+      const p = (o * J + j) * 3,
+        pa = (a * J + j) * 3,
+        pb = (b * J + j) * 3;
+      lpos[p] = src.lpos[pa] + w * (src.lpos[pb] - src.lpos[pa]);
+      lpos[p + 1] = src.lpos[pa + 1] + w * (src.lpos[pb + 1] - src.lpos[pa + 1]);
+      lpos[p + 2] = src.lpos[pa + 2] + w * (src.lpos[pb + 2] - src.lpos[pa + 2]);
+    }
+  }
+  return { pose: { frameCount: Fo, jointCount: J, lrot, lpos }, raw };
+}
+
+/** Joints blended at seams: every joint except the motion root and its ancestors. */
+function seamJoints(base: EditBase): Int32Array {
+  const skip = new Uint8Array(base.joints);
+  for (let j = base.motionRoot; j >= 0; j = base.skeleton.joints[j].parent) skip[j] = 1;
+  const list: number[] = [];
+  for (let j = 0; j < base.joints; j++) if (!skip[j]) list.push(j);
+  return Int32Array.from(list);
+}
+
+/** Writes the motion root's local transform at output frame o from its world transform. */
+function setRootLocal(
+  base: EditBase,
+  pose: Pose,
+  o: number,
+  src: number,
+  wp: Float64Array,
+  wpo: number,
+  wq: Float64Array,
+  wqo: number,
+): void {
+  const J = base.joints;
+  const m = base.motionRoot;
+  const r = (o * J + m) * 4;
+  const p = (o * J + m) * 3;
+  if (base.rootParent < 0) {
+    pose.lpos[p] = wp[wpo];
+    pose.lpos[p + 1] = wp[wpo + 1];
+    pose.lpos[p + 2] = wp[wpo + 2];
+    pose.lrot[r] = wq[wqo];
+    pose.lrot[r + 1] = wq[wqo + 1];
+    pose.lrot[r + 2] = wq[wqo + 2];
+    pose.lrot[r + 3] = wq[wqo + 3];
+    return;
+  }
+  conjugate(_q, 0, base.parentRot, src * 4);
+  multiply(pose.lrot, r, _q, 0, wq, wqo);
+  _v[0] = wp[wpo] - base.parentPos[src * 3];
+  _v[1] = wp[wpo + 1] - base.parentPos[src * 3 + 1];
+  _v[2] = wp[wpo + 2] - base.parentPos[src * 3 + 2];
+  rotateVec3(pose.lpos, p, _q, 0, _v, 0);
+}
+
+/**
+ * Footpath / naive placement (design §2.1–2.2, 2.5): each output frame's root from its source
+ * frame's path-relative coordinates on the edited spline (delta form when the output frame is
+ * exactly a source frame), then slerp blending across every seam (footpath only).
+ */
+function placeFootpath(
+  base: EditBase,
+  edited: EditCurve,
+  tl: Timeline,
+  moved: Float64Array,
+  blend: boolean,
+): Placed {
+  const Fo = tl.count;
+  const J = base.joints;
+  const { pose, raw } = assemblePose(base, tl);
+  const xf = new Float64Array(Fo * 3); // F'×3: angle, tx, tz
+  const refNew = new Float64Array(Fo * 3); // F'×3: x, z, heading on the edited curve
+  const rootWorld = new Float64Array(Fo * 3);
+  const rootRotW = new Float64Array(Fo * 4);
+  const composite = new Uint8Array(Fo);
+  const rel = new Float64Array(Fo * 3);
+  const relRot = new Float64Array(Fo * 4);
+  const flags: OutputFlags = {
+    raw,
+    rootChanged: new Uint8Array(Fo),
+    legChanged: new Uint8Array(Fo * 2),
+  };
+  const S = base.segStart.length;
+  const { ref } = base;
+  // Single-frame clips or no segments: the path is one point; handle 0 translates everything.
+  const shiftX = S === 0 && moved.length >= 2 ? moved[0] - base.curve.points[0] : 0;
+  const shiftZ = S === 0 && moved.length >= 2 ? moved[1] - base.curve.points[1] : 0;
+  for (let o = 0; o < Fo; o++) {
+    const a = tl.fa[o],
+      b = tl.fb[o],
+      w = tl.w[o];
+    if (S > 0) pointAtFraction(refNew, o * 3, edited, tl.seg[o], tl.phi[o]);
+    else {
+      refNew[o * 3] = ref[a * 3] + shiftX;
+      refNew[o * 3 + 1] = ref[a * 3 + 1] + shiftZ;
+      refNew[o * 3 + 2] = ref[a * 3 + 2];
+    }
+    let cx: number, cz: number, h: number;
+    if (w === 0) {
+      cx = ref[a * 3];
+      cz = ref[a * 3 + 1];
+      h = ref[a * 3 + 2];
+    } else if (b === a + 1) {
+      cx = ref[a * 3] + w * (ref[b * 3] - ref[a * 3]);
+      cz = ref[a * 3 + 1] + w * (ref[b * 3 + 1] - ref[a * 3 + 1]);
+      h = ref[a * 3 + 2] + w * angleDiff(ref[b * 3 + 2], ref[a * 3 + 2]);
+    } else {
+      const n = tl.nearest[o];
+      cx = ref[n * 3];
+      cz = ref[n * 3 + 1];
+      h = ref[n * 3 + 2];
+    }
+    const nx = refNew[o * 3],
+      nz = refNew[o * 3 + 1],
+      nh = refNew[o * 3 + 2];
+    referenceTransform(xf, o * 3, cx, cz, h, nx, nz, nh);
+    if (w === 0) {
+      if (xf[o * 3] === 0 && nx === cx && nz === cz) {
+        rootWorld[o * 3] = base.rootPos[a * 3];
+        rootWorld[o * 3 + 1] = base.rootPos[a * 3 + 1];
+        rootWorld[o * 3 + 2] = base.rootPos[a * 3 + 2];
+        rootRotW.set(base.rootRot.subarray(a * 4, a * 4 + 4), o * 4);
+        continue;
+      }
+      placeDelta(
+        _p2,
+        0,
+        base.rootPos[a * 3],
+        base.rootPos[a * 3 + 2],
+        cx,
+        cz,
+        h,
+        nx,
+        nz,
+        h + xf[o * 3],
+      );
+      rootWorld[o * 3] = _p2[0];
+      rootWorld[o * 3 + 1] = base.rootPos[a * 3 + 1];
+      rootWorld[o * 3 + 2] = _p2[1];
+      fromYaw(_q, 0, xf[o * 3]);
+      multiply(rootRotW, o * 4, _q, 0, base.rootRot, a * 4);
+      flags.rootChanged[o] = 1;
+      continue;
+    }
+    composite[o] = 1;
+    interpolateRel(base, rel, relRot, o, a, b, w);
+  }
+  if (blend) {
+    const joints = seamJoints(base);
+    const half = base.blendHalf;
+    const srcRot = base.analysis.pose.lrot;
+    const F = base.frames;
+    for (const seam of tl.seams) {
+      blendSeamJoints(pose.lrot, Fo, srcRot, F, J, joints, seam.output, seam.x, seam.y, half);
+      const x1 = Math.min(F - 1, seam.x + 1),
+        y0 = Math.max(0, seam.y - 1);
+      for (let d = 0; d < half; d++) {
+        const wgt = seamWeight(d, half);
+        for (const [o, ao, bo] of [
+          [seam.output + d, x1, seam.y],
+          [seam.output - 1 - d, y0, seam.x],
+        ]) {
+          if (o < 0 || o >= Fo) continue;
+          if (!composite[o]) {
+            composite[o] = 1;
+            interpolateRel(base, rel, relRot, o, tl.fa[o], tl.fb[o], tl.w[o]);
+          }
+          raw[o] = 0;
+          for (let c = 0; c < 3; c++)
+            rel[o * 3 + c] += wgt * (base.rel[ao * 3 + c] - base.rel[bo * 3 + c]);
+          conjugate(_q, 0, base.relRot, bo * 4);
+          multiply(_q, 0, base.relRot, ao * 4, _q, 0);
+          slerp(_q, 0, IDENTITY, 0, _q, 0, wgt);
+          multiply(relRot, o * 4, _q, 0, relRot, o * 4);
+        }
+      }
+    }
+  }
+  for (let o = 0; o < Fo; o++) {
+    if (composite[o]) {
+      const nh = refNew[o * 3 + 2];
+      const c = Math.cos(nh),
+        s = Math.sin(nh);
+      const lat = rel[o * 3],
+        along = rel[o * 3 + 2];
+      rootWorld[o * 3] = refNew[o * 3] + lat * c + along * s;
+      rootWorld[o * 3 + 1] = rel[o * 3 + 1];
+      rootWorld[o * 3 + 2] = refNew[o * 3 + 1] - lat * s + along * c;
+      fromYaw(_q, 0, nh);
+      multiply(rootRotW, o * 4, _q, 0, relRot, o * 4);
+      flags.rootChanged[o] = 1;
+    }
+    if (flags.rootChanged[o])
+      setRootLocal(base, pose, o, tl.nearest[o], rootWorld, o * 3, rootRotW, o * 4);
+  }
+  return { tl, pose, xf, rootWorld, flags };
+}
+
+const IDENTITY = Float64Array.of(0, 0, 0, 1);
+
+function interpolateRel(
+  base: EditBase,
+  rel: Float64Array,
+  relRot: Float64Array,
+  o: number,
+  a: number,
+  b: number,
+  w: number,
+): void {
+  for (let c = 0; c < 3; c++)
+    rel[o * 3 + c] = base.rel[a * 3 + c] + w * (base.rel[b * 3 + c] - base.rel[a * 3 + c]);
+  slerp(relRot, o * 4, base.relRot, a * 4, base.relRot, b * 4, w);
+}
+
+/**
+ * Paper placement (§3.3) with its deletion and retiming (§3.5): output frame o shows source
+ * pose[o]; its root goes ON the edited spline at u of new-path frame root[o] (u = frame·step),
+ * keeping the source root's height, turned by the change of slope there.
+ */
+function placePaper(
+  base: EditBase,
+  edited: EditCurve,
+  deletions: readonly PaperDeletion[],
+): Placed {
+  const { pose: poseIdx, root: rootIdx } = paperFrames(base, deletions);
+  const Fo = poseIdx.length;
+  const tl: Timeline = {
+    ...identityTimeline(Fo),
+    fa: poseIdx,
+    fb: poseIdx,
+    nearest: poseIdx,
+  };
+  const jump = tl.jump;
+  for (let o = 1; o < Fo; o++) if (poseIdx[o] !== poseIdx[o - 1] + 1) jump[o] = 1;
+  const { pose, raw } = assemblePose(base, tl);
+  const xf = new Float64Array(Fo * 3);
+  const rootWorld = new Float64Array(Fo * 3);
+  const rootRotW = new Float64Array(Fo * 4);
+  const flags: OutputFlags = {
+    raw,
+    rootChanged: new Uint8Array(Fo),
+    legChanged: new Uint8Array(Fo * 2),
+  };
+  const N = base.curve.count;
+  const step = paperStep(base.frames, N);
+  for (let o = 0; o < Fo; o++) {
+    const f = poseIdx[o];
+    const px = base.rootPos[f * 3],
+      pz = base.rootPos[f * 3 + 2];
+    let nx = px,
+      nz = pz,
+      d = 0;
+    if (N >= 2) {
+      const uNew = paperParameter(rootIdx[o], step, N);
+      const uOld = paperParameter(f, step, N);
+      curveAt(_ref, edited, uNew);
+      nx = _ref[0];
+      nz = _ref[1];
+      const hNew = _ref[2];
+      curveAt(_ref, base.curve, uOld);
+      d = angleDiff(hNew, _ref[2]);
+    } else if (N === 1) {
+      nx = px + edited.points[0] - base.curve.points[0];
+      nz = pz + edited.points[1] - base.curve.points[1];
+    }
+    const c = Math.cos(d),
+      s = Math.sin(d);
+    xf[o * 3] = d;
+    xf[o * 3 + 1] = nx - (c * px + s * pz);
+    xf[o * 3 + 2] = nz - (-s * px + c * pz);
+    rootWorld[o * 3] = nx;
+    rootWorld[o * 3 + 1] = base.rootPos[f * 3 + 1];
+    rootWorld[o * 3 + 2] = nz;
+    fromYaw(_q, 0, d);
+    multiply(rootRotW, o * 4, _q, 0, base.rootRot, f * 4);
+    flags.rootChanged[o] = 1;
+    setRootLocal(base, pose, o, f, rootWorld, o * 3, rootRotW, o * 4);
+  }
+  return { tl, pose, xf, rootWorld, flags };
+}
+
+/** Point (x, z) and tangent heading of a curve at global u. */
+function curveAt(out: Float64Array, curve: EditCurve, u: number): void {
+  const k = Math.min(curve.count - 2, Math.max(0, Math.floor(u)));
+  curve.spline.evaluate(_p2, u);
+  out[0] = _p2[0];
+  out[1] = _p2[1];
+  curve.spline.derivative(_p2, u);
+  out[2] = _p2[0] === 0 && _p2[1] === 0 ? 0 : Math.atan2(_p2[0], _p2[1]);
+  void k;
+}
+
+/** Output foot positions F'×4×3 in the layout of Analysis.footPositions. */
+function outputFeet(
+  base: EditBase,
+  pose: Pose,
+  legs: readonly [FootJoints, FootJoints],
+): Float64Array {
+  const nodes: NodeRef[] = [];
+  for (const foot of legs) {
+    nodes.push({ kind: 'joint', index: foot.ankle }, toeNode(foot));
+  }
+  if (pose.frameCount === 0) return new Float64Array(0);
+  return nodePositions(base.skeleton, pose, nodes, 0, pose.frameCount);
+}
+
+function toeNode(foot: FootJoints): NodeRef {
+  if (foot.toe >= 0) return { kind: 'joint', index: foot.toe };
+  if (foot.toeEnd >= 0) return { kind: 'end', index: foot.toeEnd };
+  return { kind: 'joint', index: foot.ankle };
+}
+
+export type { Motion };

@@ -1,0 +1,331 @@
+/**
+ * Foot plants (design §2.6; paper §3.6).
+ *
+ * footpath: every source contact interval, as it appears in the output, is moved RIGIDLY by the
+ * placement transform at its middle frame: the ankle's world trajectory (heel-strike → flat →
+ * toe-off) and its world rotation become the IK targets of every frame of that contact, so the
+ * foot neither slides nor loses its roll. The correction (target − where placement put the
+ * ankle) is interpolated across each swing so nothing jumps; where a leg cannot reach, the root
+ * is lowered a little, smoothly (Kovar 2002).
+ *
+ * paper: in each landing run, the foot position of its first frame is held for all its frames
+ * by per-frame IK (§3.6), nothing else.
+ */
+import { fromYaw, multiply } from '../math/quat';
+import { jointChainPositions } from '../motion/fk';
+import type { Pose } from '../motion/types';
+import { legChainLengths, solveLegIK, DEFAULT_MAX_STRETCH } from '../ik/twoBone';
+import { rootLoweringForReach } from '../ik/rootLowering';
+import type { EditBase } from './base';
+import type { Timeline } from './timeline';
+import type { OutputFlags } from './output';
+import { angleDiff, composeRigid, invertRigid } from './placement';
+
+export interface PlantResult {
+  /** Frames × legs where IK could not reach, and the largest miss (clip units). */
+  readonly unreachable: number;
+  readonly maxMiss: number;
+  /** Largest root lowering applied, clip units. */
+  readonly maxDrop: number;
+}
+
+const _target = new Float64Array(3);
+const _rot = new Float64Array(4);
+const _yaw = new Float64Array(4);
+const _H = new Float64Array(3);
+const _T = new Float64Array(3);
+const _lengths = new Float64Array(2);
+
+function smoothstep(t: number): number {
+  return t <= 0 ? 0 : t >= 1 ? 1 : t * t * (3 - 2 * t);
+}
+
+/** Source ankle of side s at output frame o (interpolated between fa and fb when adjacent). */
+function sourceAnkle(base: EditBase, tl: Timeline, o: number, s: number, out: Float64Array): void {
+  const a = tl.fa[o],
+    b = tl.fb[o],
+    w = tl.w[o];
+  const P = base.anklePos;
+  if (w > 0 && b === a + 1) {
+    for (let c = 0; c < 3; c++)
+      out[c] = P[(a * 2 + s) * 3 + c] * (1 - w) + P[(b * 2 + s) * 3 + c] * w;
+  } else {
+    const n = tl.nearest[o];
+    for (let c = 0; c < 3; c++) out[c] = P[(n * 2 + s) * 3 + c];
+  }
+}
+
+/** Output contact runs of side s: [start, end) pairs; runs continue across a splice when both sides are in contact. */
+function contactRuns(base: EditBase, tl: Timeline, s: number, acrossSplices: boolean): number[] {
+  const runs: number[] = [];
+  let start = -1;
+  let prev = -1;
+  for (let o = 0; o < tl.count; o++) {
+    const id = base.contactId[tl.nearest[o] * 2 + s];
+    const continues = id >= 0 && prev >= 0 && (tl.jump[o] === 1 ? acrossSplices : id === prev);
+    if (!continues && start >= 0) {
+      runs.push(start, o);
+      start = -1;
+    }
+    if (id >= 0 && start < 0) start = o;
+    prev = id;
+  }
+  if (start >= 0) runs.push(start, tl.count);
+  return runs;
+}
+
+// Grow-only per-edit scratch.
+let _corr = new Float64Array(0); // F'×4 per side: dx, dy, dz, dyaw
+let _has = new Uint8Array(0); // F': 1 in a contact run
+let _need = new Float64Array(0); // F'×2 active flags
+let _fkPos = new Float64Array(0); // F'×4×3: hipL, ankleL, hipR, ankleR
+let _fkRot = new Float64Array(0); // F'×4×4
+let _targets = new Float64Array(0); // F'×2×3
+let _hips = new Float64Array(0); // F'×2×3
+let _drop = new Float64Array(0); // F'
+
+function ensure(F: number): void {
+  if (_has.length >= F) return;
+  _corr = new Float64Array(F * 8);
+  _has = new Uint8Array(F);
+  _need = new Float64Array(F * 2);
+  _fkPos = new Float64Array(F * 12);
+  _fkRot = new Float64Array(F * 16);
+  _targets = new Float64Array(F * 6);
+  _hips = new Float64Array(F * 6);
+  _drop = new Float64Array(F);
+}
+
+/**
+ * footpath plants (design §2.6). `xf` is the placement transform of every output frame,
+ * F'×3 (angle, tx, tz): output = Rot(angle)·source + t in the ground plane.
+ */
+export function footpathPlants(
+  base: EditBase,
+  tl: Timeline,
+  pose: Pose,
+  xf: Float64Array,
+  flags: OutputFlags,
+): PlantResult {
+  const legs = base.legs;
+  const Fo = tl.count;
+  if (!legs || Fo === 0) return { unreachable: 0, maxMiss: 0, maxDrop: 0 };
+  ensure(Fo);
+  const { skeleton } = base;
+  const chain = Int32Array.of(legs[0].hip, legs[0].ankle, legs[1].hip, legs[1].ankle);
+  const fkPos = _fkPos.subarray(0, Fo * 12);
+  const fkRot = _fkRot.subarray(0, Fo * 16);
+  jointChainPositions(skeleton, pose, chain, 0, Fo, fkPos, fkRot);
+  const eps = 1e-9 * Math.max(1e-9, base.analysis.legLength);
+  const need = _need.subarray(0, Fo * 2);
+  need.fill(0);
+  const src = new Float64Array(3);
+  for (let s = 0; s < 2; s++) {
+    const corr = _corr; // side s at (o*2 + s)*4
+    _has.fill(0, 0, Fo);
+    const runs = contactRuns(base, tl, s, true);
+    for (let r = 0; r < runs.length; r += 2) {
+      const r0 = runs[r],
+        r1 = runs[r + 1];
+      const mid = (r0 + r1 - 1) >> 1;
+      // H: the rigid transform of the contact; walking away from mid it is re-expressed in
+      // each splice's far-side source coordinates (H ∘ G_{o−1}⁻¹ ∘ G_o).
+      for (let dir = 1; dir >= -1; dir -= 2) {
+        _H[0] = xf[mid * 3];
+        _H[1] = xf[mid * 3 + 1];
+        _H[2] = xf[mid * 3 + 2];
+        for (let o = dir === 1 ? mid : mid - 1; dir === 1 ? o < r1 : o >= r0; o += dir) {
+          const crossed = dir === 1 ? o > mid && tl.jump[o] === 1 : tl.jump[o + 1] === 1;
+          if (crossed) {
+            const from = o - dir; // the frame on the near side
+            invertRigid(_T, 0, xf, from * 3);
+            composeRigid(_T, 0, _T, 0, xf, o * 3);
+            composeRigid(_H, 0, _H, 0, _T, 0);
+          }
+          sourceAnkle(base, tl, o, s, src);
+          const c = Math.cos(_H[0]),
+            sn = Math.sin(_H[0]);
+          const tx = c * src[0] + sn * src[2] + _H[1];
+          const tz = -sn * src[0] + c * src[2] + _H[2];
+          const fi = (o * 4 + s * 2 + 1) * 3; // ankle of side s
+          const i = (o * 2 + s) * 4;
+          corr[i] = tx - fkPos[fi];
+          corr[i + 1] = src[1] - fkPos[fi + 1];
+          corr[i + 2] = tz - fkPos[fi + 2];
+          corr[i + 3] = angleDiff(_H[0], xf[o * 3]);
+          _has[o] = 1;
+        }
+      }
+    }
+    // Swing: interpolate the correction from the end of one contact to the start of the next.
+    let lastEnd = -1;
+    for (let r = 0; r <= runs.length; r += 2) {
+      const nextStart = r < runs.length ? runs[r] : -1;
+      const g0 = lastEnd >= 0 ? lastEnd : 0;
+      const g1 = nextStart >= 0 ? nextStart : Fo;
+      for (let o = g0; o < g1; o++) {
+        if (_has[o]) continue;
+        const i = (o * 2 + s) * 4;
+        let t: number;
+        let ia: number, ib: number;
+        if (lastEnd >= 1 && nextStart >= 0) {
+          ia = ((lastEnd - 1) * 2 + s) * 4;
+          ib = (nextStart * 2 + s) * 4;
+          t = smoothstep((o - (lastEnd - 1)) / (nextStart - (lastEnd - 1)));
+        } else if (lastEnd >= 1) {
+          ia = ib = ((lastEnd - 1) * 2 + s) * 4;
+          t = 0;
+        } else if (nextStart >= 0) {
+          ia = ib = (nextStart * 2 + s) * 4;
+          t = 0;
+        } else {
+          corr[i] = corr[i + 1] = corr[i + 2] = corr[i + 3] = 0;
+          continue;
+        }
+        for (let c = 0; c < 4; c++) corr[i + c] = corr[ia + c] * (1 - t) + corr[ib + c] * t;
+      }
+      if (r < runs.length) lastEnd = runs[r + 1];
+    }
+    for (let o = 0; o < Fo; o++) {
+      const i = (o * 2 + s) * 4;
+      if (
+        Math.abs(corr[i]) > eps ||
+        Math.abs(corr[i + 1]) > eps ||
+        Math.abs(corr[i + 2]) > eps ||
+        corr[i + 3] !== 0
+      ) {
+        need[o * 2 + s] = 1;
+      }
+      const fi = (o * 4 + s * 2 + 1) * 3;
+      const hi = (o * 4 + s * 2) * 3;
+      const t = (o * 2 + s) * 3;
+      _targets[t] = fkPos[fi] + corr[i];
+      _targets[t + 1] = fkPos[fi + 1] + corr[i + 1];
+      _targets[t + 2] = fkPos[fi + 2] + corr[i + 2];
+      _hips[t] = fkPos[hi];
+      _hips[t + 1] = fkPos[hi + 1];
+      _hips[t + 2] = fkPos[hi + 2];
+    }
+  }
+  // Root lowering where a leg cannot reach (Kovar 2002), smooth over ≈ 0.1 s.
+  const reach = new Float64Array(2);
+  for (let s = 0; s < 2; s++) {
+    legChainLengths(_lengths, skeleton, base.analysis.pose, 0, legs[s]);
+    reach[s] = DEFAULT_MAX_STRETCH * (_lengths[0] + _lengths[1]);
+  }
+  const drop = _drop.subarray(0, Fo);
+  rootLoweringForReach(drop, _hips.subarray(0, Fo * 6), _targets.subarray(0, Fo * 6), reach, {
+    active: need,
+    smoothFrames: Math.max(1, Math.round(0.1 / base.analysis.motion.frameTime)),
+  });
+  let maxDrop = 0;
+  const J = pose.jointCount;
+  const m = base.motionRoot;
+  for (let o = 0; o < Fo; o++) {
+    const d = drop[o];
+    if (!(d > 0)) continue;
+    maxDrop = Math.max(maxDrop, d);
+    lowerRoot(base, pose, o, d, J, m);
+    flags.rootChanged[o] = 1;
+    need[o * 2] = 1;
+    need[o * 2 + 1] = 1;
+  }
+  let unreachable = 0;
+  let maxMiss = 0;
+  for (let o = 0; o < Fo; o++) {
+    for (let s = 0; s < 2; s++) {
+      if (need[o * 2 + s] === 0) continue;
+      const i = (o * 2 + s) * 4;
+      const t = (o * 2 + s) * 3;
+      _target[0] = _targets[t];
+      _target[1] = _targets[t + 1];
+      _target[2] = _targets[t + 2];
+      fromYaw(_yaw, 0, _corr[i + 3]);
+      multiply(_rot, 0, _yaw, 0, fkRot, (o * 4 + s * 2 + 1) * 4);
+      const res = solveLegIK(skeleton, pose, o, legs[s], _target, _rot);
+      flags.legChanged[o * 2 + s] = 1;
+      if (!res.reached) {
+        unreachable++;
+        if (res.miss > maxMiss) maxMiss = res.miss;
+      }
+    }
+  }
+  return { unreachable, maxMiss, maxDrop };
+}
+
+/** Lowers the motion root's world position by d at output frame o (local y if it is a ROOT). */
+function lowerRoot(base: EditBase, pose: Pose, o: number, d: number, J: number, m: number): void {
+  const p = (o * J + m) * 3;
+  if (base.rootParent < 0) {
+    pose.lpos[p + 1] -= d;
+    return;
+  }
+  // World offset (0, −d, 0) in the parent's frame: conj(parentRot)·(0, −d, 0).
+  const q = base.parentRot;
+  const f = base.frames > 0 ? Math.min(base.frames - 1, o) : 0;
+  const x = -q[f * 4],
+    y = -q[f * 4 + 1],
+    z = -q[f * 4 + 2],
+    w = q[f * 4 + 3];
+  // rotate v = (0, −d, 0) by (x, y, z, w)
+  const vx = 0,
+    vy = -d,
+    vz = 0;
+  const tx = 2 * (y * vz - z * vy),
+    ty = 2 * (z * vx - x * vz),
+    tz = 2 * (x * vy - y * vx);
+  pose.lpos[p] += vx + w * tx + (y * tz - z * ty);
+  pose.lpos[p + 1] += vy + w * ty + (z * tx - x * tz);
+  pose.lpos[p + 2] += vz + w * tz + (x * ty - y * tx);
+}
+
+/**
+ * Paper §3.6: in each landing run (the frames of one source contact, in the output), the ankle
+ * position of the run's first frame is held at every frame of the run by per-frame IK; the
+ * ankle keeps its world rotation.
+ */
+export function paperPlants(
+  base: EditBase,
+  tl: Timeline,
+  pose: Pose,
+  flags: OutputFlags,
+): PlantResult {
+  const legs = base.legs;
+  const Fo = tl.count;
+  if (!legs || Fo === 0) return { unreachable: 0, maxMiss: 0, maxDrop: 0 };
+  ensure(Fo);
+  const { skeleton } = base;
+  const chain = Int32Array.of(legs[0].hip, legs[0].ankle, legs[1].hip, legs[1].ankle);
+  const fkPos = _fkPos.subarray(0, Fo * 12);
+  const fkRot = _fkRot.subarray(0, Fo * 16);
+  jointChainPositions(skeleton, pose, chain, 0, Fo, fkPos, fkRot);
+  let unreachable = 0;
+  let maxMiss = 0;
+  const eps = 1e-9 * Math.max(1e-9, base.analysis.legLength);
+  for (let s = 0; s < 2; s++) {
+    const runs = contactRuns(base, tl, s, false);
+    for (let r = 0; r < runs.length; r += 2) {
+      const r0 = runs[r];
+      const a = (r0 * 4 + s * 2 + 1) * 3;
+      _target[0] = fkPos[a];
+      _target[1] = fkPos[a + 1];
+      _target[2] = fkPos[a + 2];
+      for (let o = r0 + 1; o < runs[r + 1]; o++) {
+        const fi = (o * 4 + s * 2 + 1) * 3;
+        const moved = Math.hypot(
+          fkPos[fi] - _target[0],
+          fkPos[fi + 1] - _target[1],
+          fkPos[fi + 2] - _target[2],
+        );
+        if (moved <= eps) continue;
+        const res = solveLegIK(skeleton, pose, o, legs[s], _target, null);
+        flags.legChanged[o * 2 + s] = 1;
+        if (!res.reached) {
+          unreachable++;
+          if (res.miss > maxMiss) maxMiss = res.miss;
+        }
+      }
+    }
+  }
+  return { unreachable, maxMiss, maxDrop: 0 };
+}

@@ -1,0 +1,271 @@
+/**
+ * Output timeline: which source frames each output frame shows (design §2.2–2.4).
+ *
+ * Each segment's source frames become a "virtual" frame sequence — splices delete runs
+ * [E, F) or repeat them — carrying their kept root travel (fine-path arc length with the
+ * deleted travel removed, the repeated travel added). That sequence is then resampled to the
+ * segment's output frame count (the time warp that keeps the root's speed per frame); an
+ * output frame between two virtual frames blends their poses (slerp) with weight w.
+ */
+import type { EditBase, SpliceCandidate } from './base';
+import { frameFraction } from './base';
+
+/** A run of source frames deleted once or repeated `copies` times. */
+export interface Splice {
+  readonly kind: 'deleted' | 'inserted';
+  readonly start: number;
+  readonly end: number;
+  readonly copies: number;
+  readonly travel: number;
+}
+
+/** How one segment is rebuilt. */
+export interface SegmentPlan {
+  readonly splices: readonly Splice[];
+  /** Output frame count of the segment (the last segment includes the clip's last frame). */
+  readonly outFrames: number;
+}
+
+/** A splice as it lands in the output: pose of source x is followed by source y. */
+export interface Seam {
+  readonly segment: number;
+  readonly splice: Splice;
+  /** First output frame showing the far side (y onwards). */
+  readonly output: number;
+  readonly x: number;
+  readonly y: number;
+}
+
+export interface Timeline {
+  readonly count: number;
+  /** F': pose = slerp(pose[fa], pose[fb], w). */
+  readonly fa: Int32Array;
+  readonly fb: Int32Array;
+  readonly w: Float64Array;
+  /** F': the frame whose timing the output frame stands for (w < ½ ? fa : fb). */
+  readonly nearest: Int32Array;
+  /** F': segment and arc-length fraction of the output frame on the edited curve. */
+  readonly seg: Int32Array;
+  readonly phi: Float64Array;
+  /** F': 1 where output frame o does not continue o−1's source frames (a splice). */
+  readonly jump: Uint8Array;
+  readonly seams: readonly Seam[];
+  /** Per segment: first output frame and output count. */
+  readonly segOut: Int32Array;
+  readonly segCount: Int32Array;
+  /** Per segment: virtual (kept) frame count and kept travel. */
+  readonly keptFrames: Int32Array;
+  readonly keptTravel: Float64Array;
+}
+
+/** Virtual frames and kept travel of a segment after its splices. */
+export function keptTotals(
+  base: EditBase,
+  k: number,
+  splices: readonly Splice[],
+): { frames: number; travel: number } {
+  let frames = base.segEnd[k] - base.segStart[k];
+  let travel = base.segTravel[k];
+  for (const s of splices) {
+    const n = s.end - s.start;
+    if (s.kind === 'deleted') {
+      frames -= n;
+      travel -= s.travel;
+    } else {
+      frames += n * s.copies;
+      travel += s.travel * s.copies;
+    }
+  }
+  return { frames, travel };
+}
+
+/**
+ * Cycle count of design §2.4: the k minimising |L′ − (L − kλ)| (k > 0 deletes, k < 0
+ * inserts), i.e. k = round((L − L′)/λ); the residual is left to the time warp. The paper's
+ * example (L = 531, L′ = 510, λ = 100) gives 0, where eq. (2) deletes a whole cycle.
+ */
+export function chooseCycleCount(L: number, Lnew: number, lambda: number): number {
+  if (!(lambda > 0) || !Number.isFinite(L) || !Number.isFinite(Lnew)) return 0;
+  const k = Math.round((L - Lnew) / lambda);
+  return k === 0 ? 0 : k; // no −0
+}
+
+/**
+ * Picks the splices for k cycles from a segment's candidates (cheapest join first): k > 0
+ * deletes up to k disjoint runs (kept apart by two blend widths so seams do not overlap);
+ * k < 0 repeats the cheapest runs round-robin. Returns fewer when there are not enough.
+ */
+export function pickSplices(
+  candidates: readonly SpliceCandidate[],
+  k: number,
+  gap: number,
+): Splice[] {
+  const out: Splice[] = [];
+  if (k > 0) {
+    for (const c of candidates) {
+      if (out.length >= k) break;
+      const clash = out.some((s) => c.start < s.end + gap && s.start < c.end + gap);
+      if (clash) continue;
+      out.push({ kind: 'deleted', start: c.start, end: c.end, copies: 1, travel: c.travel });
+    }
+  } else if (k < 0 && candidates.length > 0) {
+    const usable: SpliceCandidate[] = [];
+    for (const c of candidates) {
+      const clash = usable.some((s) => c.start < s.end + gap && s.start < c.end + gap);
+      if (!clash) usable.push(c);
+    }
+    const copies = new Array<number>(usable.length).fill(0);
+    for (let n = 0; n < -k; n++) copies[n % usable.length]++;
+    usable.forEach((c, i) => {
+      if (copies[i] > 0) {
+        out.push({
+          kind: 'inserted',
+          start: c.start,
+          end: c.end,
+          copies: copies[i],
+          travel: c.travel,
+        });
+      }
+    });
+  }
+  return out.sort((a, b) => a.start - b.start);
+}
+
+// Grow-only scratch for one segment's virtual sequence.
+let _vf = new Int32Array(1024);
+let _varc = new Float64Array(1024);
+
+function ensureVirtual(n: number): void {
+  if (_vf.length >= n) return;
+  const size = Math.max(n, _vf.length * 2);
+  _vf = new Int32Array(size);
+  _varc = new Float64Array(size);
+}
+
+/**
+ * Builds the timeline from one plan per segment. With no splices and outFrames equal to the
+ * segment's frame count every output frame is exactly its source frame (w = 0): identity.
+ */
+export function buildTimeline(base: EditBase, plans: readonly SegmentPlan[]): Timeline {
+  const S = plans.length;
+  const arc = base.analysis.path.arcLength;
+  let total = 0;
+  for (const p of plans) total += p.outFrames;
+  if (S === 0) total = base.frames;
+  const fa = new Int32Array(total);
+  const fb = new Int32Array(total);
+  const w = new Float64Array(total);
+  const nearest = new Int32Array(total);
+  const seg = new Int32Array(total);
+  const phi = new Float64Array(total);
+  const jump = new Uint8Array(total);
+  const segOut = new Int32Array(S);
+  const segCount = new Int32Array(S);
+  const keptFrames = new Int32Array(S);
+  const keptTravel = new Float64Array(S);
+  const seams: Seam[] = [];
+  if (S === 0) {
+    for (let f = 0; f < total; f++) {
+      fa[f] = f;
+      fb[f] = f;
+      nearest[f] = f;
+    }
+  }
+  let o = 0;
+  for (let k = 0; k < S; k++) {
+    const plan = plans[k];
+    const a = base.segStart[k];
+    const b = base.segEnd[k];
+    const last = k === S - 1;
+    const kept = keptTotals(base, k, plan.splices);
+    keptFrames[k] = kept.frames;
+    keptTravel[k] = kept.travel;
+    ensureVirtual(kept.frames + 2);
+    // Virtual sequence: frames a … b−1 with the splices applied, then (not last) b itself.
+    let v = 0;
+    let offset = 0; // travel removed (−) or added (+) so far
+    const spliceAt: { index: number; splice: Splice; x: number; y: number }[] = [];
+    let si = 0;
+    const splices = plan.splices;
+    for (let f = a; f < b; f++) {
+      const s = si < splices.length ? splices[si] : null;
+      if (s !== null && s.kind === 'deleted' && f === s.start) {
+        offset -= s.travel;
+        spliceAt.push({ index: v, splice: s, x: s.start - 1, y: s.end });
+        f = s.end - 1;
+        si++;
+        continue;
+      }
+      if (s !== null && s.kind === 'inserted' && f === s.end) {
+        for (let c = 0; c < s.copies; c++) {
+          offset += s.travel;
+          spliceAt.push({ index: v, splice: s, x: s.end - 1, y: s.start });
+          for (let g = s.start; g < s.end; g++) {
+            _vf[v] = g;
+            _varc[v] = arc[g] - arc[a] + offset;
+            v++;
+          }
+        }
+        si++;
+      }
+      _vf[v] = f;
+      _varc[v] = arc[f] - arc[a] + offset;
+      v++;
+    }
+    const nKept = v;
+    if (!last) {
+      _vf[v] = b;
+      _varc[v] = kept.travel;
+    }
+    const nOut = plan.outFrames;
+    segOut[k] = o;
+    segCount[k] = nOut;
+    const span = last ? nKept - 1 : nKept;
+    const outSpan = last ? nOut - 1 : nOut;
+    let spliceIdx = 0;
+    let prevIdx = -1;
+    for (let i = 0; i < nOut; i++, o++) {
+      const q = nOut === nKept ? i : outSpan > 0 ? (i * span) / outSpan : 0;
+      let idx = Math.floor(q);
+      let t = q - idx;
+      if (last && idx >= nKept - 1) {
+        idx = nKept - 1;
+        t = 0;
+      }
+      const A = _vf[idx];
+      fa[o] = A;
+      w[o] = t;
+      fb[o] = t > 0 ? _vf[idx + 1] : A;
+      nearest[o] = t < 0.5 ? A : fb[o];
+      const arcHere = t > 0 ? _varc[idx] + t * (_varc[idx + 1] - _varc[idx]) : _varc[idx];
+      seg[o] = k;
+      phi[o] = frameFraction(arcHere, kept.travel, q, span);
+      // A jump when the nearest virtual frame crossed a splice since the previous output frame.
+      const nIdx = t < 0.5 ? idx : idx + 1;
+      while (spliceIdx < spliceAt.length && spliceAt[spliceIdx].index <= nIdx) {
+        if (spliceAt[spliceIdx].index > prevIdx) {
+          const sp = spliceAt[spliceIdx];
+          jump[o] = 1;
+          seams.push({ segment: k, splice: sp.splice, output: o, x: sp.x, y: sp.y });
+        }
+        spliceIdx++;
+      }
+      prevIdx = nIdx;
+    }
+  }
+  return {
+    count: total,
+    fa,
+    fb,
+    w,
+    nearest,
+    seg,
+    phi,
+    jump,
+    seams,
+    segOut,
+    segCount,
+    keptFrames,
+    keptTravel,
+  };
+}
