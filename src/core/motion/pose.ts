@@ -179,7 +179,7 @@ export interface MotionFromPoseOptions {
   /**
    * Output frame → template frame whose raw channels it derives from (length = pose frames).
    * Used for copying unchanged joints and as the Euler reference (see `reference`).
-   * Default: the identity map (output frame f ↔ template frame f).
+   * Default: the identity map (output frame f ↔ template frame f, while f < template frames).
    */
   readonly sourceFrames?: Int32Array;
   /**
@@ -189,19 +189,27 @@ export interface MotionFromPoseOptions {
    */
   readonly changedJoints?: Uint8Array;
   /**
-   * Which angles quatToEuler stays nearest to for written rotations:
-   * 'previous' (default) — the previous output frame's angles of that joint, so the curves
-   *   stay continuous across seams and heading changes; the first output frame uses its source
-   *   frame's angles.
-   * 'source' — the source frame's own angles at every frame (follows the input's branch
-   *   choices, including its wraps).
+   * Which angles quatToEuler stays nearest to for the rotations it writes:
+   * 'track' (default) — the source frame's angles shifted by the difference between the
+   *   previous output frame and ITS source frame, when the two source frames are consecutive;
+   *   otherwise (a seam, or no source) the previous output frame's angles. An unedited rotation
+   *   therefore reproduces the input's own angles, wraps included (real files jump from 179°
+   *   to −179°), while an edited one stays continuous with the previous output frame.
+   * 'previous' — always the previous output frame (smoothest curves; does not reproduce the
+   *   input's wraps).
+   * 'source' — always the source frame's own angles (follows the input's branch choices; an
+   *   edit that turns a joint by more than 180° makes the curve jump by 360°).
+   * The first output frame uses its source frame's angles in every mode (principal angles
+   * when it has none).
    */
-  readonly reference?: 'previous' | 'source';
+  readonly reference?: 'track' | 'previous' | 'source';
   /** Seconds per frame of the result; default the template's. */
   readonly frameTime?: number;
 }
 
 const _near = new Float64Array(3);
+const _srcNow = new Float64Array(3);
+const _srcPrev = new Float64Array(3);
 
 /**
  * A new Motion with the template's skeleton whose channel rows encode `pose`: rotation
@@ -227,7 +235,7 @@ export function motionFromPose(
     );
   }
   const { sourceFrames, changedJoints } = options;
-  const useSource = options.reference === 'source';
+  const mode = options.reference ?? 'track';
   if (sourceFrames !== undefined && sourceFrames.length !== F) {
     throw new MotionError(
       'shapeMismatch',
@@ -240,57 +248,67 @@ export function motionFromPose(
       `changedJoints has ${changedJoints.length} entries, skeleton has ${J} joints`,
     );
   }
-  const needSource = sourceFrames !== undefined || changedJoints !== undefined || useSource;
   const src = template.data;
   const TF = template.frameCount;
-  const sourceOf = (f: number): number => {
-    const s = sourceFrames !== undefined ? sourceFrames[f] : f;
-    if (!Number.isInteger(s) || s < 0 || s >= TF) {
+  // Source frame of every output frame, −1 where there is none (identity map beyond the template).
+  const source = new Int32Array(F); // F, output frame → template frame or −1
+  for (let f = 0; f < F; f++) {
+    const s = sourceFrames !== undefined ? sourceFrames[f] : f < TF ? f : -1;
+    if (sourceFrames !== undefined && (!Number.isInteger(s) || s < 0 || s >= TF)) {
       throw new MotionError('frameOutOfRange', `source frame ${s} is outside [0, ${TF})`, {
         frame: f,
       });
     }
-    return s;
-  };
+    if (s < 0 && changedJoints !== undefined) {
+      throw new MotionError(
+        'frameOutOfRange',
+        `no source frame to copy unchanged joints from (template has ${TF} frames)`,
+        { frame: f },
+      );
+    }
+    source[f] = s;
+  }
 
   const data = new Float64Array(F * C); // F×C, i = f*C + c, degrees for rotations
   const prev = new Float64Array(J * 3); // J×3 radians: last written angles of each joint
   const { posCol, rotCol, euler, order } = layout;
   const { lrot, lpos } = pose;
 
-  // The first frame's reference: its source frame's angles (when there is one).
-  const hasFirstRef = F > 0 && (sourceFrames !== undefined || TF > 0);
-  if (hasFirstRef) readAngles(skeleton, layout, src, sourceOf(0) * C, prev);
-
   for (let f = 0; f < F; f++) {
-    const s = needSource ? sourceOf(f) : -1;
+    const s = source[f];
+    const sp = f > 0 ? source[f - 1] : -1;
     const row = f * C;
     const srow = s * C;
     for (let j = 0; j < J; j++) {
       const joint = skeleton.joints[j];
+      const j3 = j * 3;
       if (changedJoints !== undefined && changedJoints[j] === 0) {
         const c0 = joint.channelStart;
         const c1 = c0 + joint.channels.length;
         for (let c = c0; c < c1; c++) data[row + c] = src[srow + c];
-        if (euler[j] === 1) {
-          const j3 = j * 3;
-          prev[j3] = src[srow + rotCol[j3]] * DEG2RAD;
-          prev[j3 + 1] = src[srow + rotCol[j3 + 1]] * DEG2RAD;
-          prev[j3 + 2] = src[srow + rotCol[j3 + 2]] * DEG2RAD;
-        } else readJointAngles(skeleton, layout, j, src, srow, prev);
         continue;
       }
-      const j3 = j * 3;
-      const q = (f * J + j) * 4;
-      const p = (f * J + j) * 3;
-      let ref: Float64Array | undefined = prev;
-      let refOffset = j3;
-      if (useSource) {
-        readJointAngles(skeleton, layout, j, src, srow, _near, 0);
+      // Reference angles for this joint (radians, its layout order).
+      let ref: Float64Array | undefined;
+      let refOffset = 0;
+      if (f === 0 || mode === 'source') {
+        if (s >= 0) {
+          readJointAngles(skeleton, layout, j, src, srow, _near, 0);
+          ref = _near;
+        } else if (f > 0) {
+          ref = prev;
+          refOffset = j3;
+        }
+      } else if (mode === 'track' && s >= 0 && sp >= 0 && s === sp + 1) {
+        readJointAngles(skeleton, layout, j, src, srow, _srcNow, 0);
+        readJointAngles(skeleton, layout, j, src, sp * C, _srcPrev, 0);
+        for (let a = 0; a < 3; a++) _near[a] = _srcNow[a] + (prev[j3 + a] - _srcPrev[a]);
         ref = _near;
-        refOffset = 0;
-      } else if (f === 0 && !hasFirstRef) ref = undefined;
-      quatToEuler(prev, lrot, q, order[j], ref, j3, refOffset);
+      } else {
+        ref = prev;
+        refOffset = j3;
+      }
+      quatToEuler(prev, lrot, (f * J + j) * 4, order[j], ref, j3, refOffset);
       if (euler[j] === 1) {
         data[row + rotCol[j3]] = prev[j3] * RAD2DEG;
         data[row + rotCol[j3 + 1]] = prev[j3 + 1] * RAD2DEG;
@@ -298,6 +316,7 @@ export function motionFromPose(
       } else if (joint.channels.length > 0) {
         writeGenericAngles(skeleton, layout, j, prev, j3, data, row);
       }
+      const p = (f * J + j) * 3;
       const cx = posCol[j3],
         cy = posCol[j3 + 1],
         cz = posCol[j3 + 2];
@@ -312,17 +331,6 @@ export function motionFromPose(
     frameTime: options.frameTime ?? template.frameTime,
     data,
   };
-}
-
-/** Every joint's angles (radians, in its `layout.order`) of the row at `row` into out (J×3). */
-function readAngles(
-  skeleton: Skeleton,
-  layout: ChannelLayout,
-  data: Float64Array,
-  row: number,
-  out: Float64Array,
-): void {
-  for (let j = 0; j < layout.jointCount; j++) readJointAngles(skeleton, layout, j, data, row, out);
 }
 
 /** One joint's angles in its `layout.order` (radians) into out[at..at+2] (default j*3). */

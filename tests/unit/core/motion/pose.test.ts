@@ -1,9 +1,12 @@
+import { existsSync, readdirSync, readFileSync } from 'node:fs';
+import path from 'node:path';
 import { describe, expect, it } from 'vitest';
 import { channelLayout, motionFromPose, poseFromMotion } from '../../../../src/core/motion/pose';
 import { MotionError } from '../../../../src/core/motion/errors';
 import { eulerToQuat, DEG2RAD } from '../../../../src/core/math/euler';
 import { angleBetween, fromYaw, multiply } from '../../../../src/core/math/quat';
 import type { Pose } from '../../../../src/core/motion/types';
+import { parseBvh } from '../../../../src/core/bvh/parse';
 import { chainFixture, makeMotion, makeSkeleton } from './fixtures';
 
 function clonePose(p: Pose): Pose {
@@ -147,7 +150,7 @@ describe('motionFromPose', () => {
     }
   });
 
-  it("reference 'previous' keeps written curves continuous; 'source' follows the source angles", () => {
+  it("recovers a winding from continuity; 'source' follows the source angles", () => {
     const m0 = chainFixture();
     const rows: number[][] = [];
     for (let f = 0; f < 20; f++) {
@@ -170,6 +173,44 @@ describe('motionFromPose', () => {
       expect(src.data[f * 15 + 5]).toBeCloseTo(wrapped.data[f * 15 + 5], 9);
   });
 
+  it("default 'track': reproduces the input's own wraps, and stays continuous under a growing edit", () => {
+    const m0 = chainFixture();
+    const rows: number[][] = [];
+    for (let f = 0; f < 40; f++) {
+      const row = Array.from(m0.data.subarray(3 * 15, 4 * 15));
+      const y = 160 + f * 2;
+      row[5] = y > 180 ? y - 360 : y; // the file wraps at ±180 like real exports do
+      rows.push(row);
+    }
+    const m = makeMotion(m0.skeleton, rows);
+    const pose = poseFromMotion(m);
+    const same = motionFromPose(m, pose);
+    for (let i = 0; i < m.data.length; i++)
+      expect(Math.abs(same.data[i] - m.data[i])).toBeLessThan(1e-9);
+    const prevMode = motionFromPose(m, pose, { reference: 'previous' });
+    expect(prevMode.data[39 * 15 + 5]).toBeCloseTo(160 + 39 * 2, 9); // 'previous' unwraps instead
+    // Turn the root by a yaw growing to 390°: the written curve must not jump.
+    const J = 3;
+    const lrot = Float64Array.from(pose.lrot);
+    const yaw = new Float64Array(4);
+    for (let f = 0; f < 40; f++) {
+      fromYaw(yaw, 0, f * 10 * DEG2RAD);
+      multiply(lrot, f * J * 4, yaw, 0, lrot, f * J * 4);
+    }
+    const turned: Pose = { ...pose, lrot };
+    for (const reference of ['track', 'previous'] as const) {
+      const out = motionFromPose(m, turned, { reference });
+      for (let f = 1; f < 40; f++) {
+        for (const c of [3, 4, 5]) {
+          const step = Math.abs(out.data[f * 15 + c] - out.data[(f - 1) * 15 + c]);
+          // the input itself jumps 360° once; track follows it there, previous never jumps
+          if (reference === 'previous' || Math.abs(rows[f][c] - rows[f - 1][c]) < 180)
+            expect(step).toBeLessThan(30);
+        }
+      }
+    }
+  });
+
   it('rejects mismatched shapes and out-of-range source frames with typed errors', () => {
     const m = chainFixture();
     const pose = poseFromMotion(m);
@@ -186,4 +227,20 @@ describe('motionFromPose', () => {
       /changedJoints/,
     );
   });
+});
+
+const MOCAP = path.resolve(__dirname, '../../../../../shared/mocap');
+describe.skipIf(!existsSync(MOCAP))('identity round trip on every shared clip', () => {
+  const files = existsSync(MOCAP) ? readdirSync(MOCAP).filter((f) => f.endsWith('.bvh')) : [];
+  it.each(files)(
+    '%s: motionFromPose(poseFromMotion(m)) reproduces every channel to 1e-9',
+    (file) => {
+      const { motion } = parseBvh(readFileSync(path.join(MOCAP, file), 'utf8'));
+      const back = motionFromPose(motion, poseFromMotion(motion));
+      let max = 0;
+      for (let i = 0; i < motion.data.length; i++)
+        max = Math.max(max, Math.abs(back.data[i] - motion.data[i]));
+      expect(max).toBeLessThan(1e-9);
+    },
+  );
 });
