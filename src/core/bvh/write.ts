@@ -20,6 +20,7 @@
  */
 import type { Motion } from '../motion/types';
 import { CHANNEL_NAMES } from '../motion/types';
+import { POW10 } from './number';
 
 export interface WriteOptions {
   /** Decimals for frame values (0..20), or 'full' for shortest round-trip. Default 6. */
@@ -149,6 +150,11 @@ function exact(x: number): string {
  */
 function rounded(x: number, decimals: number): string {
   if (x === 0) return 1 / x < 0 ? '-0' : '0';
+  // Fast path: x is exactly r / 10^d for an integer r. Both that division and Number() of the
+  // decimal r·10^-d round the same exact value once, so the text reads back as x.
+  const scale = POW10[decimals]!;
+  const r = Math.round(x * scale);
+  if (r / scale === x && Math.abs(r) <= Number.MAX_SAFE_INTEGER) return decimalOf(r, decimals);
   const s = String(x);
   const dot = s.indexOf('.');
   const hasExponent = s.indexOf('e') >= 0;
@@ -162,4 +168,16 @@ function rounded(x: number, decimals: number): string {
     t = t.slice(0, e);
   }
   return t;
+}
+
+/** The decimal r·10^-d with trailing zeros dropped; r is a safe integer, not 0. */
+function decimalOf(r: number, d: number): string {
+  const sign = r < 0 ? '-' : '';
+  let digits = String(r < 0 ? -r : r);
+  if (d === 0) return sign + digits;
+  if (digits.length <= d) digits = '0'.repeat(d - digits.length + 1) + digits;
+  const point = digits.length - d;
+  let e = digits.length;
+  while (e > point && digits.charCodeAt(e - 1) === 48) e--;
+  return sign + digits.slice(0, point) + (e > point ? '.' + digits.slice(point, e) : '');
 }

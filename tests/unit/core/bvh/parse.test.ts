@@ -309,8 +309,12 @@ describe('parseBvh limits and sizes', () => {
   it('escapes control and bidi characters in messages and excerpts', () => {
     const e = errorOf(() => parseBvh(`HIERARCHY\nROOT a\u001b[31m\u202e\nOFFSET 0 0 0\n`));
     expect(e.kind).toBe('structure');
-    expect(e.message).not.toMatch(/[\u001b\u202e]/);
+    expect(e.message.includes('\u001b') || e.message.includes('\u202e')).toBe(false);
     expect(e.message).toContain('\\u001b');
+    const row = errorOf(() => parseBvh(`${SMALL}\nFrames: 1\nFrame Time: 1\n1 2 \u009b31m\n`));
+    expect(row.kind).toBe('number');
+    expect(row.excerpt).toBe('1 2 \ufffd31m');
+    expect(row.reason).toContain('\\u009b');
   });
 
   it('keeps spaces inside a name but not around it', () => {
