@@ -185,17 +185,27 @@ function endSiteInto(
   out[o + 2] = gpos[g * 3 + 2] + vz + pw * tz + (px * ty - py * tx);
 }
 
-// One-frame scratch, grown on demand (never returned).
-let _lrot = new Float64Array(0);
-let _lpos = new Float64Array(0);
-let _grot = new Float64Array(0);
-let _gpos = new Float64Array(0);
-function ensureScratch(J: number): void {
-  if (_grot.length >= J * 4) return;
-  _lrot = new Float64Array(J * 4);
-  _lpos = new Float64Array(J * 3);
-  _grot = new Float64Array(J * 4);
-  _gpos = new Float64Array(J * 3);
+// One-frame scratch, grown on demand (never returned). Read into locals before hot loops.
+interface Scratch {
+  lrot: Float64Array;
+  lpos: Float64Array;
+  grot: Float64Array;
+  gpos: Float64Array;
+}
+const _scratch: Scratch = {
+  lrot: new Float64Array(0),
+  lpos: new Float64Array(0),
+  grot: new Float64Array(0),
+  gpos: new Float64Array(0),
+};
+function ensureScratch(J: number): Scratch {
+  if (_scratch.grot.length < J * 4) {
+    _scratch.lrot = new Float64Array(J * 4);
+    _scratch.lpos = new Float64Array(J * 3);
+    _scratch.grot = new Float64Array(J * 4);
+    _scratch.gpos = new Float64Array(J * 3);
+  }
+  return _scratch;
 }
 
 /**
@@ -211,7 +221,7 @@ export function worldPositions(motion: Motion, start: number, end: number): Floa
   const order = skeleton.order;
   const K = order.length;
   const F = end - start;
-  ensureScratch(J);
+  const { lrot: sLrot, lpos: sLpos, grot: sGrot, gpos: sGpos } = ensureScratch(J);
   const out = new Float64Array(F * K * 3); // F×K×3, i = (f*K + k)*3, nodes in file order
   const kinds = new Uint8Array(K); // 0 joint, 1 End Site
   const index = new Int32Array(K);
@@ -220,22 +230,22 @@ export function worldPositions(motion: Motion, start: number, end: number): Floa
     index[k] = order[k].index;
   }
   for (let f = 0; f < F; f++) {
-    localFrame(skeleton, layout, motion.data, start + f, _lrot, _lpos, 0);
-    fkFrame(layout.parents, J, _lrot, _lpos, 0, _grot, _gpos, 0);
+    localFrame(skeleton, layout, motion.data, start + f, sLrot, sLpos, 0);
+    fkFrame(layout.parents, J, sLrot, sLpos, 0, sGrot, sGpos, 0);
     for (let k = 0; k < K; k++) {
       const o = (f * K + k) * 3;
       const i = index[k];
       if (kinds[k] === 0) {
-        out[o] = _gpos[i * 3];
-        out[o + 1] = _gpos[i * 3 + 1];
-        out[o + 2] = _gpos[i * 3 + 2];
+        out[o] = sGpos[i * 3];
+        out[o + 1] = sGpos[i * 3 + 1];
+        out[o + 2] = sGpos[i * 3 + 2];
       } else {
         const site = skeleton.endSites[i];
         endSiteInto(
           out,
           o,
-          _grot,
-          _gpos,
+          sGrot,
+          sGpos,
           site.parent,
           site.offset[0],
           site.offset[1],
@@ -298,28 +308,28 @@ export function jointChainPositions(
   const needed = ancestorClosure(skeleton, joints);
   const { parents } = channelLayout(skeleton);
   const J = pose.jointCount;
-  ensureScratch(J);
+  const { grot: sGrot, gpos: sGpos } = ensureScratch(J);
   const { lrot, lpos } = pose;
   for (let f = 0; f < F; f++) {
     const li0 = (start + f) * J;
     for (let n = 0; n < needed.length; n++) {
       const j = needed[n];
       const p = parents[j];
-      if (p < 0) setRoot(_grot, _gpos, j, lrot, lpos, li0 + j);
-      else compose(_grot, _gpos, j, p, lrot, lpos, li0 + j);
+      if (p < 0) setRoot(sGrot, sGpos, j, lrot, lpos, li0 + j);
+      else compose(sGrot, sGpos, j, p, lrot, lpos, li0 + j);
     }
     for (let n = 0; n < N; n++) {
       const j = joints[n];
       const o = (f * N + n) * 3;
-      res[o] = _gpos[j * 3];
-      res[o + 1] = _gpos[j * 3 + 1];
-      res[o + 2] = _gpos[j * 3 + 2];
+      res[o] = sGpos[j * 3];
+      res[o + 1] = sGpos[j * 3 + 1];
+      res[o + 2] = sGpos[j * 3 + 2];
       if (outRot !== undefined) {
         const r = (f * N + n) * 4;
-        outRot[r] = _grot[j * 4];
-        outRot[r + 1] = _grot[j * 4 + 1];
-        outRot[r + 2] = _grot[j * 4 + 2];
-        outRot[r + 3] = _grot[j * 4 + 3];
+        outRot[r] = sGrot[j * 4];
+        outRot[r + 1] = sGrot[j * 4 + 1];
+        outRot[r + 2] = sGrot[j * 4 + 2];
+        outRot[r + 3] = sGrot[j * 4 + 3];
       }
     }
   }
@@ -362,26 +372,26 @@ export function nodePositions(
   const needed = ancestorClosure(skeleton, owner);
   const { parents } = channelLayout(skeleton);
   const J = pose.jointCount;
-  ensureScratch(J);
+  const { grot: sGrot, gpos: sGpos } = ensureScratch(J);
   const { lrot, lpos } = pose;
   for (let f = 0; f < F; f++) {
     const li0 = (start + f) * J;
     for (let m = 0; m < needed.length; m++) {
       const j = needed[m];
       const p = parents[j];
-      if (p < 0) setRoot(_grot, _gpos, j, lrot, lpos, li0 + j);
-      else compose(_grot, _gpos, j, p, lrot, lpos, li0 + j);
+      if (p < 0) setRoot(sGrot, sGpos, j, lrot, lpos, li0 + j);
+      else compose(sGrot, sGpos, j, p, lrot, lpos, li0 + j);
     }
     for (let n = 0; n < N; n++) {
       const o = (f * N + n) * 3;
       const j = owner[n];
       if (isEnd[n] === 1) {
         const site = skeleton.endSites[nodes[n].index];
-        endSiteInto(res, o, _grot, _gpos, j, site.offset[0], site.offset[1], site.offset[2]);
+        endSiteInto(res, o, sGrot, sGpos, j, site.offset[0], site.offset[1], site.offset[2]);
       } else {
-        res[o] = _gpos[j * 3];
-        res[o + 1] = _gpos[j * 3 + 1];
-        res[o + 2] = _gpos[j * 3 + 2];
+        res[o] = sGpos[j * 3];
+        res[o + 1] = sGpos[j * 3 + 1];
+        res[o + 2] = sGpos[j * 3 + 2];
       }
     }
   }
