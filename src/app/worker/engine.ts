@@ -72,10 +72,11 @@ export class ClipHolder {
     private readonly now: () => number,
   ) {}
 
-  parse(text: string, onProgress?: (fraction: number) => void): ParsedClip {
+  /** Parse and hold; `clipId` lets a caller that owns the id space choose it. */
+  parse(text: string, onProgress?: (fraction: number) => void, clipId = this.nextId++): ParsedClip {
     const t0 = this.now();
     const { motion, warnings } = this.fns.parse(text, onProgress);
-    const clipId = this.nextId++;
+    if (clipId >= this.nextId) this.nextId = clipId + 1;
     this.clips.set(clipId, { motion, analyses: new Map() });
     return { clipId, motion, warnings, ms: this.now() - t0 };
   }

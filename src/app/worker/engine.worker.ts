@@ -1,0 +1,14 @@
+/// <reference lib="webworker" />
+/** Entry of the compute worker (bundled by Vite: `new Worker(new URL(...), { type: 'module' })`). */
+
+import { defaultCoreFns } from './core-fns';
+import { createWorkerHandler } from './handler';
+import type { WorkerRequest, WorkerResponse } from './protocol';
+
+const scope = self as unknown as DedicatedWorkerGlobalScope;
+const handle = createWorkerHandler(
+  (message: WorkerResponse) => scope.postMessage(message),
+  defaultCoreFns,
+  () => performance.now(),
+);
+scope.onmessage = (event: MessageEvent<WorkerRequest>) => handle(event.data);

@@ -1,0 +1,67 @@
+/**
+ * The worker side: holds clips and answers requests. Written as a plain function of a `post`
+ * callback so node tests drive it without a real Worker.
+ */
+
+import type { CoreFns } from './core-fns';
+import { ClipHolder } from './engine';
+import { toWireError } from './protocol';
+import type { WorkerRequest, WorkerResponse } from './protocol';
+
+/** Least time between two progress messages, ms (keeps the channel quiet on huge files). */
+const PROGRESS_INTERVAL_MS = 50;
+
+export function createWorkerHandler(
+  post: (message: WorkerResponse) => void,
+  fns: CoreFns,
+  now: () => number,
+): (request: WorkerRequest) => void {
+  const holder = new ClipHolder(fns, now);
+  return (request) => {
+    try {
+      switch (request.type) {
+        case 'parse': {
+          let last = -Infinity;
+          const parsed = holder.parse(
+            request.text,
+            (fraction) => {
+              const t = now();
+              if (t - last < PROGRESS_INTERVAL_MS && fraction < 1) return;
+              last = t;
+              post({ id: request.id, type: 'progress', fraction });
+            },
+            request.clipId,
+          );
+          post({
+            id: request.id,
+            type: 'parsed',
+            motion: parsed.motion,
+            warnings: parsed.warnings,
+            ms: parsed.ms,
+          });
+          return;
+        }
+        case 'adopt':
+          holder.adopt(request.clipId, request.motion);
+          post({ id: request.id, type: 'ok' });
+          return;
+        case 'analyze': {
+          const { value, ms } = holder.analyze(request.clipId, request.params);
+          post({ id: request.id, type: 'analysis', value, ms });
+          return;
+        }
+        case 'edit': {
+          const { value, ms } = holder.edit(request.clipId, request.doc);
+          post({ id: request.id, type: 'result', value, ms });
+          return;
+        }
+        case 'release':
+          holder.release(request.clipId);
+          post({ id: request.id, type: 'ok' });
+          return;
+      }
+    } catch (error) {
+      post({ id: request.id, type: 'error', error: toWireError(error) });
+    }
+  };
+}
