@@ -103,9 +103,9 @@ export function findMotionRoot(motion: Motion, pose: Pose): number {
 // ---------------------------------------------------------------------------------------------
 // Feet by name
 
-type Part = 'ankle' | 'toe' | 'knee' | 'hip' | 'hand' | 'head';
+export type NamePart = 'ankle' | 'toe' | 'knee' | 'hip' | 'hand' | 'head';
 
-const PART_WORDS: Readonly<Record<string, Part>> = {
+const PART_WORDS: Readonly<Record<string, NamePart>> = {
   foot: 'ankle',
   ankle: 'ankle',
   toe: 'toe',
@@ -158,7 +158,7 @@ const SIDE_WORDS: Readonly<Record<string, Side>> = {
  * `r`) anywhere plus a part word made of the other non-numeric words (`Foot_L`, `LeftFoot`,
  * `lFoot`, `Bip01 L Foot`), or one word with a side prefix or suffix (`lhand`, `footl`).
  */
-export function classifyName(name: string): { side: Side | null; part: Part } | null {
+export function classifyName(name: string): { side: Side | null; part: NamePart } | null {
   const words = nameWords(name).filter((w) => !/^[0-9]+$/.test(w) && w !== 'bip');
   let side: Side | null = null;
   const rest: string[] = [];
@@ -351,7 +351,7 @@ export function findFeet(skeleton: Skeleton, override?: FeetOverride, motion?: M
 function notStandingHuman(
   skeleton: Skeleton,
   feet: Feet,
-  classes: readonly ({ side: Side | null; part: Part } | null)[],
+  classes: readonly ({ side: Side | null; part: NamePart } | null)[],
   motion: Motion,
 ): string | null {
   const f = Math.floor(motion.frameCount / 2);
