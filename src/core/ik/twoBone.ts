@@ -21,6 +21,11 @@ import {
 import type { FootJoints } from '../gait/types';
 import type { Pose, Skeleton } from '../motion/types';
 
+/** √(x² + y² + z²) — Math.hypot is several times slower in V8. */
+function len3(x: number, y: number, z: number): number {
+  return Math.sqrt(x * x + y * y + z * z);
+}
+
 export type IkErrorKind = 'invalidChain' | 'frameOutOfRange';
 
 /** A leg chain that is not hip → … → knee → … → ankle, or a frame outside the pose. */
@@ -54,6 +59,8 @@ export const DEFAULT_MAX_STRETCH = 0.999;
 
 /** Bend angles with sin below this count as a straight (or fully folded) leg. */
 const STRAIGHT_SIN = 1e-6;
+/** A miss below this fraction of the leg length (rounding of a target at the reach limit) counts as reached. */
+const REACH_TOLERANCE = 1e-9;
 
 // Chain scratch, grown on demand: path of joints root → ankle, and their world transforms.
 let _path = new Int32Array(32); // n joints, path[k+1]'s parent is path[k]
@@ -160,12 +167,8 @@ export function legChainLengths(
   const h = _kHip * 3,
     kn = _kKnee * 3,
     an = (_n - 1) * 3;
-  out[0] = Math.hypot(
-    _gpos[kn] - _gpos[h],
-    _gpos[kn + 1] - _gpos[h + 1],
-    _gpos[kn + 2] - _gpos[h + 2],
-  );
-  out[1] = Math.hypot(
+  out[0] = len3(_gpos[kn] - _gpos[h], _gpos[kn + 1] - _gpos[h + 1], _gpos[kn + 2] - _gpos[h + 2]);
+  out[1] = len3(
     _gpos[an] - _gpos[kn],
     _gpos[an + 1] - _gpos[kn + 1],
     _gpos[an + 2] - _gpos[kn + 2],
@@ -215,7 +218,7 @@ function perpendicularTo(so: number, x: number, y: number, z: number): void {
     py = x;
     pz = 0;
   }
-  const inv = 1 / Math.hypot(px, py, pz);
+  const inv = 1 / len3(px, py, pz);
   _v[so] = px * inv;
   _v[so + 1] = py * inv;
   _v[so + 2] = pz * inv;
@@ -254,8 +257,9 @@ function footForward(skeleton: Skeleton, pose: Pose, frame: number, leg: FootJoi
 }
 
 /**
- * Bend-plane normal into _v[V_N] for a straight or folded leg: the foot forward axis projected
- * off `axis` (unit, in _v at ao) is the side the knee bends to; normal = axis × that.
+ * Bend-plane normal into _v[V_N] for a straight or folded leg: the foot forward axis p
+ * projected off `axis` u = unit(hip − knee) (in _v at ao) is the side the knee bends to;
+ * normal = p × u, so u turned about it by the knee angle ends on the far side from p.
  */
 function straightLegNormal(
   skeleton: Skeleton,
@@ -275,8 +279,8 @@ function straightLegNormal(
   fx -= along * lx;
   fy -= along * ly;
   fz -= along * lz;
-  const fl = Math.hypot(fx, fy, fz);
-  if (!(fl > 1e-9 * (Math.hypot(_v[V_FWD], _v[V_FWD + 1], _v[V_FWD + 2]) + 1e-300))) {
+  const fl = len3(fx, fy, fz);
+  if (!(fl > 1e-9 * (len3(_v[V_FWD], _v[V_FWD + 1], _v[V_FWD + 2]) + 1e-300))) {
     perpendicularTo(V_FWD, lx, ly, lz);
   } else {
     _v[V_FWD] = fx / fl;
@@ -286,10 +290,10 @@ function straightLegNormal(
   const px = _v[V_FWD],
     py = _v[V_FWD + 1],
     pz = _v[V_FWD + 2];
-  const nx = ly * pz - lz * py,
-    ny = lz * px - lx * pz,
-    nz = lx * py - ly * px;
-  const nl = Math.hypot(nx, ny, nz);
+  const nx = py * lz - pz * ly,
+    ny = pz * lx - px * lz,
+    nz = px * ly - py * lx;
+  const nl = len3(nx, ny, nz);
   _v[V_N] = nx / nl;
   _v[V_N + 1] = ny / nl;
   _v[V_N + 2] = nz / nl;
@@ -359,14 +363,14 @@ export function solveLegIK(
     for (let i = 0; i < 4; i++) _q[Q_WANT + i] = _grot[kA * 4 + i];
   }
 
-  const a = Math.hypot(kx - hx, ky - hy, kz - hz);
-  const b = Math.hypot(ax - kx, ay - ky, az - kz);
+  const a = len3(kx - hx, ky - hy, kz - hz);
+  const b = len3(ax - kx, ay - ky, az - kz);
   const full = a + b;
-  const d0 = Math.hypot(ax - hx, ay - hy, az - hz);
+  const d0 = len3(ax - hx, ay - hy, az - hz);
   const tx = ankleTarget[0] - hx,
     ty = ankleTarget[1] - hy,
     tz = ankleTarget[2] - hz;
-  const dT = Math.hypot(tx, ty, tz);
+  const dT = len3(tx, ty, tz);
   const tiny = 1e-12 * (full + 1e-300);
 
   // Unit hip→target (fallback: current hip→ankle, then straight down).
@@ -402,46 +406,57 @@ export function solveLegIK(
     const maxReach = Math.min(full, Math.max(maxStretch * full, d0));
     reach = dT < minReach ? minReach : dT > maxReach ? maxReach : dT;
 
-    // Bend-plane normal n, oriented so rotating (hip − knee) about n by the knee angle gives
-    // (ankle − knee).
-    const ux = hx - kx,
-      uy = hy - ky,
-      uz = hz - kz;
-    const wx = ax - kx,
-      wy = ay - ky,
-      wz = az - kz;
+    // Bend-plane normal n ⊥ u = unit(hip − knee), oriented so that rotating u about n by the
+    // interior knee angle gives the knee→ankle direction.
+    const ux = (hx - kx) / a,
+      uy = (hy - ky) / a,
+      uz = (hz - kz) / a;
+    const wx = (ax - kx) / b,
+      wy = (ay - ky) / b,
+      wz = (az - kz) / b;
     const nx = uy * wz - uz * wy,
       ny = uz * wx - ux * wz,
       nz = ux * wy - uy * wx;
-    const nl = Math.hypot(nx, ny, nz);
-    if (nl > STRAIGHT_SIN * a * b) {
+    const nl = len3(nx, ny, nz);
+    if (nl > STRAIGHT_SIN) {
       _v[V_N] = nx / nl;
       _v[V_N + 1] = ny / nl;
       _v[V_N + 2] = nz / nl;
     } else {
-      // Straight (or folded) leg: the leg axis is hip→ankle (folded: hip→knee).
-      const L = d0 > 1e-6 * full ? d0 : a;
-      _v[V_TMP + 3] = (d0 > 1e-6 * full ? ax - hx : kx - hx) / L;
-      _v[V_TMP + 4] = (d0 > 1e-6 * full ? ay - hy : ky - hy) / L;
-      _v[V_TMP + 5] = (d0 > 1e-6 * full ? az - hz : kz - hz) / L;
-      _v[V_U] = _v[V_TMP + 3];
-      _v[V_U + 1] = _v[V_TMP + 4];
-      _v[V_U + 2] = _v[V_TMP + 5];
+      // Straight (or folded) leg: bend towards the foot's forward axis.
+      _v[V_U] = ux;
+      _v[V_U + 1] = uy;
+      _v[V_U + 2] = uz;
       straightLegNormal(skeleton, pose, frame, leg, V_U);
     }
 
-    // Knee: same formula for the current and wanted angles, so an unchanged distance gives
-    // exactly no rotation.
-    const dTheta = kneeAngle(a, b, reach) - kneeAngle(a, b, d0);
-    fromAxisAngle(_q, Q_KNEE, _v[V_N], _v[V_N + 1], _v[V_N + 2], dTheta);
-    _v[V_TMP] = wx;
-    _v[V_TMP + 1] = wy;
-    _v[V_TMP + 2] = wz;
-    rotateVec3(_v, V_A1, _q, Q_KNEE, _v, V_TMP);
-    _v[V_A1] += kx - hx;
-    _v[V_A1 + 1] += ky - hy;
-    _v[V_A1 + 2] += kz - hz;
-    const d1 = Math.hypot(_v[V_A1], _v[V_A1 + 1], _v[V_A1 + 2]);
+    // Knee. The new knee→ankle direction is u turned about n by the wanted interior angle:
+    // exact even when n came from the fallback (it is ⊥ u by construction). An unchanged
+    // distance (to rounding) leaves the knee alone, so identity targets stay exact.
+    if (Math.abs(reach - d0) > 1e-11 * full) {
+      const theta = kneeAngle(a, b, reach);
+      const c = Math.cos(theta),
+        s = Math.sin(theta);
+      const n0 = _v[V_N],
+        n1 = _v[V_N + 1],
+        n2 = _v[V_N + 2];
+      // R(n, θ)·u = u cos θ + (n × u) sin θ   (n ⊥ u)
+      _v[V_A1] = ux * c + (n1 * uz - n2 * uy) * s;
+      _v[V_A1 + 1] = uy * c + (n2 * ux - n0 * uz) * s;
+      _v[V_A1 + 2] = uz * c + (n0 * uy - n1 * ux) * s;
+      _v[V_TMP] = wx;
+      _v[V_TMP + 1] = wy;
+      _v[V_TMP + 2] = wz;
+      rotationBetweenUnit(_q, Q_KNEE, V_TMP, V_A1);
+      _v[V_A1] = kx - hx + b * _v[V_A1];
+      _v[V_A1 + 1] = ky - hy + b * _v[V_A1 + 1];
+      _v[V_A1 + 2] = kz - hz + b * _v[V_A1 + 2];
+    } else {
+      _v[V_A1] = ax - hx;
+      _v[V_A1 + 1] = ay - hy;
+      _v[V_A1 + 2] = az - hz;
+    }
+    const d1 = len3(_v[V_A1], _v[V_A1 + 1], _v[V_A1 + 2]);
 
     if (d1 > tiny) {
       _v[V_U] = _v[V_A1] / d1;
@@ -459,7 +474,7 @@ export function solveLegIK(
       const px = _v[V_N] - along * t0,
         py = _v[V_N + 1] - along * t1,
         pz = _v[V_N + 2] - along * t2;
-      if (Math.hypot(px, py, pz) > 1e-9) {
+      if (len3(px, py, pz) > 1e-9) {
         const n1x = _v[V_N1],
           n1y = _v[V_N1 + 1],
           n1z = _v[V_N1 + 2];
@@ -490,5 +505,5 @@ export function solveLegIK(
   writeLocal(pose, (frame * pose.jointCount + _path[kA]) * 4, Q_TMP);
 
   const miss = Math.abs(dT - reach);
-  return { reached: miss === 0, miss };
+  return { reached: miss <= REACH_TOLERANCE * full, miss };
 }

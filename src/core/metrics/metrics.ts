@@ -11,6 +11,16 @@ import { poseFromMotion } from '../motion/pose';
 import type { Pose, Skeleton } from '../motion/types';
 import type { CycleSpeed, FootSkate, MetricsInput, MotionMetrics } from './types';
 
+/** √(x² + z²) — Math.hypot is several times slower in V8 and these run per frame. */
+function len2(x: number, z: number): number {
+  return Math.sqrt(x * x + z * z);
+}
+
+/** √(x² + y² + z²). */
+function len3(x: number, y: number, z: number): number {
+  return Math.sqrt(x * x + y * y + z * z);
+}
+
 export type MetricsErrorKind = 'shapeMismatch' | 'badFrameMap';
 
 /** Inputs that do not fit together (pose vs motion, frame map, foot positions). */
@@ -89,7 +99,7 @@ export function computeMetrics(input: MetricsInput): MotionMetrics {
 
   let travel = 0; // clip units
   for (let f = 1; f < F; f++) {
-    travel += Math.hypot(rootXZ[f * 2] - rootXZ[f * 2 - 2], rootXZ[f * 2 + 1] - rootXZ[f * 2 - 1]);
+    travel += len2(rootXZ[f * 2] - rootXZ[f * 2 - 2], rootXZ[f * 2 + 1] - rootXZ[f * 2 - 1]);
   }
   const travelCm = travel * cmPerUnit;
 
@@ -278,12 +288,12 @@ function feetAndRoot(
     const p = skeleton.joints[j].parent;
     if (p < 0 || isTranslationJoint(skeleton, j, analysis.motionRoot)) continue;
     const off = skeleton.joints[j].offset;
-    const rest = Math.hypot(off[0], off[1], off[2]);
+    const rest = len3(off[0], off[1], off[2]);
     const ps = slot[p];
     for (let f = 0; f < F; f++) {
       const a = (f * N + n) * 3,
         b = (f * N + ps) * 3;
-      const l = Math.hypot(gpos[a] - gpos[b], gpos[a + 1] - gpos[b + 1], gpos[a + 2] - gpos[b + 2]);
+      const l = len3(gpos[a] - gpos[b], gpos[a + 1] - gpos[b + 1], gpos[a + 2] - gpos[b + 2]);
       const e = Math.abs(l - rest) / Math.max(rest, floor);
       if (e > worst) worst = e;
     }
@@ -342,12 +352,11 @@ export function boneLengthError(
   for (let j = 0; j < J; j++) {
     if (skeleton.joints[j].parent < 0 || isTranslationJoint(skeleton, j, motionRoot)) continue;
     const off = skeleton.joints[j].offset;
-    const rest = Math.hypot(off[0], off[1], off[2]);
+    const rest = len3(off[0], off[1], off[2]);
     const scale = 1 / Math.max(rest, floor);
     for (let f = 0; f < F; f++) {
       const i = (f * J + j) * 3;
-      const e =
-        Math.abs(Math.hypot(pose.lpos[i], pose.lpos[i + 1], pose.lpos[i + 2]) - rest) * scale;
+      const e = Math.abs(len3(pose.lpos[i], pose.lpos[i + 1], pose.lpos[i + 2]) - rest) * scale;
       if (e > worst) worst = e;
     }
   }
@@ -434,7 +443,7 @@ function slidesOf(
     const k = side * 2 + (toeOf[g0] >= 0 && toeOf[g1] >= 0 ? 1 : 0);
     const i0 = ((f - 1) * 4 + k) * 3,
       i1 = (f * 4 + k) * 3;
-    out[n++] = Math.hypot(
+    out[n++] = len2(
       footPositions[i1] - footPositions[i0],
       footPositions[i1 + 2] - footPositions[i0 + 2],
     );
@@ -468,10 +477,7 @@ export function cycleSpeedRatios(
       let p = o + 1;
       while (p < F && frameMap[p] >= frameMap[p - 1] && frameMap[p] < d) p++;
       if (p < F && frameMap[p] === d && frameMap[p] >= frameMap[p - 1]) {
-        const dist = Math.hypot(
-          rootXZ[p * 2] - rootXZ[o * 2],
-          rootXZ[p * 2 + 1] - rootXZ[o * 2 + 1],
-        );
+        const dist = len2(rootXZ[p * 2] - rootXZ[o * 2], rootXZ[p * 2 + 1] - rootXZ[o * 2 + 1]);
         out.push({
           sourceStart: a,
           sourceEnd: d,
@@ -523,8 +529,8 @@ export function cycleAveragedPath(
   return out;
 }
 
-/** Distance from (px, pz) to segment m of the polyline (points m and m+1). */
-function segmentDistance(curve: Float64Array, m: number, px: number, pz: number): number {
+/** Squared distance from (px, pz) to segment m of the polyline (points m and m+1). */
+function segmentDistance2(curve: Float64Array, m: number, px: number, pz: number): number {
   const ax = curve[m * 2],
     az = curve[m * 2 + 1];
   const bx = curve[m * 2 + 2],
@@ -534,17 +540,27 @@ function segmentDistance(curve: Float64Array, m: number, px: number, pz: number)
   const l2 = ex * ex + ez * ez;
   let t = l2 > 0 ? ((px - ax) * ex + (pz - az) * ez) / l2 : 0;
   t = t < 0 ? 0 : t > 1 ? 1 : t;
-  return Math.hypot(px - ax - t * ex, pz - az - t * ez);
+  const dx = px - ax - t * ex,
+    dz = pz - az - t * ez;
+  return dx * dx + dz * dz;
 }
 
-/** Segments per bounding box in distancesToPolyline. */
+/** Squared distance from (px, pz) to the box (minX, minZ, maxX, maxZ) at box[o..o+3]. */
+function boxDistance2(box: Float64Array, o: number, px: number, pz: number): number {
+  const dx = px < box[o] ? box[o] - px : px > box[o + 2] ? px - box[o + 2] : 0;
+  const dz = pz < box[o + 1] ? box[o + 1] - pz : pz > box[o + 3] ? pz - box[o + 3] : 0;
+  return dx * dx + dz * dz;
+}
+
+/** Segments per bounding box (and boxes per box of the second level) in distancesToPolyline. */
 const BLOCK = 16;
 
 /**
  * Distance of every point of `xz` (F×2) to the polyline `curve` (M×2): the exact global
  * minimum over its segments. Points follow the curve, so a walk from the previous point's
- * nearest segment gives a tight upper bound first; then only blocks of BLOCK segments whose
- * bounding box is nearer than that bound are scanned (a curve that loops back is handled).
+ * nearest segment gives a tight upper bound first; then only blocks of BLOCK segments (in
+ * groups of BLOCK blocks) whose bounding box is nearer than that bound are scanned, so a
+ * curve that loops back is handled and the cost stays near O(F·(M/BLOCK² + BLOCK)).
  */
 export function distancesToPolyline(
   out: Float64Array,
@@ -554,7 +570,7 @@ export function distancesToPolyline(
   const F = xz.length >> 1;
   const M = curve.length >> 1;
   if (M === 1) {
-    for (let f = 0; f < F; f++) out[f] = Math.hypot(xz[f * 2] - curve[0], xz[f * 2 + 1] - curve[1]);
+    for (let f = 0; f < F; f++) out[f] = len2(xz[f * 2] - curve[0], xz[f * 2 + 1] - curve[1]);
     return out;
   }
   const S = M - 1; // segments
@@ -579,38 +595,53 @@ export function distancesToPolyline(
     box[b * 4 + 2] = x1;
     box[b * 4 + 3] = z1;
   }
+  // Second level: boxes of BLOCK blocks each.
+  const ns = Math.ceil(nb / BLOCK);
+  const sbox = new Float64Array(ns * 4); // ns×4, same layout
+  for (let q = 0; q < ns; q++) {
+    sbox[q * 4] = sbox[q * 4 + 1] = Infinity;
+    sbox[q * 4 + 2] = sbox[q * 4 + 3] = -Infinity;
+    for (let b = q * BLOCK; b < Math.min(nb, (q + 1) * BLOCK); b++) {
+      sbox[q * 4] = Math.min(sbox[q * 4], box[b * 4]);
+      sbox[q * 4 + 1] = Math.min(sbox[q * 4 + 1], box[b * 4 + 1]);
+      sbox[q * 4 + 2] = Math.max(sbox[q * 4 + 2], box[b * 4 + 2]);
+      sbox[q * 4 + 3] = Math.max(sbox[q * 4 + 3], box[b * 4 + 3]);
+    }
+  }
   const MARGIN = 4;
   let best = 0;
   for (let f = 0; f < F; f++) {
     const px = xz[f * 2],
       pz = xz[f * 2 + 1];
-    // Upper bound from the neighbourhood of the previous nearest segment.
+    // bd: squared distance. Upper bound from the neighbourhood of the previous nearest segment.
     let bd = Infinity;
     let bi = best;
     const lo = Math.max(0, best - MARGIN);
     const hi = Math.min(S - 1, best + MARGIN);
     for (let m = lo; m <= hi; m++) {
-      const d = segmentDistance(curve, m, px, pz);
+      const d = segmentDistance2(curve, m, px, pz);
       if (d < bd) {
         bd = d;
         bi = m;
       }
     }
-    for (let b = 0; b < nb; b++) {
-      const dx = Math.max(box[b * 4] - px, 0, px - box[b * 4 + 2]);
-      const dz = Math.max(box[b * 4 + 1] - pz, 0, pz - box[b * 4 + 3]);
-      if (dx * dx + dz * dz >= bd * bd) continue;
-      const end = Math.min(S, (b + 1) * BLOCK);
-      for (let m = b * BLOCK; m < end; m++) {
-        const d = segmentDistance(curve, m, px, pz);
-        if (d < bd) {
-          bd = d;
-          bi = m;
+    for (let q = 0; q < ns; q++) {
+      if (boxDistance2(sbox, q * 4, px, pz) >= bd) continue;
+      const bEnd = Math.min(nb, (q + 1) * BLOCK);
+      for (let b = q * BLOCK; b < bEnd; b++) {
+        if (boxDistance2(box, b * 4, px, pz) >= bd) continue;
+        const end = Math.min(S, (b + 1) * BLOCK);
+        for (let m = b * BLOCK; m < end; m++) {
+          const d = segmentDistance2(curve, m, px, pz);
+          if (d < bd) {
+            bd = d;
+            bi = m;
+          }
         }
       }
     }
     best = bi;
-    out[f] = bd;
+    out[f] = Math.sqrt(bd);
   }
   return out;
 }

@@ -254,6 +254,35 @@ describe('solveLegIK', () => {
     expect(len(sub(pos(fk, 3), [1, 2, 0]))).toBeLessThan(1e-9);
   });
 
+  it('reaches to 1e-9 from an almost straight leg (T-pose: knee 179.99997°)', () => {
+    const sk = makeSkeleton([
+      { name: 'Hips', parent: -1, offset: [0, 0, 0] },
+      { name: 'UpLeg', parent: 0, offset: [1, -1, 0] },
+      { name: 'Leg', parent: 1, offset: [0, -7, 0] },
+      { name: 'Foot', parent: 2, offset: [0, -7, 0] },
+      { name: 'Toe', parent: 3, offset: [0, -0.5, 2] },
+    ]);
+    const leg = { hip: 1, knee: 2, ankle: 3, toe: 4, toeEnd: -1 };
+    // Micro-bends in and across the sagittal plane: the leg's own plane is noise there and
+    // the fallback plane (towards the toes) differs from it.
+    for (const [axis, bend] of [
+      [[1, 0, 0], 5.8e-7],
+      [[0, 0, 1], 5.8e-7],
+      [[0.6, 0, 0.8], 1e-6],
+      [[0, 0, 1], 2e-6],
+      [[1, 0, 0], 0],
+    ] as [Vec3, number][]) {
+      const pose = restPose(sk, 1);
+      setRot(pose, 0, 1, [0.3, 0, 1], 0.2);
+      setRot(pose, 0, 2, axis, bend);
+      const a = pos(fkOracle(sk, pose, 0), 3);
+      const target: Vec3 = [a[0] + 0.3, a[1] + 0.2, a[2] - 0.4];
+      const res = solveLegIK(sk, pose, 0, leg, target, null);
+      expect(res.reached).toBe(true);
+      expect(len(sub(pos(fkOracle(sk, pose, 0), 3), target))).toBeLessThan(1e-9);
+    }
+  });
+
   it('bends a straight leg with no toe joint towards its End Site, then the pelvis +Z', () => {
     const specs = [
       { name: 'Hips', parent: -1, offset: [0, 0, 0] as Vec3 },
