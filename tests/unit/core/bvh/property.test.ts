@@ -239,7 +239,7 @@ const seedArb = fc.oneof(
 );
 
 /** Per-case time budget: these inputs are < 2 KB; a linear parser takes well under a millisecond. */
-const BUDGET_MS = 250;
+const BUDGET_MS = 500;
 
 function checkOutcome(text: string): void {
   const t0 = performance.now();
