@@ -69,6 +69,11 @@ export function computeMetrics(input: MetricsInput): MotionMetrics {
   const Fs = analysis.motion.frameCount;
   const frameMap = checkedFrameMap(input.frameMap, F, Fs);
   const cmPerUnit = analysis.cmPerUnit;
+  // Source frames before firstFrame (a synthetic T-pose frame 0) are not motion: leading
+  // output frames showing them are left out of travel, path fidelity and pose continuity.
+  const firstSource = (analysis as { readonly firstFrame?: number }).firstFrame ?? 0;
+  let o0 = 0;
+  while (o0 < F && frameMap[o0] < firstSource) o0++;
 
   // Root (x, z) per output frame, F×2, i = f*2; foot points F×4×3 when there are feet.
   const rootXZ = new Float64Array(F * 2);
@@ -98,7 +103,7 @@ export function computeMetrics(input: MetricsInput): MotionMetrics {
   }
 
   let travel = 0; // clip units
-  for (let f = 1; f < F; f++) {
+  for (let f = o0 + 1; f < F; f++) {
     travel += len2(rootXZ[f * 2] - rootXZ[f * 2 - 2], rootXZ[f * 2 + 1] - rootXZ[f * 2 - 1]);
   }
   const travelCm = travel * cmPerUnit;
@@ -132,21 +137,22 @@ export function computeMetrics(input: MetricsInput): MotionMetrics {
   let pathFidelity: MotionMetrics['pathFidelity'] = null;
   if (input.targetCurve && input.targetCurve.length >= 2) {
     const window = cycleWindow(analysis.cycles);
-    const smooth = cycleAveragedPath(new Float64Array(F * 2), rootXZ, window);
-    const d = distancesToPolyline(new Float64Array(F), smooth, input.targetCurve);
+    const n = F - o0;
+    const smooth = cycleAveragedPath(new Float64Array(n * 2), rootXZ.subarray(o0 * 2), window);
+    const d = distancesToPolyline(new Float64Array(n), smooth, input.targetCurve);
     let sum = 0,
       max = 0;
-    for (let f = 0; f < F; f++) {
+    for (let f = 0; f < n; f++) {
       sum += d[f];
       if (d[f] > max) max = d[f];
     }
-    pathFidelity = { meanCm: F > 0 ? (sum / F) * cmPerUnit : 0, maxCm: max * cmPerUnit };
+    pathFidelity = { meanCm: n > 0 ? (sum / n) * cmPerUnit : 0, maxCm: max * cmPerUnit };
   }
 
   const perFrame = poseDeltaPerFrame(new Float64Array(F), pose);
   let poseMax = 0,
     poseMaxFrame = -1;
-  for (let f = 1; f < F; f++) {
+  for (let f = o0 + 1; f < F; f++) {
     if (perFrame[f] > poseMax) {
       poseMax = perFrame[f];
       poseMaxFrame = f;

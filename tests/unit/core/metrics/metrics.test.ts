@@ -532,6 +532,24 @@ describe('computeMetrics: reach, bones, purity, errors', () => {
     ).toThrow(MetricsError);
   });
 
+  it('leaves a leading T-pose frame (analysis.firstFrame) out of travel, fidelity and pose', () => {
+    const F = 30;
+    const pose = walkingPose(F, 1);
+    setPos(pose, 0, 0, [40, 16, -50]); // the T-pose frame stands elsewhere ...
+    setRot(pose, 0, 3, [1, 0, 0], 1.5); // ... in another pose
+    for (let f = 1; f < F; f++) setRot(pose, f, 3, [1, 0, 0], 0.01 * f);
+    const motion = motionOf(F);
+    const analysis = { ...analysisOf(motion, pose, { cycles: [cycle(1, 22, 21)] }), firstFrame: 1 };
+    const targetCurve = Float64Array.of(0, 0, 0, 40);
+    const m = computeMetrics({ motion, analysis, targetCurve });
+    expect(m.travelCm).toBeCloseTo((F - 2) * CM, 9);
+    expect(m.poseMaxDeltaDeg).toBeCloseTo(0.01 * (180 / Math.PI), 9);
+    expect(m.pathFidelity!.maxCm).toBeLessThan(1e-9);
+    const raw = computeMetrics({ motion, analysis: { ...analysis, firstFrame: 0 }, targetCurve });
+    expect(raw.poseMaxDeltaDeg).toBeGreaterThan(80);
+    expect(raw.travelCm).toBeGreaterThan(m.travelCm + 60 * CM);
+  });
+
   it('handles a clip without feet or contacts', () => {
     const F = 5;
     const pose = walkingPose(F, 1);
