@@ -16,6 +16,8 @@ import { buildCurve, pointAtFraction, type EditCurve } from './curve';
 export interface SpliceCandidate {
   readonly segment: number;
   readonly cycle: number;
+  /** Number of consecutive cycles the splice spans (from `cycle` on). */
+  readonly cycles: number;
   readonly start: number;
   readonly end: number;
   /** Pose mismatch of the join (lower is better): Σ squared joint angles, rad². */
@@ -255,12 +257,16 @@ export function joinCost(base: EditBase, x: number, y: number): number {
   return cost + r * r + dy * dy + dl * dl;
 }
 
+/** Longest run of consecutive cycles one splice may delete. */
+export const MAX_SPAN_CYCLES = 4;
+
 /**
- * Splice candidates (design §2.3–4): general cycles whose λ and duration are within a factor
- * of the clip's typical ones (so a hop or a stumble is never cut), lying inside one segment
- * and at least `margin` frames away from its control frames. Each gets the splice [E, F):
- * E = the cycle's left lift-off, F searched near the cycle end (the next left lift-off comes
- * just after the right landing) for the best pose match of the join E−1 → F.
+ * Splice candidates (design §2.3–4): runs of 1 … MAX_SPAN_CYCLES consecutive general cycles
+ * whose λ and duration are within a factor of the clip's typical ones (so a hop or a stumble
+ * is never cut), lying inside one segment and at least `margin` frames away from its control
+ * frames. Each gets the splice [E, F): E = the first cycle's left lift-off, F searched near the
+ * last cycle's end (the next left lift-off comes just after the right landing) for the best
+ * pose match of the join E−1 → F.
  */
 function findCandidates(base: EditBase): SpliceCandidate[][] {
   const { analysis, segStart, segEnd, margin, blendHalf } = base;
@@ -277,36 +283,48 @@ function findCandidates(base: EditBase): SpliceCandidate[][] {
   const before = Math.max(1, Math.round(0.05 * fps));
   const after = Math.max(2, Math.round(0.25 * fps));
   const arc = analysis.path.arcLength;
-  analysis.cycles.forEach((c: Cycle, index) => {
-    if (!c.general) return;
-    if (c.lambda < 0.5 * lambda || c.lambda > 1.6 * lambda) return;
-    const dur = c.end - c.start;
-    if (dur < 0.5 * typical || dur > 1.6 * typical) return;
-    const k = base.segOf[c.start];
+  const cycles = analysis.cycles;
+  const usable = (c: Cycle): boolean =>
+    c.general &&
+    c.lambda >= 0.5 * lambda &&
+    c.lambda <= 1.6 * lambda &&
+    c.end - c.start >= 0.5 * typical &&
+    c.end - c.start <= 1.6 * typical;
+  for (let i = 0; i < cycles.length; i++) {
+    const first = cycles[i];
+    if (!usable(first)) continue;
+    const k = base.segOf[first.start];
     const lo = segStart[k] + margin;
     const hi = segEnd[k] - 1 - margin; // last frame a splice may touch
-    const E = c.start;
-    if (E - 1 < lo) return;
-    let bestF = -1;
-    let bestCost = Infinity;
-    for (let f = c.end - before; f <= c.end + after; f++) {
-      if (f > hi || f - E < 2 * blendHalf + 2) continue;
-      const cost = joinCost(base, E - 1, f);
-      if (cost < bestCost) {
-        bestCost = cost;
-        bestF = f;
+    const E = first.start;
+    if (E - 1 < lo) continue;
+    for (let n = 1; n <= MAX_SPAN_CYCLES && i + n - 1 < cycles.length; n++) {
+      const lastCycle = cycles[i + n - 1];
+      if (!usable(lastCycle)) break;
+      if (n > 1 && lastCycle.start - cycles[i + n - 2].end > after) break; // not consecutive
+      if (lastCycle.end > hi) break;
+      let bestF = -1;
+      let bestCost = Infinity;
+      for (let f = lastCycle.end - before; f <= lastCycle.end + after; f++) {
+        if (f > hi || f - E < 2 * blendHalf + 2) continue;
+        const cost = joinCost(base, E - 1, f);
+        if (cost < bestCost) {
+          bestCost = cost;
+          bestF = f;
+        }
       }
+      if (bestF < 0) continue;
+      out[k].push({
+        segment: k,
+        cycle: i,
+        cycles: n,
+        start: E,
+        end: bestF,
+        cost: bestCost,
+        travel: arc[bestF] - arc[E],
+      });
     }
-    if (bestF < 0) return;
-    out[k].push({
-      segment: k,
-      cycle: index,
-      start: E,
-      end: bestF,
-      cost: bestCost,
-      travel: arc[bestF] - arc[E],
-    });
-  });
+  }
   for (const list of out) list.sort((a, b) => a.cost - b.cost);
   return out;
 }

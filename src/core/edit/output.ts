@@ -12,6 +12,8 @@ import type { Motion, Pose, Skeleton } from '../motion/types';
 export interface OutputFlags {
   /** F': 1 when the pose of the frame is its source frame's (every joint). */
   readonly raw: Uint8Array;
+  /** F': 1 when a seam blend changed every joint's rotation at the frame. */
+  readonly blended: Uint8Array;
   /** F': 1 when the motion root's local transform differs from the source frame's. */
   readonly rootChanged: Uint8Array;
   /** F'×2, i = o*2 + s: 1 when leg s (hip, knee, ankle) was changed by IK. */
@@ -19,6 +21,18 @@ export interface OutputFlags {
 }
 
 const _near = new Float64Array(3);
+
+function isLegChanged(
+  flags: OutputFlags,
+  o: number,
+  j: number,
+  legJoints: readonly (readonly number[])[],
+): boolean {
+  for (let s = 0; s < legJoints.length; s++) {
+    if (flags.legChanged[o * 2 + s] === 1 && legJoints[s].includes(j)) return true;
+  }
+  return false;
+}
 
 /**
  * Writes joint j of output frame o from the pose (rotation channels via quatToEuler nearest to
@@ -95,6 +109,18 @@ function readNear(
   }
 }
 
+/** Largest per-frame change of a raw Euler channel for which the time warp lerps the channels. */
+export const EULER_LERP_MAX_DEG = 3;
+/** Beyond this middle angle (degrees) an Euler triple is near gimbal lock: no channel lerp. */
+const EULER_LERP_GIMBAL_DEG = 80;
+
+/** Timing of each output frame: raw channels of fa and fb blended with weight w. */
+export interface OutputTiming {
+  readonly fa: Int32Array;
+  readonly fb: Int32Array;
+  readonly w: Float64Array;
+}
+
 /**
  * Builds the output Motion. `source[o]` is the source frame whose raw row a raw frame copies
  * and whose angles seed the Euler branch choice; after the first written frame of a joint the
@@ -109,6 +135,7 @@ export function buildOutputMotion(
   flags: OutputFlags,
   legJoints: readonly (readonly number[])[],
   motionRoot: number,
+  timing: OutputTiming,
 ): Motion {
   const { skeleton } = template;
   const C = layout.channelCount;
@@ -133,14 +160,51 @@ export function buildOutputMotion(
     const row = o * C;
     const srow = source[o] * C;
     if (flags.raw[o] === 1) {
-      for (let c = 0; c < C; c++) data[row + c] = src[srow + c];
+      if (o === 0 || flags.raw[o - 1] !== 1 || source[o - 1] !== source[o] - 1) {
+        // Copy the whole run of raw frames with consecutive sources at once.
+        let e = o + 1;
+        while (e < Fo && flags.raw[e] === 1 && source[e] === source[o] + (e - o)) e++;
+        data.set(src.subarray(srow, srow + (e - o) * C), row);
+      }
       if (flags.rootChanged[o] === 1) writeOne(o, motionRoot, row);
       for (let s = 0; s < legJoints.length; s++) {
         if (flags.legChanged[o * 2 + s] !== 1) continue;
         for (const j of legJoints[s]) writeOne(o, j, row);
       }
-    } else {
+    } else if (flags.blended[o] === 1 || timing.fb[o] !== timing.fa[o] + 1) {
       for (let j = 0; j < J; j++) writeOne(o, j, row);
+    } else {
+      // A time-warped frame between adjacent source frames: unchanged joints whose channels
+      // move little get the lerp of their raw channels (equal to the slerped pose to second
+      // order: < 0.02° at 3° per frame), the others the Euler conversion of the slerped pose.
+      const arow = timing.fa[o] * C,
+        brow = timing.fb[o] * C;
+      const w = timing.w[o];
+      const rootOut = flags.rootChanged[o] === 1;
+      for (let j = 0; j < J; j++) {
+        if ((j === motionRoot && rootOut) || isLegChanged(flags, o, j, legJoints)) {
+          writeOne(o, j, row);
+          continue;
+        }
+        const joint = skeleton.joints[j];
+        const c0 = joint.channelStart,
+          c1 = c0 + joint.channels.length;
+        let close = layout.euler[j] === 1;
+        if (close) {
+          for (let n = 0; n < 3 && close; n++) {
+            const col = layout.rotCol[j * 3 + n];
+            if (Math.abs(src[brow + col] - src[arow + col]) > EULER_LERP_MAX_DEG) close = false;
+          }
+          const mid = layout.rotCol[j * 3 + 1];
+          if (Math.abs(src[arow + mid]) > EULER_LERP_GIMBAL_DEG) close = false;
+        }
+        if (!close) {
+          writeOne(o, j, row);
+          continue;
+        }
+        for (let c = c0; c < c1; c++)
+          data[row + c] = src[arow + c] + w * (src[brow + c] - src[arow + c]);
+      }
     }
   }
   return { skeleton, frameCount: Fo, frameTime: template.frameTime, data };

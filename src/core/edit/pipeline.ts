@@ -46,13 +46,14 @@ import {
   chooseCycleCount,
   keptTotals,
   pickSplices,
+  spliceCycles,
   type SegmentPlan,
   type Timeline,
 } from './timeline';
 import type { ControlReport, EditReport, EditResult, SegmentReport, SpliceReport } from './types';
 
 /** Largest time-warp factor per segment; beyond it the stride changes instead. */
-export const MAX_TIME_SCALE = 3;
+export const MAX_TIME_SCALE = 1.25;
 
 /**
  * The N×2 control points after the document's moves (a new array; the analysis is untouched).
@@ -96,6 +97,15 @@ function inputMetrics(analysis: Analysis): MotionMetrics {
   return m;
 }
 
+/** Milliseconds spent in each stage of the last applyEdit call (diagnostics for the bench). */
+export const lastStageMs: Record<string, number> = {};
+let _stageT = 0;
+function stage(name: string): void {
+  const now = performance.now();
+  lastStageMs[name] = now - _stageT;
+  _stageT = now;
+}
+
 const _ref = new Float64Array(3);
 const _q = new Float64Array(4);
 const _v = new Float64Array(3);
@@ -112,6 +122,7 @@ interface Placed {
 /** Applies an edit document to an analysed clip. Pure: neither input is modified. */
 export function applyEdit(analysis: Analysis, doc: EditDocument): EditResult {
   const t0 = performance.now();
+  _stageT = t0;
   if (doc.params.controls !== analysis.params.controls) {
     throw new EditError(
       'controlsMismatch',
@@ -209,7 +220,8 @@ export function applyEdit(analysis: Analysis, doc: EditDocument): EditResult {
         if (kt.frames >= 2 * base.margin + 2 && kt.travel > 0.1 * base.segTravel[k]) break;
         chosen = chosen.slice(0, -1);
       }
-      const got = chosen.reduce((a, s) => a + s.copies, 0);
+      const tally = spliceCycles(chosen);
+      const got = tally.deleted + tally.inserted;
       if (want !== 0 && got < Math.abs(want)) {
         warnings.push(
           `segment ${k}: ${Math.abs(want)} cycle(s) to ${want > 0 ? 'delete' : 'insert'}, ${got} usable general cycle(s)`,
@@ -227,16 +239,16 @@ export function applyEdit(analysis: Analysis, doc: EditDocument): EditResult {
         ? Math.max(1, Math.round((kept.frames - 1) * r) + 1)
         : Math.max(1, Math.round(kept.frames * r));
       plans.push({ splices: chosen, outFrames });
-      counts.push({
-        deleted: chosen.filter((s) => s.kind === 'deleted').length,
-        inserted: chosen.filter((s) => s.kind === 'inserted').reduce((a, s) => a + s.copies, 0),
-      });
+      counts.push(tally);
     }
     const tl = S > 0 ? buildTimeline(base, plans) : identityTimeline(base.frames);
+    stage('plan');
     placed = placeFootpath(base, edited, tl, moved, method === 'footpath');
+    stage('place');
     if (method === 'footpath') {
       plants = footpathPlants(base, tl, placed.pose, placed.xf, placed.flags);
     }
+    stage('plants');
     for (let k = 0; k < S; k++) {
       const plan = plans[k];
       let removed = 0,
@@ -281,7 +293,9 @@ export function applyEdit(analysis: Analysis, doc: EditDocument): EditResult {
     flags,
     legJoints,
     base.motionRoot,
+    tl,
   );
+  stage('write');
   const rootPath = new Float64Array(tl.count * 2); // F'×2, i = o*2
   for (let o = 0; o < tl.count; o++) {
     rootPath[o * 2] = rootWorld[o * 3];
@@ -293,6 +307,7 @@ export function applyEdit(analysis: Analysis, doc: EditDocument): EditResult {
   const editedCurve = S > 0 ? sampleCurve(edited) : moved.slice();
   const footPositions = base.legs ? outputFeet(base, pose, base.legs) : undefined;
   const frameMap = Array.from(tl.nearest);
+  stage('feet');
   const metricsIn = inputMetrics(analysis);
   const metricsOut = computeMetrics({
     motion,
@@ -303,6 +318,7 @@ export function applyEdit(analysis: Analysis, doc: EditDocument): EditResult {
     footPositions,
     reach: { frames: plants.unreachable, maxMiss: plants.maxMiss },
   });
+  stage('metrics');
   if (plants.unreachable > 0) {
     warnings.push(`${plants.unreachable} leg-frames could not reach their foot target`);
   }
@@ -381,33 +397,87 @@ function identityTimeline(F: number): Timeline {
   };
 }
 
+/**
+ * Below this |dot| of two consecutive frames' quaternions (≈ 4.6° of rotation) the time warp
+ * interpolates with slerp; above it with the normalised lerp, which differs from slerp by
+ * < 1e-6 rad there and costs no trigonometry.
+ */
+const NLERP_DOT = 0.9992;
+
+let _poseRot = new Float64Array(0);
+let _posePos = new Float64Array(0);
+
 /** Output pose buffers with every frame copied (w = 0) or slerped from its source frames. */
 function assemblePose(base: EditBase, tl: Timeline): { pose: Pose; raw: Uint8Array } {
   const J = base.joints;
   const Fo = tl.count;
-  const src = base.analysis.pose;
-  const lrot = new Float64Array(Fo * J * 4); // F'×J×4, i = (o*J + j)*4, xyzw
-  const lpos = new Float64Array(Fo * J * 3); // F'×J×3, i = (o*J + j)*3
+  const srcRot = base.analysis.pose.lrot;
+  const srcPos = base.analysis.pose.lpos;
+  // The output pose is scratch reused across edits: it never leaves applyEdit (the result
+  // holds only the Motion), and allocating 6 MB per drag update costs more than the edit.
+  if (_poseRot.length < Fo * J * 4) {
+    _poseRot = new Float64Array(Fo * J * 4 + ((Fo * J * 4) >> 2));
+    _posePos = new Float64Array(Fo * J * 3 + ((Fo * J * 3) >> 2));
+  }
+  const lrot = _poseRot.subarray(0, Fo * J * 4); // F'×J×4, i = (o*J + j)*4, xyzw
+  const lpos = _posePos.subarray(0, Fo * J * 3); // F'×J×3, i = (o*J + j)*3
   const raw = new Uint8Array(Fo);
+  const { fa, fb, w: weights } = tl;
+  const J4 = J * 4,
+    J3 = J * 3;
   for (let o = 0; o < Fo; o++) {
-    const a = tl.fa[o];
-    const w = tl.w[o];
+    const a = fa[o];
+    const w = weights[o];
+    const ro = o * J4,
+      po = o * J3;
     if (w === 0) {
-      lrot.set(src.lrot.subarray(a * J * 4, (a + 1) * J * 4), o * J * 4);
-      lpos.set(src.lpos.subarray(a * J * 3, (a + 1) * J * 3), o * J * 3);
-      raw[o] = 1;
+      // Copy the whole run of consecutive source frames at once.
+      let e = o + 1;
+      while (e < Fo && weights[e] === 0 && fa[e] === a + (e - o)) e++;
+      lrot.set(srcRot.subarray(a * J4, (a + e - o) * J4), ro);
+      lpos.set(srcPos.subarray(a * J3, (a + e - o) * J3), po);
+      raw.fill(1, o, e);
+      o = e - 1;
       continue;
     }
-    const b = tl.fb[o];
-    for (let j = 0; j < J; j++) {
-      slerp(lrot, (o * J + j) * 4, src.lrot, (a * J + j) * 4, src.lrot, (b * J + j) * 4, w);
-      const p = (o * J + j) * 3,
-        pa = (a * J + j) * 3,
-        pb = (b * J + j) * 3;
-      lpos[p] = src.lpos[pa] + w * (src.lpos[pb] - src.lpos[pa]);
-      lpos[p + 1] = src.lpos[pa + 1] + w * (src.lpos[pb + 1] - src.lpos[pa + 1]);
-      lpos[p + 2] = src.lpos[pa + 2] + w * (src.lpos[pb + 2] - src.lpos[pa + 2]);
+    const b = fb[o];
+    const ra = a * J4,
+      rb = b * J4;
+    for (let q = 0; q < J4; q += 4) {
+      const ax = srcRot[ra + q],
+        ay = srcRot[ra + q + 1],
+        az = srcRot[ra + q + 2],
+        aw = srcRot[ra + q + 3];
+      let bx = srcRot[rb + q],
+        by = srcRot[rb + q + 1],
+        bz = srcRot[rb + q + 2],
+        bw = srcRot[rb + q + 3];
+      let d = ax * bx + ay * by + az * bz + aw * bw;
+      if (d < 0) {
+        d = -d;
+        bx = -bx;
+        by = -by;
+        bz = -bz;
+        bw = -bw;
+      }
+      if (d < NLERP_DOT) {
+        slerp(lrot, ro + q, srcRot, ra + q, srcRot, rb + q, w);
+        continue;
+      }
+      const x = ax + w * (bx - ax),
+        y = ay + w * (by - ay),
+        z = az + w * (bz - az),
+        v = aw + w * (bw - aw);
+      const inv = 1 / Math.sqrt(x * x + y * y + z * z + v * v);
+      lrot[ro + q] = x * inv;
+      lrot[ro + q + 1] = y * inv;
+      lrot[ro + q + 2] = z * inv;
+      lrot[ro + q + 3] = v * inv;
     }
+    const pa = a * J3,
+      pb = b * J3;
+    for (let i = 0; i < J3; i++)
+      lpos[po + i] = srcPos[pa + i] + w * (srcPos[pb + i] - srcPos[pa + i]);
   }
   return { pose: { frameCount: Fo, jointCount: J, lrot, lpos }, raw };
 }
@@ -478,6 +548,7 @@ function placeFootpath(
   const relRot = new Float64Array(Fo * 4);
   const flags: OutputFlags = {
     raw,
+    blended: new Uint8Array(Fo),
     rootChanged: new Uint8Array(Fo),
     legChanged: new Uint8Array(Fo * 2),
   };
@@ -567,6 +638,7 @@ function placeFootpath(
             interpolateRel(base, rel, relRot, o, tl.fa[o], tl.fb[o], tl.w[o]);
           }
           raw[o] = 0;
+          flags.blended[o] = 1;
           for (let c = 0; c < 3; c++)
             rel[o * 3 + c] += wgt * (base.rel[ao * 3 + c] - base.rel[bo * 3 + c]);
           conjugate(_q, 0, base.relRot, bo * 4);
@@ -639,6 +711,7 @@ function placePaper(
   const rootRotW = new Float64Array(Fo * 4);
   const flags: OutputFlags = {
     raw,
+    blended: new Uint8Array(Fo),
     rootChanged: new Uint8Array(Fo),
     legChanged: new Uint8Array(Fo * 2),
   };

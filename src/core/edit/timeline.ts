@@ -17,6 +17,8 @@ export interface Splice {
   readonly end: number;
   readonly copies: number;
   readonly travel: number;
+  /** Motion cycles in [start, end). */
+  readonly cycles: number;
 }
 
 /** How one segment is rebuilt. */
@@ -91,9 +93,10 @@ export function chooseCycleCount(L: number, Lnew: number, lambda: number): numbe
 }
 
 /**
- * Picks the splices for k cycles from a segment's candidates (cheapest join first): k > 0
- * deletes up to k disjoint runs (kept apart by two blend widths so seams do not overlap);
- * k < 0 repeats the cheapest runs round-robin. Returns fewer when there are not enough.
+ * Picks the splices for k cycles from a segment's candidates: k > 0 deletes k cycles with the
+ * fewest, cheapest disjoint splices (each may span several consecutive cycles; seams kept
+ * `gap` frames apart); k < 0 repeats the cheapest single cycles round-robin. Returns fewer
+ * cycles when the segment does not hold enough.
  */
 export function pickSplices(
   candidates: readonly SpliceCandidate[],
@@ -101,34 +104,75 @@ export function pickSplices(
   gap: number,
 ): Splice[] {
   const out: Splice[] = [];
+  const clash = (a: SpliceCandidate, list: readonly SpliceCandidate[]): boolean =>
+    list.some((s) => a.start < s.end + gap && s.start < a.end + gap);
   if (k > 0) {
-    for (const c of candidates) {
-      if (out.length >= k) break;
-      const clash = out.some((s) => c.start < s.end + gap && s.start < c.end + gap);
-      if (clash) continue;
-      out.push({ kind: 'deleted', start: c.start, end: c.end, copies: 1, travel: c.travel });
-    }
-  } else if (k < 0 && candidates.length > 0) {
-    const usable: SpliceCandidate[] = [];
-    for (const c of candidates) {
-      const clash = usable.some((s) => c.start < s.end + gap && s.start < c.end + gap);
-      if (!clash) usable.push(c);
-    }
-    const copies = new Array<number>(usable.length).fill(0);
-    for (let n = 0; n < -k; n++) copies[n % usable.length]++;
-    usable.forEach((c, i) => {
-      if (copies[i] > 0) {
-        out.push({
-          kind: 'inserted',
-          start: c.start,
-          end: c.end,
-          copies: copies[i],
-          travel: c.travel,
-        });
+    // Best set: fewest splices first, then lowest summed cost, with Σ cycles as close to k.
+    let best: SpliceCandidate[] = [];
+    let bestScore = Infinity;
+    const search = (
+      from: number,
+      chosen: SpliceCandidate[],
+      cycles: number,
+      cost: number,
+    ): void => {
+      const score = (k - cycles) * 1e6 + chosen.length * 1e3 + cost;
+      if (cycles <= k && score < bestScore) {
+        bestScore = score;
+        best = chosen.slice();
       }
-    });
+      if (cycles >= k || chosen.length >= 3) return;
+      for (let i = from; i < candidates.length; i++) {
+        const c = candidates[i];
+        if (cycles + c.cycles > k || clash(c, chosen)) continue;
+        chosen.push(c);
+        search(i + 1, chosen, cycles + c.cycles, cost + c.cost);
+        chosen.pop();
+      }
+    };
+    search(0, [], 0, 0);
+    for (const c of best) {
+      out.push({
+        kind: 'deleted',
+        start: c.start,
+        end: c.end,
+        copies: 1,
+        travel: c.travel,
+        cycles: c.cycles,
+      });
+    }
+  } else if (k < 0) {
+    const usable: SpliceCandidate[] = [];
+    for (const c of candidates) if (c.cycles === 1 && !clash(c, usable)) usable.push(c);
+    if (usable.length > 0) {
+      const copies = new Array<number>(usable.length).fill(0);
+      for (let n = 0; n < -k; n++) copies[n % usable.length]++;
+      usable.forEach((c, i) => {
+        if (copies[i] > 0) {
+          out.push({
+            kind: 'inserted',
+            start: c.start,
+            end: c.end,
+            copies: copies[i],
+            travel: c.travel,
+            cycles: 1,
+          });
+        }
+      });
+    }
   }
   return out.sort((a, b) => a.start - b.start);
+}
+
+/** Cycles a plan removes (> 0) or adds (< 0). */
+export function spliceCycles(splices: readonly Splice[]): { deleted: number; inserted: number } {
+  let deleted = 0,
+    inserted = 0;
+  for (const s of splices) {
+    if (s.kind === 'deleted') deleted += s.cycles;
+    else inserted += s.cycles * s.copies;
+  }
+  return { deleted, inserted };
 }
 
 // Grow-only scratch for one segment's virtual sequence.
