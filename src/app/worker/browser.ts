@@ -17,10 +17,15 @@ import type { ComputeEngine, ParsedClip, Timed } from './engine';
 import { RemoteError } from './protocol';
 import type { WorkerRequest, WorkerResponse } from './protocol';
 
-/** Texts longer than this (characters) are parsed in the worker, with a progress bar. */
-export const BIG_TEXT_CHARS = 2 * 1024 * 1024;
+/**
+ * Texts longer than this (characters) are parsed in the worker, and the clip then stays
+ * there. Measured on this machine: applyEdit takes 50–600 ms on the 740-frame sample and
+ * ~350 ms median on cmu_01_01 (2752 frames), far over a 16 ms frame, so every real clip
+ * (all > 64 KB) is worked on off the main thread; only tiny test files stay.
+ */
+export const BIG_TEXT_CHARS = 64 * 1024;
 /** Clips with more frames than this are edited in the worker. */
-export const LONG_CLIP_FRAMES = 3000;
+export const LONG_CLIP_FRAMES = 1000;
 /** A main-thread edit slower than this (ms) moves the clip to the worker. */
 export const SLOW_EDIT_MS = 16;
 
@@ -253,8 +258,7 @@ export function createBrowserEngine(options: BrowserEngineOptions = {}): Browser
       const route = routes.get(clipId);
       if (route !== undefined && route.route === 'main') {
         route.slow = result.ms > slowEdit ? route.slow + 1 : 0;
-        // Two slow edits in a row (one could be a GC pause or the first, cold call).
-        if (route.slow >= 2) await moveToWorker(clipId, route);
+        if (route.slow >= 1) await moveToWorker(clipId, route);
       }
       return result;
     },

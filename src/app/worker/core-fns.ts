@@ -9,6 +9,9 @@ import type { EditResult } from '../../core/edit/types';
 import type { AnalysisParams } from '../../core/gait/types';
 import type { Motion } from '../../core/motion/types';
 import { parseBvh } from '../../core/bvh/parse';
+import { analyzeMotion } from '../../core/analysis/analyze';
+import { applyEdit } from '../../core/edit/pipeline';
+import { SAMPLE_ID, sampleBvhText } from '../../core/sample/walk';
 
 export interface ParseOutput {
   readonly motion: Motion;
@@ -21,15 +24,11 @@ export interface CoreFns {
   applyEdit(analysis: Analysis, doc: EditDocument): EditResult;
 }
 
-function notYet(name: string): never {
-  throw new Error(`${name} is not available in this build`);
-}
-
 /** The real core functions. */
 export const defaultCoreFns: CoreFns = {
   parse: (text, onProgress) => parseBvh(text, onProgress === undefined ? {} : { onProgress }),
-  analyze: () => notYet('analyzeMotion'),
-  applyEdit: () => notYet('applyEdit'),
+  analyze: (motion, params) => analyzeMotion(motion, params),
+  applyEdit: (analysis, doc) => applyEdit(analysis, doc),
 };
 
 export interface SampleClip {
@@ -38,7 +37,13 @@ export interface SampleClip {
   readonly name: string;
 }
 
-/** The built-in sample clip (core/sample/walk.ts). */
+let sampleText: string | null = null;
+
+/**
+ * The built-in sample clip (core/sample/walk.ts) as BVH text, so it goes through the same
+ * parse path as any file (and a shared link reproduces it byte for byte). Generated once.
+ */
 export function defaultSample(): SampleClip {
-  return notYet('the sample walk');
+  sampleText ??= sampleBvhText();
+  return { text: sampleText, id: SAMPLE_ID, name: 'Sample walk (generated)' };
 }

@@ -106,20 +106,25 @@ describe('browser engine', () => {
     });
   });
 
-  it('moves a clip to the worker after two slow main-thread edits', async () => {
+  it('moves a clip to the worker after a slow main-thread edit', async () => {
     const fake = fakeWorker();
     let t = 0;
+    let step = 1;
     const engine = createBrowserEngine({
       createWorker: () => fake.worker,
       fns: fakeCore(),
-      now: () => (t += 10), // every call to now() advances 10 ms: each edit "takes" 10 ms
+      now: () => (t += step), // every call to now() advances `step` ms
       slowEditMs: 5,
     });
     const parsed = await engine.parse(fakeClipText(100));
     await engine.edit(parsed.clipId, defaultDocument(SOURCE));
     expect(engine.routeOf(parsed.clipId)).toBe('main');
+    step = 10;
     await engine.edit(parsed.clipId, withMove(defaultDocument(SOURCE), 1, 1, 1));
     expect(engine.routeOf(parsed.clipId)).toBe('worker');
+    expect(fake.received).toEqual(['adopt']);
+    await engine.edit(parsed.clipId, withMove(defaultDocument(SOURCE), 1, 2, 2));
+    expect(fake.core.calls.applyEdit).toBe(1);
   });
 
   it('falls back to the main thread when the worker dies or cannot start', async () => {

@@ -1,0 +1,94 @@
+import { existsSync, readFileSync } from 'node:fs';
+import path from 'node:path';
+import { describe, expect, it } from 'vitest';
+import { createEditorStore } from '../../../../src/app/state/store';
+import { handlePositions } from '../../../../src/app/state/selectors';
+import { openLaunchRequest, readLaunchRequest, shareUrl } from '../../../../src/app/persist/share';
+import { SAMPLE_ID } from '../../../../src/core/sample/walk';
+
+const MOCAP = path.resolve(__dirname, '../../../../../shared/mocap');
+
+/** The real core on the main thread; recomputes run on the next macrotask. */
+function realStore() {
+  return createEditorStore({ scheduler: (cb) => setTimeout(cb, 0), prefsStorage: null });
+}
+
+describe('editor store with the real core', () => {
+  it('loads the sample, drags a handle (one undo step), and a link reproduces the motion exactly', async () => {
+    const store = realStore();
+    expect(await store.getState().loadSample()).toBe(true);
+    const s0 = store.getState();
+    expect(s0.session.status!.kind).not.toBe('error');
+    expect(s0.session.clip!.source).toEqual({ kind: 'sample', id: SAMPLE_ID });
+    const framesIn = s0.session.clip!.frameCount;
+    expect(s0.session.result!.report.framesOut).toBeGreaterThan(0);
+
+    const handles = handlePositions(s0)!;
+    const k = 2;
+    store.getState().beginDrag(k);
+    for (let i = 1; i <= 5; i++)
+      store.getState().dragTo(handles[k * 2]! - 20 * i, handles[k * 2 + 1]! - 10 * i);
+    store.getState().endDrag();
+    await store.getState().idle();
+    const s1 = store.getState();
+    expect(s1.history.past).toHaveLength(1);
+    expect(s1.doc.moves).toEqual([{ index: k, dx: -100, dz: -50 }]);
+    expect(s1.session.status === null || s1.session.status.kind !== 'error').toBe(true);
+    const edited = s1.session.result!;
+    expect(edited.report.framesIn).toBe(framesIn);
+    expect(edited.report.controls[k]!.after).toEqual([
+      handles[k * 2]! - 100,
+      handles[k * 2 + 1]! - 50,
+    ]);
+
+    const link = shareUrl(s1.doc, 'http://127.0.0.1:4173/');
+    const other = realStore();
+    expect(await openLaunchRequest(other, readLaunchRequest(link), { sampleId: SAMPLE_ID })).toBe(
+      true,
+    );
+    const again = other.getState().session.result!;
+    expect(again.report.framesOut).toBe(edited.report.framesOut);
+    expect(Array.from(again.motion.data)).toEqual(Array.from(edited.motion.data));
+    console.info(
+      `sample edit link: ${link.length - 'http://127.0.0.1:4173/'.length} characters after the page URL`,
+    );
+
+    store.getState().undo();
+    await store.getState().idle();
+    expect(store.getState().session.result!.report.framesOut).toBe(
+      s0.session.result!.report.framesOut,
+    );
+  });
+
+  it.skipIf(!existsSync(MOCAP))(
+    'measures a drag recompute on cmu_01_01 on the main thread',
+    async () => {
+      const file = path.join(MOCAP, 'cmu_01_01.bvh');
+      if (!existsSync(file)) return;
+      const store = realStore();
+      const text = readFileSync(file, 'utf8');
+      expect(
+        await store.getState().loadClipText(text, 'cmu_01_01.bvh', {
+          kind: 'url',
+          url: 'https://example.org/cmu_01_01.bvh',
+        }),
+      ).toBe(true);
+      const s = store.getState();
+      const handles = handlePositions(s)!;
+      const times: number[] = [];
+      store.getState().beginDrag(1);
+      for (let i = 1; i <= 6; i++) {
+        store.getState().dragTo(handles[2]! + i * 2, handles[3]! + i);
+        await store.getState().idle();
+        times.push(store.getState().session.timing.editMs);
+      }
+      store.getState().endDrag();
+      times.sort((a, b) => a - b);
+      console.info(
+        `cmu_01_01 (${s.session.clip!.frameCount} frames): parse ${s.session.timing.parseMs.toFixed(0)} ms, analyse ${s.session.timing.analyzeMs.toFixed(0)} ms, applyEdit median ${times[3]!.toFixed(1)} ms, max ${times[5]!.toFixed(1)} ms`,
+      );
+      expect(store.getState().history.past).toHaveLength(1);
+      expect(times.every((t) => Number.isFinite(t) && t >= 0)).toBe(true);
+    },
+  );
+});
