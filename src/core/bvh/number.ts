@@ -19,14 +19,17 @@ export const POW10: readonly number[] = [
 /** Mantissas stay below this so `m*10 + 9` is still an exact integer double (< 2^53). */
 const MANTISSA_LIMIT = 900719925474099;
 
-/** The value of the last successful `scanNumber`, read right after the call (module scratch). */
-export let scannedValue = 0;
+/**
+ * Module scratch: `scanned[0]` is the value of the last successful `scanNumber`, read right after
+ * the call. (A typed array rather than an exported `let`: no reliance on live bindings.)
+ */
+export const scanned = new Float64Array(1);
 
 // Char codes used below (literals in the hot code): 9 tab, 10 LF, 13 CR, 32 space, 43 '+',
 // 45 '-', 46 '.', 48..57 '0'..'9', 69 'E', 101 'e'.
 
 /**
- * Scans one number starting at `p`. Returns the index just past it and sets `scannedValue`, or
+ * Scans one number starting at `p`. Returns the index just past it and sets `scanned[0]`, or
  * returns -1 when the text at `p` is not a whole number token (the grammar fails, or the number
  * is glued to something other than a space, tab, line break or the end of the text). The value
  * may be ±Infinity for huge exponents; callers check finiteness.
@@ -89,9 +92,9 @@ export function scanNumber(text: string, p: number): number {
   const k = exponent - scale;
   if (exact && k >= -22 && k <= 22) {
     const v = k < 0 ? mantissa / POW10[-k]! : mantissa * POW10[k]!;
-    scannedValue = negative ? -v : v;
+    scanned[0] = negative ? -v : v;
   } else {
-    scannedValue = Number(text.slice(start, p));
+    scanned[0] = Number(text.slice(start, p));
   }
   return p;
 }

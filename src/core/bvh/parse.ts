@@ -14,7 +14,7 @@
  * rejected file raises one `BvhError`; oddities of accepted files come back as warnings.
  */
 import { BvhError, lineExcerpt, quote, type BvhErrorKind, type BvhWarning } from './errors';
-import { describeBadNumber, POW10, scanNumber, scannedValue } from './number';
+import { describeBadNumber, POW10, scanNumber, scanned } from './number';
 import type { ChannelId, EndSite, Joint, Motion, NodeRef, Skeleton } from '../motion/types';
 import { CHANNEL_NAMES } from '../motion/types';
 
@@ -276,7 +276,7 @@ class Reader {
     if (q < 0) {
       this.fail('number', `${what}: ${describeBadNumber(this.tokenText(this.pos))}`);
     }
-    const v = scannedValue;
+    const v = scanned[0]!;
     if (!Number.isFinite(v)) {
       this.fail('number', `${what}: ${describeBadNumber(this.tokenText(this.pos))}`);
     }
@@ -778,7 +778,7 @@ class Reader {
         } else {
           // Exponents, long mantissas and bad tokens: the general scanner decides.
           const q = scanNumber(text, start);
-          v = scannedValue;
+          v = scanned[0]!;
           if (q < 0 || v - v !== 0) {
             bad = start;
             break;

@@ -1,6 +1,6 @@
 import fc from 'fast-check';
 import { describe, expect, it } from 'vitest';
-import { describeBadNumber, scanNumber, scannedValue } from '../../../../src/core/bvh/number';
+import { describeBadNumber, scanNumber, scanned } from '../../../../src/core/bvh/number';
 import { BvhError, parseBvh } from '../../../../src/core/bvh';
 
 /** The grammar of issue 6, as a whole-token regex: the oracle for the scanner. */
@@ -12,7 +12,7 @@ const oneValue = (token: string) =>
 
 function scan(token: string): { end: number; value: number } {
   const end = scanNumber(token, 0);
-  return { end, value: scannedValue };
+  return { end, value: scanned[0]! };
 }
 
 describe('scanNumber', () => {
