@@ -5,8 +5,6 @@
  */
 import './styles.css';
 import { writeBvh } from '../core/bvh/write';
-import { decodeDocument, encodeDocument } from '../core/doc/encode';
-import type { EditDocument } from '../core/doc/types';
 import { DragController, type DragHost, type PointerInput } from './interaction/dragController';
 import { commandFor } from './interaction/shortcuts';
 import { exportGlb } from './scene/exportGlb';
@@ -26,14 +24,32 @@ import { clipSummary } from './ui/format';
 import { HelpOverlay } from './ui/help';
 import { MessageArea } from './ui/messages';
 import { MetricsPanel } from './ui/metrics';
-import { checkSourceUrl, fetchClipText, nameFromUrl, openFile, wireFileInputs } from './ui/open';
+import { wireFileInputs } from './ui/open';
+import { bootstrap } from './persist/bootstrap';
+import { openFile } from './persist/files';
+import { createIndexedDbKeyValue } from './persist/kv';
+import { shareUrl } from './persist/share';
+import { SAMPLE_ID } from '../core/sample/walk';
 import { ParamPanel } from './ui/panel';
 import { ProgressBar } from './ui/progress';
 import { installTestHook, LatencyProbe } from './ui/testHook';
 import { Timeline } from './ui/timeline';
 import { createMainThreadEngine } from './worker/engine';
+import { parseBvh } from '../core/bvh/parse';
+import { analyzeMotion } from '../core/analysis/analyze';
+import { applyEdit } from '../core/edit/pipeline';
+import { sampleBvhText } from '../core/sample/walk';
 
-const store = createEditorStore({ engine: createMainThreadEngine() });
+// The core functions bound here until worker/core-fns.ts binds them itself.
+const engine = createMainThreadEngine({
+  parse: (text, onProgress) => parseBvh(text, onProgress === undefined ? {} : { onProgress }),
+  analyze: (motion, params) => analyzeMotion(motion, params),
+  applyEdit: (analysis, doc) => applyEdit(analysis, doc),
+});
+const store = createEditorStore({
+  engine,
+  sample: () => ({ text: sampleBvhText(), id: SAMPLE_ID, name: 'sample-walk.bvh' }),
+});
 const actions = (): EditorState => store.getState();
 
 // ---- view ----
@@ -288,31 +304,26 @@ window.addEventListener('keydown', (e) => {
 });
 
 // ---- buttons ----
-function linkFor(doc: EditDocument): string {
-  const url = new URL(location.href);
-  url.hash = `e=${encodeDocument(doc)}`;
-  return url.href;
-}
-
 async function copyLink(): Promise<void> {
   const s = actions();
   if (!s.session.clip) return;
-  const link = linkFor(s.doc);
-  history.replaceState(null, '', link);
+  const link = shareUrl(s.doc, location.href);
   let copied = false;
   try {
     await navigator.clipboard.writeText(link);
     copied = true;
   } catch {
-    // Clipboard refused (no permission, insecure context): the address bar has the link.
+    // Clipboard refused (no permission, insecure context): show the link to copy by hand.
   }
   const local =
     s.doc.source.kind === 'file'
-      ? ' It names a local file: whoever opens it must open the same file.'
+      ? ' It names a local file: whoever opens it is asked for the same file.'
       : '';
   s.setStatus(
     'info',
-    `${copied ? 'Link copied' : 'Link is in the address bar (copy it from there)'} (${link.length} characters).${local}`,
+    copied
+      ? `Link copied (${link.length} characters).${local}`
+      : `Copy this link (${link.length} characters): ${link}${local}`,
   );
   document.body.dataset.lastLink = link;
 }
@@ -375,65 +386,21 @@ speedSelect.addEventListener('change', () => actions().setSpeed(Number(speedSele
 loopBox.addEventListener('change', () => actions().setLoop(loopBox.checked));
 
 wireFileInputs($<HTMLInputElement>('[data-testid="file-input"]'), $('.drop-hint'), (file) => {
-  void openFile(actions(), file);
+  void openFile(store, file);
 });
 
-// ---- start: a shared link, ?src=, the autosave, or the sample ----
+// ---- start: a shared link or ?src= wins, else the autosave, else the sample ----
 async function start(): Promise<void> {
-  const s = actions();
-  const params = new URLSearchParams(location.search);
-  const hash = new URLSearchParams(location.hash.slice(1));
-  let linked: EditDocument | undefined;
-  const encoded = hash.get('e');
-  if (encoded !== null) {
-    try {
-      linked = decodeDocument(encoded);
-    } catch (error) {
-      s.setStatus(
-        'error',
-        `The link's edit could not be read (${describeError(error)}); opened the sample instead.`,
-      );
-    }
+  let kv = null;
+  try {
+    kv = typeof indexedDB === 'undefined' ? null : createIndexedDbKeyValue();
+  } catch {
+    kv = null;
   }
-  const src = params.get('src') ?? (linked?.source.kind === 'url' ? linked.source.url : null);
-  if (src !== null) {
-    const checked = checkSourceUrl(src);
-    if ('error' in checked) {
-      s.setStatus('error', `${checked.error}; opened the sample instead.`);
-    } else {
-      try {
-        const text = await fetchClipText(checked.url);
-        const ok = await s.loadClipText(
-          text,
-          nameFromUrl(checked.url),
-          { kind: 'url', url: checked.url.href },
-          linked,
-        );
-        if (ok) return;
-        const failed = actions().session.status?.text ?? 'it could not be read';
-        await s.loadSample();
-        actions().setStatus('error', `${checked.url.href}: ${failed} — opened the sample instead.`);
-        return;
-      } catch (error) {
-        s.setStatus('error', `${describeError(error)}; opened the sample instead.`);
-      }
-    }
-  }
-  if (linked?.source.kind === 'file') {
-    const { name, sha256 } = linked.source;
-    s.expectFile(name, sha256, linked);
-    await s.loadSample();
-    actions().setStatus(
-      'info',
-      `This link edits the local file “${name}”. Open that file (Open… or drop it here) to see the edit.`,
-    );
-    return;
-  }
-  if (linked?.source.kind === 'sample') {
-    await s.loadSample(linked);
-    return;
-  }
-  await s.loadSample();
+  const boot = await bootstrap(store, { href: location.href, kv, sampleId: SAMPLE_ID });
+  window.addEventListener('hashchange', () => void boot.openHref(location.href));
+  if (kv === null)
+    actions().setStatus('warning', 'This browser keeps no autosave here (no IndexedDB).');
 }
 
 installTestHook(store, viewer, latency);

@@ -57,6 +57,9 @@ export interface EditorHook {
   /** Page CSS px of a handle or a skeleton node (joints first, then End Sites). */
   project(kind: 'handle' | 'node', index: number): { x: number; y: number } | null;
   perf(): { latencies: number[]; recomputes: number[] };
+  /** Camera position, and a reset of the view to the whole path. */
+  camera(): [number, number, number];
+  frameAll(): void;
   resetPerf(): void;
   colors: typeof COLORS;
 }
@@ -118,6 +121,8 @@ export function installTestHook(store: EditorStore, viewer: Viewer, latency: Lat
     },
     perf: () => ({ latencies: [...latency.latencies], recomputes: [...latency.recomputes] }),
     resetPerf: () => latency.reset(),
+    camera: () => viewer.camera.position.toArray() as [number, number, number],
+    frameAll: () => viewer.frameAll(),
     colors: COLORS,
   };
   window.__editor = hook;

@@ -1,0 +1,287 @@
+/**
+ * The editor in a real (headless, software-rendered) Chromium, one page for the whole
+ * sequence: each page load costs ~1.5 s in SwiftShader, so the steps share it.
+ */
+import { expect, test, type Page } from '@playwright/test';
+import { readFileSync } from 'node:fs';
+import path from 'node:path';
+import {
+  MOCAP,
+  countColourInScreenshot,
+  dragMouse,
+  handleAt,
+  hasMocap,
+  messageText,
+  openEditor,
+  settle,
+  state,
+} from './helpers';
+
+const BONE = 0xe8d5b7;
+const FOOT = 0xff4fa3;
+const EDITED_PATH = 0x3ddc97;
+
+test.describe.serial('editor', () => {
+  // Generous: the 2-core machine is often shared with other jobs.
+  test.describe.configure({ timeout: 120_000 });
+  let page: Page;
+
+  test.beforeAll(async ({ browser }) => {
+    page = await browser.newPage();
+    await openEditor(page);
+  });
+
+  test.afterAll(async () => {
+    await page.close();
+  });
+
+  test('opens the generated sample and WebGL really draws the skeleton', async () => {
+    const s = await state(page);
+    expect(s.clip).not.toBeNull();
+    expect(s.clip!.frameCount).toBeGreaterThan(100);
+    // The header shows name, frames, fps and duration.
+    await expect(page.getByTestId('clip-name')).toHaveText(s.clip!.name);
+    await expect(page.getByTestId('clip-meta')).toContainText(`${s.clip!.frameCount} frames`);
+    await expect(page.getByTestId('clip-meta')).toContainText('fps');
+    await expect(page.getByTestId('clip-meta')).toContainText(' s');
+    const gl = await page.evaluate(() => window.__editor!.glInfo());
+    expect(gl.webgl2).toBe(true);
+    expect(gl.renderer.length).toBeGreaterThan(0);
+    // Pixels of the edited-path colour in the whole-path view, then frame the character (F)
+    // and count bone and foot pixels in a real screenshot.
+    const pathPixels = await countColourInScreenshot(page, EDITED_PATH, 12);
+    await page.getByTestId('viewport').hover({ position: { x: 5, y: 300 } });
+    await page.keyboard.press('f');
+    await settle(page);
+    const bones = await countColourInScreenshot(page, BONE);
+    const feet = await countColourInScreenshot(page, FOOT, 20);
+    expect(bones, 'bone-coloured pixels').toBeGreaterThan(150);
+    expect(feet, 'foot-coloured pixels').toBeGreaterThan(10);
+    expect(pathPixels, 'edited-path pixels').toBeGreaterThan(200);
+    // The same through the GL read-back of the hook.
+    expect(await page.evaluate((c) => window.__editor!.countPixels(c, 10), BONE)).toBeGreaterThan(
+      150,
+    );
+    // The timeline and metrics panels are filled in.
+    await expect(page.getByTestId('metrics-table')).toBeVisible();
+    await expect(page.getByTestId('frame-label')).toContainText('source');
+    await page.evaluate(() => window.__editor!.frameAll());
+    await settle(page);
+  });
+
+  test('dragging on empty space orbits the camera and leaves the edit alone', async () => {
+    const before = await state(page);
+    const camBefore = await page.evaluate(() => window.__editor!.camera());
+    const box = (await page.getByTestId('viewport').boundingBox())!;
+    await dragMouse(
+      page,
+      { x: box.x + 40, y: box.y + box.height - 40 },
+      { x: box.x + 140, y: box.y + box.height - 60 },
+    );
+    await settle(page);
+    const after = await state(page);
+    const camAfter = await page.evaluate(() => window.__editor!.camera());
+    expect(after.doc).toEqual(before.doc);
+    expect(after.dragCount).toBe(before.dragCount);
+    expect(Math.hypot(camAfter[0] - camBefore[0], camAfter[2] - camBefore[2])).toBeGreaterThan(
+      1e-3,
+    );
+    await page.evaluate(() => window.__editor!.frameAll());
+    await settle(page);
+  });
+
+  let dragged: Awaited<ReturnType<typeof state>>;
+
+  test('dragging a handle reshapes the path, recomputes the motion and the metrics', async () => {
+    const before = await state(page);
+    const summaryBefore = await page.getByTestId('edit-summary').textContent();
+    const k = 2;
+    const h = await handleAt(page, k);
+    // Hover highlights the handle.
+    await page.mouse.move(h.x, h.y);
+    await expect.poll(async () => (await state(page)).hover).toBe(k);
+    await dragMouse(page, h, { x: h.x - 90, y: h.y + 60 }, 10);
+    await settle(page);
+    dragged = await state(page);
+    expect(dragged.dragCount).toBe(before.dragCount + 1);
+    expect(dragged.undoDepth).toBe(before.undoDepth + 1);
+    expect(dragged.doc.moves).toHaveLength(1);
+    expect(dragged.doc.moves[0].index).toBe(k);
+    const moved = Math.hypot(
+      dragged.handles[k][0] - before.handles[k][0],
+      dragged.handles[k][1] - before.handles[k][1],
+    );
+    expect(moved).toBeGreaterThan(0.5);
+    // Other handles stay.
+    expect(dragged.handles[0]).toEqual(before.handles[0]);
+    expect(dragged.result!.checksum).not.toBe(before.result!.checksum);
+    expect(dragged.result!.rootSamples).not.toEqual(before.result!.rootSamples);
+    expect(dragged.result!.segments.map((s) => s.lengthAfter)).not.toEqual(
+      before.result!.segments.map((s) => s.lengthAfter),
+    );
+    await expect(page.getByTestId('edit-summary')).not.toHaveText(summaryBefore ?? '');
+  });
+
+  test('undo and redo (keyboard and buttons) step through the drag', async () => {
+    await page.keyboard.press('Control+z');
+    await settle(page);
+    const undone = await state(page);
+    expect(undone.doc.moves).toEqual([]);
+    expect(undone.redoDepth).toBe(1);
+    await page.keyboard.press('Control+Shift+z');
+    await settle(page);
+    const redone = await state(page);
+    expect(redone.doc).toEqual(dragged.doc);
+    expect(redone.result!.checksum).toBe(dragged.result!.checksum);
+    await page.getByRole('button', { name: 'Undo' }).click();
+    await settle(page);
+    expect((await state(page)).doc.moves).toEqual([]);
+    await page.keyboard.press('Control+y');
+    await settle(page);
+    expect((await state(page)).result!.checksum).toBe(dragged.result!.checksum);
+  });
+
+  test('Escape during a drag restores the handle and adds no undo step', async () => {
+    const before = await state(page);
+    const h = await handleAt(page, 1);
+    await page.mouse.move(h.x, h.y);
+    await page.mouse.down();
+    await page.mouse.move(h.x + 80, h.y - 40, { steps: 6 });
+    await expect.poll(async () => (await state(page)).dragging).toBe(1);
+    // Mid-drag the document follows the pointer.
+    expect((await state(page)).doc.moves.some((m) => m.index === 1)).toBe(true);
+    await page.keyboard.press('Escape');
+    await page.mouse.up();
+    await settle(page);
+    const after = await state(page);
+    expect(after.dragging).toBeNull();
+    expect(after.doc).toEqual(before.doc);
+    expect(after.undoDepth).toBe(before.undoDepth);
+    expect(after.dragCount).toBe(before.dragCount);
+    expect(after.result!.checksum).toBe(before.result!.checksum);
+  });
+
+  test('playback: Space plays, arrows step, the label shows output and source frames', async () => {
+    await page.keyboard.press('Home');
+    await page.keyboard.press('ArrowRight');
+    await page.keyboard.press('ArrowRight');
+    await settle(page);
+    expect((await state(page)).playhead).toBe(2);
+    await page.keyboard.press('ArrowLeft');
+    await settle(page);
+    const s = await state(page);
+    expect(s.playhead).toBe(1);
+    await expect(page.getByTestId('frame-label')).toContainText(`frame 2 / ${s.result!.framesOut}`);
+    await expect(page.getByTestId('frame-label')).toContainText(`source ${s.sourceFrame + 1}`);
+    await page.keyboard.press('Space');
+    await expect
+      .poll(async () => (await state(page)).playhead, { timeout: 5000 })
+      .toBeGreaterThan(5);
+    await page.keyboard.press('Space');
+    await settle(page);
+    expect((await state(page)).playing).toBe(false);
+  });
+
+  test('Copy link opens in a new page with the identical edited motion', async ({ browser }) => {
+    const s = await state(page);
+    await page.getByRole('button', { name: 'Copy link' }).click();
+    await expect(page.getByTestId('message-text')).toContainText('characters');
+    const link = await page.evaluate(() => document.body.dataset.lastLink ?? '');
+    expect(link).toContain('#e=');
+    const other = await browser.newPage();
+    await openEditor(other, link);
+    const t = await state(other);
+    expect(t.doc).toEqual(s.doc);
+    expect(t.result!.framesOut).toBe(s.result!.framesOut);
+    expect(t.result!.checksum).toBe(s.result!.checksum);
+    expect(t.result!.rootSamples).toEqual(s.result!.rootSamples);
+    await other.close();
+  });
+
+  test('Export BVH downloads the edited clip and it re-loads with the same frames', async () => {
+    const s = await state(page);
+    const [download] = await Promise.all([
+      page.waitForEvent('download'),
+      page.getByRole('button', { name: 'Export BVH' }).click(),
+    ]);
+    const file = await download.path();
+    const text = readFileSync(file, 'utf8');
+    expect(text.startsWith('HIERARCHY')).toBe(true);
+    expect(text).toContain(`Frames: ${s.result!.framesOut}`);
+    await page
+      .getByTestId('file-input')
+      .setInputFiles({
+        name: download.suggestedFilename(),
+        mimeType: 'text/plain',
+        buffer: Buffer.from(text),
+      });
+    await expect(page.getByTestId('clip-name')).toHaveText(download.suggestedFilename());
+    await settle(page);
+    const r = await state(page);
+    expect(r.clip!.frameCount).toBe(s.result!.framesOut);
+    expect(r.doc.moves).toEqual([]);
+    // With no handle moved the default method is the identity: the channels come back
+    // as exported (6 decimals).
+    expect(Math.abs(r.result!.checksum - s.result!.checksum)).toBeLessThan(
+      1e-6 * r.clip!.frameCount * 100,
+    );
+    // Report JSON and .glb exports download too.
+    const [report] = await Promise.all([
+      page.waitForEvent('download'),
+      page.getByRole('button', { name: 'Report JSON' }).click(),
+    ]);
+    const json = JSON.parse(readFileSync(await report.path(), 'utf8'));
+    expect(json.report.framesOut).toBe(r.result!.framesOut);
+    const [glb] = await Promise.all([
+      page.waitForEvent('download'),
+      page.getByRole('button', { name: 'Export .glb' }).click(),
+    ]);
+    const bytes = readFileSync(await glb.path());
+    expect(bytes.subarray(0, 4).toString('latin1')).toBe('glTF');
+  });
+
+  test('a shared clip opens through the file input with its name and frame count', async () => {
+    test.skip(!hasMocap, `shared clips not found at ${MOCAP}`);
+    await page.getByTestId('file-input').setInputFiles(path.join(MOCAP, 'cmu_16_11.bvh'));
+    await expect(page.getByTestId('clip-name')).toHaveText('cmu_16_11.bvh');
+    await expect(page.getByTestId('clip-meta')).toContainText('534 frames');
+    await expect(page.getByTestId('clip-meta')).toContainText('120 fps');
+    await settle(page);
+    const s = await state(page);
+    expect(s.clip!.frameCount).toBe(534);
+    expect(s.result).not.toBeNull();
+  });
+
+  test('a bad file shows the parser message with its line, and the current clip stays', async () => {
+    const before = await state(page);
+    const bad =
+      'HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 3 Xposition Yposition Zposition\n}\nMOTION\nFrames: 2\nFrame Time: 0.01\n1 2 3\n1 2\n';
+    await page
+      .getByTestId('file-input')
+      .setInputFiles({ name: 'broken.bvh', mimeType: 'text/plain', buffer: Buffer.from(bad) });
+    await expect(page.getByTestId('message')).toBeVisible();
+    await expect(page.getByTestId('message-text')).toContainText('line 11');
+    expect(await messageText(page)).toContain('values');
+    await settle(page);
+    const after = await state(page);
+    expect(after.clip!.name).toBe(before.clip!.name);
+    expect(after.doc).toEqual(before.doc);
+    expect(after.undoDepth).toBe(before.undoDepth);
+    await expect(page.getByTestId('clip-name')).toHaveText(before.clip!.name);
+  });
+
+  test('a reload restores the autosaved clip and edit', async () => {
+    // Make an edit on the current clip, let the autosave write it, reload.
+    const h = await handleAt(page, 1);
+    await dragMouse(page, h, { x: h.x + 60, y: h.y + 30 });
+    await settle(page);
+    const before = await state(page);
+    expect(before.doc.moves.length).toBeGreaterThan(0);
+    await page.waitForTimeout(900); // autosave debounce
+    await openEditor(page, '/');
+    const after = await state(page);
+    expect(after.clip!.name).toBe(before.clip!.name);
+    expect(after.doc).toEqual(before.doc);
+    expect(after.result!.checksum).toBe(before.result!.checksum);
+  });
+});
