@@ -391,12 +391,9 @@ wireFileInputs($<HTMLInputElement>('[data-testid="file-input"]'), $('.drop-hint'
 
 // ---- start: a shared link or ?src= wins, else the autosave, else the sample ----
 async function start(): Promise<void> {
-  let kv = null;
-  try {
-    kv = typeof indexedDB === 'undefined' ? null : createIndexedDbKeyValue();
-  } catch {
-    kv = null;
-  }
+  // createIndexedDbKeyValue opens lazily; a blocked database rejects later, and the
+  // autosave then reports it as a warning.
+  const kv = typeof indexedDB === 'undefined' ? null : createIndexedDbKeyValue();
   const boot = await bootstrap(store, { href: location.href, kv, sampleId: SAMPLE_ID });
   window.addEventListener('hashchange', () => void boot.openHref(location.href));
   if (kv === null)
