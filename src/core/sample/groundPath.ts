@@ -1,7 +1,7 @@
 /**
- * The sample's ground path: an arc-length table of a curve whose heading turns smoothly
- * (smoothstep of the arc fraction) by `turn` radians over [0, length]; straight beyond both
- * ends. Heading h turns +Z towards +X (left = +X when facing +Z), so + is a left turn.
+ * The sample's ground path: an arc-length table of a curve starting at the origin with
+ * heading `start` whose heading turns smoothly (smoothstep of the arc fraction) by `turn`
+ * radians over [0, length]; straight beyond both ends. Heading h turns +Z towards +X (left = +X when facing +Z), so + is a left turn.
  */
 import { smoothstep } from './track';
 
@@ -9,12 +9,14 @@ const STEP = 0.5; // cm between table points
 
 export class SamplePath {
   readonly length: number;
+  readonly start: number;
   readonly turn: number;
   private readonly xs: Float64Array; // n, x at s = i·STEP
   private readonly zs: Float64Array;
 
-  constructor(length: number, turn: number) {
+  constructor(length: number, start: number, turn: number) {
     this.length = length;
+    this.start = start;
     this.turn = turn;
     const n = Math.ceil(length / STEP) + 1;
     this.xs = new Float64Array(n);
@@ -27,7 +29,7 @@ export class SamplePath {
   }
 
   heading(s: number): number {
-    return this.turn * smoothstep(s / this.length);
+    return this.start + this.turn * smoothstep(s / this.length);
   }
 
   /** (x, z) at arc length s into out[o], out[o+1]. */

@@ -16,6 +16,13 @@ export interface SampleOptions {
   readonly stepLength: number;
   /** Total heading change of the path, degrees, + = left (default 40), spread over the clip. */
   readonly turnDeg: number;
+  /**
+   * Heading at frame 0, degrees (yaw about +Y; 0 walks towards +Z, 90 towards +X), default 0.
+   * The paper's slope dz/dx is 0 where the heading crosses ±90° (§3.4); e.g. 75 puts that
+   * near frame 290, like the paper's clip (its frame 280). The root's Yrotation is the middle
+   * ZYX angle, so there the root is near gimbal lock (as in real CMU files).
+   */
+  readonly headingDeg: number;
   /** Right-leg hop and one more left step at the end (default true), like the paper's clip. */
   readonly hop: boolean;
 }
@@ -62,6 +69,8 @@ export interface SampleTruth {
 
 export interface SampleWalk {
   readonly motion: Motion;
+  /** The motion as BVH text (`writeBvh`, default precision), made on first access. */
+  readonly text: string;
   readonly truth: SampleTruth;
   /** Foot joint indices of the sample skeleton. */
   readonly feet: Feet;

@@ -27,7 +27,7 @@ import type {
 import { RAD2DEG, eulerToQuat, quatToEuler } from '../math/euler';
 import { conjugate, fromAxisAngle, multiply, rotateVec3 } from '../math/quat';
 import { rootLoweringForReach } from '../ik/rootLowering';
-import type { Motion } from '../motion/types';
+import type { Motion, Skeleton } from '../motion/types';
 import { SamplePath } from './groundPath';
 import {
   NEVER,
@@ -66,6 +66,7 @@ export const DEFAULT_SAMPLE_OPTIONS: SampleOptions = {
   fps: 60,
   stepLength: 72,
   turnDeg: 40,
+  headingDeg: 0,
   hop: true,
 };
 
@@ -115,6 +116,12 @@ function resolveOptions(options: Partial<SampleOptions>): SampleOptions {
     'turnDeg',
     `${o.turnDeg}° is outside ±90`,
   );
+  check(
+    Number.isFinite(o.headingDeg) && Math.abs(o.headingDeg) <= 360,
+    'headingDeg',
+    `${o.headingDeg}° is outside ±360`,
+  );
+  check(typeof o.hop === 'boolean', 'hop', 'must be true or false');
   return o;
 }
 
@@ -162,31 +169,8 @@ function quatFromBases(
   t: ArrayLike<number>,
   tf: ArrayLike<number>,
 ): void {
-  const basis = (a: ArrayLike<number>, f: ArrayLike<number>, dst: number[]): void => {
-    const an = Math.hypot(a[0], a[1], a[2]);
-    const ax = a[0] / an,
-      ay = a[1] / an,
-      az = a[2] / an;
-    const d = f[0] * ax + f[1] * ay + f[2] * az;
-    let fx = f[0] - d * ax,
-      fy = f[1] - d * ay,
-      fz = f[2] - d * az;
-    const fn = Math.hypot(fx, fy, fz);
-    fx /= fn;
-    fy /= fn;
-    fz /= fn;
-    dst[0] = ax;
-    dst[1] = ay;
-    dst[2] = az;
-    dst[3] = fx;
-    dst[4] = fy;
-    dst[5] = fz;
-    dst[6] = ay * fz - az * fy;
-    dst[7] = az * fx - ax * fz;
-    dst[8] = ax * fy - ay * fx;
-  };
-  basis(r, rf, _rb);
-  basis(t, tf, _tb);
+  orthonormalBasis(r, rf, _rb);
+  orthonormalBasis(t, tf, _tb);
   // M = T·Rᵀ, columns of T and R are the basis vectors; _m3 column-major: m[c*3 + row].
   for (let row = 0; row < 3; row++) {
     for (let c = 0; c < 3; c++) {
@@ -200,8 +184,33 @@ function quatFromBases(
   out[o + 2] = _qq[2];
   out[o + 3] = _qq[3];
 }
-const _rb: number[] = new Array(9).fill(0);
-const _tb: number[] = new Array(9).fill(0);
+
+/** dst = [axis, forward ⟂ axis, axis × forward], 9 values, from a (any length) and f. */
+function orthonormalBasis(a: ArrayLike<number>, f: ArrayLike<number>, dst: Float64Array): void {
+  const an = Math.hypot(a[0], a[1], a[2]);
+  const ax = a[0] / an,
+    ay = a[1] / an,
+    az = a[2] / an;
+  const d = f[0] * ax + f[1] * ay + f[2] * az;
+  let fx = f[0] - d * ax,
+    fy = f[1] - d * ay,
+    fz = f[2] - d * az;
+  const fn = Math.hypot(fx, fy, fz);
+  fx /= fn;
+  fy /= fn;
+  fz /= fn;
+  dst[0] = ax;
+  dst[1] = ay;
+  dst[2] = az;
+  dst[3] = fx;
+  dst[4] = fy;
+  dst[5] = fz;
+  dst[6] = ay * fz - az * fy;
+  dst[7] = az * fx - ax * fz;
+  dst[8] = ax * fy - ay * fx;
+}
+const _rb = new Float64Array(9);
+const _tb = new Float64Array(9);
 
 /** World rotation Ry(yaw)·Rz(roll)·Rx(pitch) (+pitch leans forward, +roll lifts the left side). */
 function yawRollPitch(
@@ -255,7 +264,11 @@ export function generateSampleWalk(options: Partial<SampleOptions> = {}): Sample
     ];
   }
   const sTrack = new Track(sKeys);
-  const path = new SamplePath(Math.max(1, sTrack.value(F - 1)), o.turnDeg * DEG);
+  const path = new SamplePath(
+    Math.max(1, sTrack.value(F - 1)),
+    o.headingDeg * DEG,
+    o.turnDeg * DEG,
+  );
 
   // --- Phases (walking sinusoids) and regime weights: walk → hop → stand.
   const tLeftStrike = T.firstLift - (step + T.double) + stride; // a left heel strike (mod stride)
@@ -534,178 +547,272 @@ export function generateSampleWalk(options: Partial<SampleOptions> = {}): Sample
     }
   }
 
-  // --- Pose: world rotations, IK, local rotations, Euler channels.
-  const skeleton = sampleSkeleton();
-  const C = skeleton.channelCount;
-  const data = new Float64Array(F * C); // F×C, i = f*C + c
-  const grot = new Float64Array(JOINT_COUNT * 4); // this frame's world rotations, J×4
-  const lrot = new Float64Array(JOINT_COUNT * 4); // this frame's local rotations, J×4
-  const prevEuler = new Float64Array(JOINT_COUNT * 3); // J×3, radians, previous frame
-  const euler = new Float64Array(3);
-  const Q_TMP = 0;
-  const hipJ = [J.leftUpLeg, J.rightUpLeg];
-  const kneeJ = [J.leftLeg, J.rightLeg];
-  const ankleJ = [J.leftFoot, J.rightFoot];
-  const toeJ = [J.leftToe, J.rightToe];
-  const hipJointJ = [J.lHipJoint, J.rHipJoint];
-  const DOWN = [0, -1, 0],
-    FWD = [0, 0, 1];
-  const knee = new Float64Array(3);
-  const dir = new Float64Array(3);
-  const pole = new Float64Array(3);
-  const setLocal = (j: number, parent: number): void => {
-    conjugate(_q, Q_TMP, grot, parent * 4);
-    multiply(lrot, j * 4, _q, Q_TMP, grot, j * 4);
-  };
-  const worldFromLocal = (j: number, parent: number): void => {
-    multiply(grot, j * 4, grot, parent * 4, lrot, j * 4);
-  };
-  const armDir = new Float64Array(3);
-  const armFwd = new Float64Array(3);
-
+  // --- Per-frame body parameters, then the pose: IK, spine, arms, Euler channels.
+  const body = new Float64Array(F * BODY_STRIDE); // F×BODY_STRIDE, i = f*BODY_STRIDE + field
   for (let f = 0; f < F; f++) {
     weights(f, W);
-    const h = heading[f];
-    const alpha = pelvisYaw(f);
-    // Root.
-    for (let k = 0; k < 4; k++) grot[J.hips * 4 + k] = hipsRot[f * 4 + k];
-    for (let k = 0; k < 4; k++) lrot[J.hips * 4 + k] = hipsRot[f * 4 + k];
-    // Hip joints (LHipJoint/RHipJoint carry no rotation).
-    for (const side of [0, 1] as const) {
-      const hj = hipJointJ[side];
-      lrot.fill(0, hj * 4, hj * 4 + 3);
-      lrot[hj * 4 + 3] = 1;
-      worldFromLocal(hj, J.hips);
-    }
-    // Legs: two-bone IK onto the designed ankle, knee towards the foot's forward direction.
-    for (const side of [0, 1] as const) {
-      const i = (f * 2 + side) * 3;
-      const hx = rootXZ[f * 2] + hipRel[i],
-        hy = rootY[f] + hipRel[i + 1],
-        hz = rootXZ[f * 2 + 1] + hipRel[i + 2];
-      let dx = ankle[i] - hx,
-        dy = ankle[i + 1] - hy,
-        dz = ankle[i + 2] - hz;
-      let d = Math.hypot(dx, dy, dz);
-      dx /= d;
-      dy /= d;
-      dz /= d;
-      d = Math.min(Math.max(d, Math.abs(THIGH - SHIN) + 1e-6), maxStretch * legReach);
-      const yaw = footYaw[f * 2 + side];
-      pole[0] = Math.sin(yaw);
-      pole[1] = 0;
-      pole[2] = Math.cos(yaw);
-      const pd = pole[0] * dx + pole[1] * dy + pole[2] * dz;
-      let px = pole[0] - pd * dx,
-        py = pole[1] - pd * dy,
-        pz = pole[2] - pd * dz;
-      const pn = Math.hypot(px, py, pz);
-      px /= pn;
-      py /= pn;
-      pz /= pn;
-      const along = (THIGH * THIGH - SHIN * SHIN + d * d) / (2 * d);
-      const up = Math.sqrt(Math.max(0, THIGH * THIGH - along * along));
-      knee[0] = hx + along * dx + up * px;
-      knee[1] = hy + along * dy + up * py;
-      knee[2] = hz + along * dz + up * pz;
-      pole[0] = px;
-      pole[1] = py;
-      pole[2] = pz;
-      dir[0] = knee[0] - hx;
-      dir[1] = knee[1] - hy;
-      dir[2] = knee[2] - hz;
-      const hj = hipJ[side],
-        kj = kneeJ[side],
-        aj = ankleJ[side],
-        tj = toeJ[side];
-      quatFromBases(grot, hj * 4, DOWN, FWD, dir, pole);
-      dir[0] = hx + d * dx - knee[0];
-      dir[1] = hy + d * dy - knee[1];
-      dir[2] = hz + d * dz - knee[2];
-      quatFromBases(grot, kj * 4, DOWN, FWD, dir, pole);
-      yawRollPitch(grot, aj * 4, yaw, 0, -footPitch[f * 2 + side]);
-      setLocal(hj, hipJointJ[side]);
-      setLocal(kj, hj);
-      setLocal(aj, kj);
-      fromAxisAngle(lrot, tj * 4, 1, 0, 0, toeBend[f * 2 + side]);
-    }
-    // Spine and head: counter-rotate against the pelvis, keep the head level and forward.
-    const lean = TRUNK_LEAN * (W[0] + 2 * W[1] + 0.3 * W[2]);
-    const list = pelvisList(f);
-    yawRollPitch(
-      grot,
-      J.lowerBack * 4,
-      h + 0.5 * alpha,
-      0.5 * list,
-      0.5 * PELVIS_TILT + 0.5 * lean,
-    );
-    yawRollPitch(grot, J.spine * 4, h + 0.05 * alpha, 0.2 * list, lean);
-    yawRollPitch(grot, J.spine1 * 4, h - 0.35 * alpha, 0, lean);
-    yawRollPitch(grot, J.neck * 4, h - 0.15 * alpha, 0, lean + 6 * DEG);
-    yawRollPitch(grot, J.neck1 * 4, h - 0.05 * alpha, 0, 2 * DEG);
-    yawRollPitch(grot, J.head * 4, h, 0, -3 * DEG);
-    setLocal(J.lowerBack, J.hips);
-    setLocal(J.spine, J.lowerBack);
-    setLocal(J.spine1, J.spine);
-    setLocal(J.neck, J.spine1);
-    setLocal(J.neck1, J.neck);
-    setLocal(J.head, J.neck1);
-    // Arms: swing against the legs (left arm forward at the right heel strike).
-    for (const side of [0, 1] as const) {
-      const sh = side === 0 ? J.leftShoulder : J.rightShoulder;
-      const arm = side === 0 ? J.leftArm : J.rightArm;
-      const fore = side === 0 ? J.leftForeArm : J.rightForeArm;
-      const hand = side === 0 ? J.leftHand : J.rightHand;
-      lrot.fill(0, sh * 4, sh * 4 + 3);
-      lrot[sh * 4 + 3] = 1;
-      worldFromLocal(sh, J.spine1);
+    const b = f * BODY_STRIDE;
+    body[b + B_YAW] = pelvisYaw(f);
+    body[b + B_LIST] = pelvisList(f);
+    body[b + B_LEAN] = TRUNK_LEAN * (W[0] + 2 * W[1] + 0.3 * W[2]);
+    for (let side = 0; side < 2; side++) {
       const strikeOther = tLeftStrike + (side === 0 ? step : 0);
       const swingAngle =
         W[0] * (ARM_SWING * cosPhase(f, strikeOther, stride) - 4 * DEG) + W[1] * 8 * DEG;
-      const abd = (6 * W[0] + 22 * W[1] + 5 * W[2]) * DEG * (side === 0 ? 1 : -1);
-      // Direction in the thorax frame: down, abducted about +Z, swung forward about −X.
-      const sa = Math.sin(abd),
-        ca = Math.cos(abd);
-      const ss = Math.sin(swingAngle),
-        cs = Math.cos(swingAngle);
-      // Rz(abd)·(0,−1,0) = (sa, −ca, 0); then Rx(−swing): y' = y·cs, z' = −y·ss... (rotate toward +Z)
-      armDir[0] = sa;
-      armDir[1] = -ca * cs;
-      armDir[2] = ca * ss;
-      armFwd[0] = 0;
-      armFwd[1] = ss;
-      armFwd[2] = cs;
-      // To world via the thorax rotation.
-      rotateVec3(armDir, 0, grot, J.spine1 * 4, armDir, 0);
-      rotateVec3(armFwd, 0, grot, J.spine1 * 4, armFwd, 0);
-      quatFromBases(grot, arm * 4, side === 0 ? [1, 0, 0] : [-1, 0, 0], FWD, armDir, armFwd);
-      setLocal(arm, sh);
-      const elbow = (W[0] * (16 + 0.5 * swingAngle * RAD2DEG) + W[1] * 45 + W[2] * 10) * DEG;
-      fromAxisAngle(lrot, fore * 4, 0, 1, 0, side === 0 ? -elbow : elbow);
-      fromAxisAngle(lrot, hand * 4, 0, 0, 1, (side === 0 ? -1 : 1) * 4 * DEG);
+      body[b + B_ARM + side] = swingAngle;
     }
-
-    // Channels: root position, then every joint's ZYX Euler angles in degrees.
-    const row = f * C;
-    data[row] = rootXZ[f * 2];
-    data[row + 1] = rootY[f];
-    data[row + 2] = rootXZ[f * 2 + 1];
-    for (let j = 0; j < JOINT_COUNT; j++) {
-      const joint = skeleton.joints[j];
-      const col = joint.channelStart + (j === 0 ? 3 : 0);
-      quatToEuler(euler, lrot, j * 4, 'ZYX', f > 0 ? prevEuler : undefined, 0, j * 3);
-      prevEuler[j * 3] = euler[0];
-      prevEuler[j * 3 + 1] = euler[1];
-      prevEuler[j * 3 + 2] = euler[2];
-      data[row + col] = euler[0] * RAD2DEG;
-      data[row + col + 1] = euler[1] * RAD2DEG;
-      data[row + col + 2] = euler[2] * RAD2DEG;
-    }
+    body[b + B_ABD] = (6 * W[0] + 22 * W[1] + 5 * W[2]) * DEG;
+    body[b + B_ELBOW] = (W[0] * 16 + W[1] * 45 + W[2] * 10) * DEG;
+    body[b + B_ELBOW_SWING] = W[0] * 0.5;
+  }
+  const skeleton = sampleSkeleton();
+  const data = new Float64Array(F * skeleton.channelCount); // F×C, i = f*C + c
+  const frames: FrameInputs = {
+    rootXZ,
+    rootY,
+    heading,
+    hipsRot,
+    hipRel,
+    ankle,
+    footPitch,
+    footYaw,
+    toeBend,
+    body,
+    maxReach: maxStretch * legReach,
+  };
+  for (let f = 0; f < F; f++) {
+    poseFrame(frames, f);
+    writeChannels(skeleton, data, f, heading[f] + body[f * BODY_STRIDE + B_YAW]);
   }
 
   const motion: Motion = { skeleton, frameCount: F, frameTime: 1 / o.fps, data };
   const truth = groundTruth(o, stances, rootXZ, heading, v, hop ? [L + fr(15), L + fr(65)] : null);
-  return { motion, truth, feet: sampleFeet(), options: o };
+  let text: string | null = null;
+  return {
+    motion,
+    get text(): string {
+      text ??= writeBvh(motion);
+      return text;
+    },
+    truth,
+    feet: sampleFeet(),
+    options: o,
+  };
+}
+
+/** Fields of the per-frame body parameters. */
+const B_YAW = 0; // pelvis yaw about the heading, rad
+const B_LIST = 1; // pelvis list, rad
+const B_LEAN = 2; // trunk lean, rad
+const B_ARM = 3; // arm swing left, right (3, 4), rad, + = forward
+const B_ABD = 5; // arm abduction, rad
+const B_ELBOW = 6; // elbow flexion, rad
+const B_ELBOW_SWING = 7; // extra elbow flexion per radian of forward swing
+const BODY_STRIDE = 8;
+
+interface FrameInputs {
+  readonly rootXZ: Float64Array; // F×2
+  readonly rootY: Float64Array; // F
+  readonly heading: Float64Array; // F
+  readonly hipsRot: Float64Array; // F×4
+  readonly hipRel: Float64Array; // F×2×3, hip joint − root
+  readonly ankle: Float64Array; // F×2×3, world ankle targets
+  readonly footPitch: Float64Array; // F×2
+  readonly footYaw: Float64Array; // F×2
+  readonly toeBend: Float64Array; // F×2
+  readonly body: Float64Array; // F×BODY_STRIDE
+  readonly maxReach: number;
+}
+
+// Pose scratch for one frame: world and local rotations J×4, previous Euler angles J×3.
+const _grot = new Float64Array(JOINT_COUNT * 4);
+const _lrot = new Float64Array(JOINT_COUNT * 4);
+const _prevEuler = new Float64Array(JOINT_COUNT * 3);
+const _euler = new Float64Array(3);
+const _rootNear = new Float64Array(3);
+const _rootPos = new Float64Array(3);
+const _knee = new Float64Array(3);
+const _dir = new Float64Array(3);
+const _pole = new Float64Array(3);
+const _armDir = new Float64Array(3);
+const _armFwd = new Float64Array(3);
+const _qt = new Float64Array(4);
+const DOWN = [0, -1, 0];
+const FWD = [0, 0, 1];
+const LEFT_AXIS = [1, 0, 0];
+const RIGHT_AXIS = [-1, 0, 0];
+const HIP_J = [J.leftUpLeg, J.rightUpLeg];
+const KNEE_J = [J.leftLeg, J.rightLeg];
+const ANKLE_J = [J.leftFoot, J.rightFoot];
+const TOE_J = [J.leftToe, J.rightToe];
+const HIP_JOINT_J = [J.lHipJoint, J.rHipJoint];
+const SHOULDER_J = [J.leftShoulder, J.rightShoulder];
+const ARM_J = [J.leftArm, J.rightArm];
+const FOREARM_J = [J.leftForeArm, J.rightForeArm];
+const HAND_J = [J.leftHand, J.rightHand];
+
+/** lrot[j] = grot[parent]⁻¹·grot[j]. */
+function setLocal(j: number, parent: number): void {
+  conjugate(_qt, 0, _grot, parent * 4);
+  multiply(_lrot, j * 4, _qt, 0, _grot, j * 4);
+}
+
+/** grot[j] = grot[parent]·lrot[j]. */
+function setWorld(j: number, parent: number): void {
+  multiply(_grot, j * 4, _grot, parent * 4, _lrot, j * 4);
+}
+
+function setIdentity(j: number): void {
+  _lrot[j * 4] = 0;
+  _lrot[j * 4 + 1] = 0;
+  _lrot[j * 4 + 2] = 0;
+  _lrot[j * 4 + 3] = 1;
+}
+
+/**
+ * World and local rotations of frame f into the pose scratch: root, legs by analytic
+ * two-bone IK onto the designed ankles (knee towards the foot's forward direction), foot and
+ * toe from the designed pitch and toe bend, spine counter-rotation, arm swing.
+ */
+function poseFrame(inp: FrameInputs, f: number): void {
+  const h = inp.heading[f];
+  const b = f * BODY_STRIDE;
+  const alpha = inp.body[b + B_YAW];
+  const list = inp.body[b + B_LIST];
+  const lean = inp.body[b + B_LEAN];
+  for (let k = 0; k < 4; k++) {
+    _grot[J.hips * 4 + k] = inp.hipsRot[f * 4 + k];
+    _lrot[J.hips * 4 + k] = inp.hipsRot[f * 4 + k];
+  }
+  _rootPos[0] = inp.rootXZ[f * 2];
+  _rootPos[1] = inp.rootY[f];
+  _rootPos[2] = inp.rootXZ[f * 2 + 1];
+  for (let side = 0; side < 2; side++) {
+    setIdentity(HIP_JOINT_J[side]);
+    setWorld(HIP_JOINT_J[side], J.hips);
+    solveLeg(inp, f, side);
+  }
+  // Spine and head: counter-rotate against the pelvis, keep the head level and forward.
+  yawRollPitch(_grot, J.lowerBack * 4, h + 0.5 * alpha, 0.5 * list, 0.5 * PELVIS_TILT + 0.5 * lean);
+  yawRollPitch(_grot, J.spine * 4, h + 0.05 * alpha, 0.2 * list, lean);
+  yawRollPitch(_grot, J.spine1 * 4, h - 0.35 * alpha, 0, lean);
+  yawRollPitch(_grot, J.neck * 4, h - 0.15 * alpha, 0, lean + 6 * DEG);
+  yawRollPitch(_grot, J.neck1 * 4, h - 0.05 * alpha, 0, 2 * DEG);
+  yawRollPitch(_grot, J.head * 4, h, 0, -3 * DEG);
+  setLocal(J.lowerBack, J.hips);
+  setLocal(J.spine, J.lowerBack);
+  setLocal(J.spine1, J.spine);
+  setLocal(J.neck, J.spine1);
+  setLocal(J.neck1, J.neck);
+  setLocal(J.head, J.neck1);
+  // Arms: swing against the legs (left arm forward at the right heel strike).
+  for (let side = 0; side < 2; side++) {
+    const sh = SHOULDER_J[side],
+      arm = ARM_J[side];
+    setIdentity(sh);
+    setWorld(sh, J.spine1);
+    const swingAngle = inp.body[b + B_ARM + side];
+    const abd = inp.body[b + B_ABD] * (side === 0 ? 1 : -1);
+    // In the thorax frame: down, abducted about +Z, then swung forward (towards +Z).
+    const sa = Math.sin(abd),
+      ca = Math.cos(abd);
+    const ss = Math.sin(swingAngle),
+      cs = Math.cos(swingAngle);
+    _armDir[0] = sa;
+    _armDir[1] = -ca * cs;
+    _armDir[2] = ca * ss;
+    _armFwd[0] = 0;
+    _armFwd[1] = ss;
+    _armFwd[2] = cs;
+    rotateVec3(_armDir, 0, _grot, J.spine1 * 4, _armDir, 0);
+    rotateVec3(_armFwd, 0, _grot, J.spine1 * 4, _armFwd, 0);
+    quatFromBases(_grot, arm * 4, side === 0 ? LEFT_AXIS : RIGHT_AXIS, FWD, _armDir, _armFwd);
+    setLocal(arm, sh);
+    const elbow = inp.body[b + B_ELBOW] + inp.body[b + B_ELBOW_SWING] * swingAngle;
+    fromAxisAngle(_lrot, FOREARM_J[side] * 4, 0, 1, 0, side === 0 ? -elbow : elbow);
+    fromAxisAngle(_lrot, HAND_J[side] * 4, 0, 0, 1, (side === 0 ? -1 : 1) * 4 * DEG);
+  }
+}
+
+/** Analytic two-bone IK of one leg at frame f (law of cosines; knee in the pole plane). */
+function solveLeg(inp: FrameInputs, f: number, side: number): void {
+  const i = (f * 2 + side) * 3;
+  const hx = _rootPos[0] + inp.hipRel[i],
+    hy = _rootPos[1] + inp.hipRel[i + 1],
+    hz = _rootPos[2] + inp.hipRel[i + 2];
+  let dx = inp.ankle[i] - hx,
+    dy = inp.ankle[i + 1] - hy,
+    dz = inp.ankle[i + 2] - hz;
+  let d = Math.hypot(dx, dy, dz);
+  dx /= d;
+  dy /= d;
+  dz /= d;
+  d = Math.min(Math.max(d, Math.abs(THIGH - SHIN) + 1e-6), inp.maxReach);
+  const yaw = inp.footYaw[f * 2 + side];
+  const poleX = Math.sin(yaw),
+    poleZ = Math.cos(yaw);
+  const pd = poleX * dx + poleZ * dz;
+  let px = poleX - pd * dx,
+    py = -pd * dy,
+    pz = poleZ - pd * dz;
+  const pn = Math.hypot(px, py, pz);
+  px /= pn;
+  py /= pn;
+  pz /= pn;
+  const along = (THIGH * THIGH - SHIN * SHIN + d * d) / (2 * d);
+  const up = Math.sqrt(Math.max(0, THIGH * THIGH - along * along));
+  _knee[0] = hx + along * dx + up * px;
+  _knee[1] = hy + along * dy + up * py;
+  _knee[2] = hz + along * dz + up * pz;
+  _pole[0] = px;
+  _pole[1] = py;
+  _pole[2] = pz;
+  const hj = HIP_J[side],
+    kj = KNEE_J[side],
+    aj = ANKLE_J[side];
+  _dir[0] = _knee[0] - hx;
+  _dir[1] = _knee[1] - hy;
+  _dir[2] = _knee[2] - hz;
+  quatFromBases(_grot, hj * 4, DOWN, FWD, _dir, _pole);
+  _dir[0] = hx + d * dx - _knee[0];
+  _dir[1] = hy + d * dy - _knee[1];
+  _dir[2] = hz + d * dz - _knee[2];
+  quatFromBases(_grot, kj * 4, DOWN, FWD, _dir, _pole);
+  yawRollPitch(_grot, aj * 4, yaw, 0, -inp.footPitch[f * 2 + side]);
+  setLocal(hj, HIP_JOINT_J[side]);
+  setLocal(kj, hj);
+  setLocal(aj, kj);
+  fromAxisAngle(_lrot, TOE_J[side] * 4, 1, 0, 0, inp.toeBend[f * 2 + side]);
+}
+
+/**
+ * Channels of frame f from the pose scratch: root position, then each joint's ZYX Euler
+ * angles in degrees, each nearest to the previous frame's (continuous curves).
+ */
+function writeChannels(skeleton: Skeleton, data: Float64Array, f: number, rootYaw: number): void {
+  const row = f * skeleton.channelCount;
+  data[row] = _rootPos[0];
+  data[row + 1] = _rootPos[1];
+  data[row + 2] = _rootPos[2];
+  for (let j = 0; j < JOINT_COUNT; j++) {
+    const col = row + skeleton.joints[j].channelStart + (j === 0 ? 3 : 0);
+    if (j === 0) {
+      // The root's yaw is the middle ZYX angle: stay near (0, yaw, 0) so walking past ±90°
+      // keeps small roll/pitch channels and a continuous yaw instead of winding.
+      _rootNear[0] = 0;
+      _rootNear[1] = rootYaw;
+      _rootNear[2] = 0;
+      quatToEuler(_euler, _lrot, 0, 'ZYX', _rootNear);
+    } else {
+      quatToEuler(_euler, _lrot, j * 4, 'ZYX', f > 0 ? _prevEuler : undefined, 0, j * 3);
+    }
+    _prevEuler[j * 3] = _euler[0];
+    _prevEuler[j * 3 + 1] = _euler[1];
+    _prevEuler[j * 3 + 2] = _euler[2];
+    data[col] = _euler[0] * RAD2DEG;
+    data[col + 1] = _euler[1] * RAD2DEG;
+    data[col + 2] = _euler[2] * RAD2DEG;
+  }
 }
 
 /** Ground truth by construction: contacts, events, cycles (paper §3.2) and λ. */

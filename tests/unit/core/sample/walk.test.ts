@@ -342,6 +342,8 @@ describe('generateSampleWalk: the paper experiment (defaults)', () => {
 
   it('writes a real BVH that parses back to the same clip (1e-6)', () => {
     const text = sampleBvhText();
+    expect(walk.text).toBe(text);
+    expect(text.startsWith('HIERARCHY')).toBe(true);
     const { motion: back } = parseBvh(text);
     expect(back.frameCount).toBe(F);
     expect(back.frameTime).toBeCloseTo(motion.frameTime, 9);
@@ -353,6 +355,7 @@ describe('generateSampleWalk: the paper experiment (defaults)', () => {
       expect(j.parent).toBe(src.parent);
       expect(j.channels).toEqual(src.channels);
       expect(j.channelStart).toBe(src.channelStart);
+      expect(j.line).toBe(src.line);
       for (let a = 0; a < 3; a++) expect(j.offset[a]).toBeCloseTo(src.offset[a], 9);
     });
     expect(back.skeleton.endSites.map((e) => e.parent)).toEqual(
@@ -398,6 +401,34 @@ describe('generateSampleWalk: options', () => {
     const c = walk.truth.cycles[0];
     const expected = ((c.end - c.start) * 60) / 16;
     expect(Math.abs(c.lambda - expected) / expected).toBeLessThan(0.02);
+  });
+
+  it('starts at headingDeg; at 75° the path crosses slope dz/dx = 0 like the paper clip', () => {
+    const walk = generateSampleWalk({ headingDeg: 75 });
+    const h = walk.truth.heading;
+    expect(h[0] * (180 / Math.PI)).toBeCloseTo(75, 9);
+    const crossings: number[] = [];
+    for (let f = 1; f < h.length; f++)
+      if ((h[f - 1] - Math.PI / 2) * (h[f] - Math.PI / 2) <= 0) crossings.push(f);
+    expect(crossings).toHaveLength(1);
+    expect(crossings[0]).toBeGreaterThan(250);
+    expect(crossings[0]).toBeLessThan(330);
+    // the root near gimbal lock (Yrotation ≈ 90°) still plants the feet exactly
+    const tracks = footTracks(walk);
+    let worst = 0;
+    SIDES.forEach((side, s) => {
+      for (const [a, b] of walk.truth.contacts[side].toe) {
+        for (let f = a + 1; f < b; f++) {
+          const i = (f * 2 + s) * 3,
+            p = ((f - 1) * 2 + s) * 3;
+          worst = Math.max(
+            worst,
+            Math.hypot(tracks.ball[i] - tracks.ball[p], tracks.ball[i + 2] - tracks.ball[p + 2]),
+          );
+        }
+      }
+    });
+    expect(worst).toBeLessThan(0.2);
   });
 
   it('turns by turnDeg (right turns too)', () => {
