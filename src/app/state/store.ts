@@ -52,7 +52,8 @@ export interface EditorDeps {
   engine?: ComputeEngine;
   scheduler?: Scheduler;
   prefsStorage?: KeyValueStorage | null;
-  sample?: () => SampleClip;
+  /** Default: the engine's sample() when it has one (the worker), else defaultSample. */
+  sample?: () => SampleClip | Promise<SampleClip>;
   now?: () => number;
 }
 
@@ -131,7 +132,9 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
   const engine = deps.engine ?? createMainThreadEngine();
   const schedule = deps.scheduler ?? defaultScheduler();
   const prefsStorage = deps.prefsStorage === undefined ? defaultPrefsStorage() : deps.prefsStorage;
-  const sample = deps.sample ?? defaultSample;
+  const engineSample = engine.sample?.bind(engine);
+  const sample: () => SampleClip | Promise<SampleClip> =
+    deps.sample ?? engineSample ?? defaultSample;
   const now = deps.now ?? defaultNow;
 
   // ---- recompute machinery (closure state, not store state: never rendered) ----
@@ -421,16 +424,26 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
 
         loadClipText,
 
-        loadSample: (doc) => {
+        loadSample: async (doc) => {
+          const seq = loadSeq;
+          loadsInFlight++;
+          if (get().session.loading === null)
+            setSession({ loading: { name: 'sample', fraction: 0 } });
           let clip: SampleClip;
           try {
-            clip = sample();
+            clip = await sample();
           } catch (error) {
             setSession({
+              loading: null,
               status: status('error', `Could not make the sample: ${describeError(error)}`),
             });
-            return Promise.resolve(false);
+            return false;
+          } finally {
+            loadsInFlight--;
+            settleIdle();
           }
+          // Another load started while the sample was being made: it wins.
+          if (seq !== loadSeq) return false;
           return loadClipText(clip.text, clip.name, { kind: 'sample', id: clip.id }, doc);
         },
 

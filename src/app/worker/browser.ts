@@ -10,8 +10,8 @@ import type { EditDocument } from '../../core/doc/types';
 import type { EditResult } from '../../core/edit/types';
 import type { AnalysisParams } from '../../core/gait/types';
 import type { Motion } from '../../core/motion/types';
-import { defaultCoreFns } from './core-fns';
-import type { CoreFns } from './core-fns';
+import { defaultCoreFns, defaultSample } from './core-fns';
+import type { CoreFns, SampleClip } from './core-fns';
 import { ClipHolder } from './engine';
 import type { ComputeEngine, ParsedClip, Timed } from './engine';
 import { RemoteError } from './protocol';
@@ -119,6 +119,8 @@ export interface BrowserEngineOptions {
   readonly bigTextChars?: number;
   readonly longClipFrames?: number;
   readonly slowEditMs?: number;
+  /** Main-thread sample maker, used when there is no worker. */
+  readonly sample?: () => SampleClip;
 }
 
 function defaultCreateWorker(): WorkerLike | null {
@@ -209,6 +211,19 @@ export function createBrowserEngine(options: BrowserEngineOptions = {}): Browser
 
   return {
     routeOf: (clipId) => routes.get(clipId)?.route ?? null,
+
+    async sample(): Promise<SampleClip> {
+      const w = worker();
+      if (w !== null) {
+        try {
+          const r = expect(await w.request((id) => ({ id, type: 'sample' })), 'sample');
+          return { text: r.text, id: r.sampleId, name: r.name };
+        } catch (error) {
+          if (w.alive) throw error;
+        }
+      }
+      return (options.sample ?? defaultSample)();
+    },
 
     async parse(text, onProgress): Promise<ParsedClip> {
       const clipId = nextClip++;

@@ -13,7 +13,7 @@ import type { EditResult } from '../../core/edit/types';
 import type { AnalysisParams } from '../../core/gait/types';
 import type { Motion } from '../../core/motion/types';
 import { defaultCoreFns } from './core-fns';
-import type { CoreFns } from './core-fns';
+import type { CoreFns, SampleClip } from './core-fns';
 
 export interface ParsedClip {
   readonly clipId: number;
@@ -36,6 +36,8 @@ export interface ComputeEngine {
   edit(clipId: number, doc: EditDocument): Promise<Timed<EditResult>>;
   /** Forget a clip (its motion and analyses). */
   release(clipId: number): void;
+  /** The built-in sample's text, made wherever the engine works (it takes ~1 s to generate). */
+  sample?(): Promise<SampleClip>;
 }
 
 /** Key of an analysis parameter set: the params in their fixed field order. */

@@ -3,7 +3,8 @@
  * callback so node tests drive it without a real Worker.
  */
 
-import type { CoreFns } from './core-fns';
+import { defaultSample } from './core-fns';
+import type { CoreFns, SampleClip } from './core-fns';
 import { ClipHolder } from './engine';
 import { toWireError } from './protocol';
 import type { WorkerRequest, WorkerResponse } from './protocol';
@@ -15,6 +16,7 @@ export function createWorkerHandler(
   post: (message: WorkerResponse) => void,
   fns: CoreFns,
   now: () => number,
+  sample: () => SampleClip = defaultSample,
 ): (request: WorkerRequest) => void {
   const holder = new ClipHolder(fns, now);
   return (request) => {
@@ -53,6 +55,17 @@ export function createWorkerHandler(
         case 'edit': {
           const { value, ms } = holder.edit(request.clipId, request.doc);
           post({ id: request.id, type: 'result', value, ms });
+          return;
+        }
+        case 'sample': {
+          const clip = sample();
+          post({
+            id: request.id,
+            type: 'sample',
+            text: clip.text,
+            sampleId: clip.id,
+            name: clip.name,
+          });
           return;
         }
         case 'release':

@@ -26,7 +26,8 @@ export type WorkerRequest =
       readonly clipId: number;
       readonly doc: EditDocument;
     }
-  | { readonly id: number; readonly type: 'release'; readonly clipId: number };
+  | { readonly id: number; readonly type: 'release'; readonly clipId: number }
+  | { readonly id: number; readonly type: 'sample' };
 
 /** An error as plain data (Error objects lose their fields crossing the boundary). */
 export interface WireError {
@@ -59,6 +60,13 @@ export type WorkerResponse =
       readonly ms: number;
     }
   | { readonly id: number; readonly type: 'ok' }
+  | {
+      readonly id: number;
+      readonly type: 'sample';
+      readonly text: string;
+      readonly sampleId: string;
+      readonly name: string;
+    }
   | { readonly id: number; readonly type: 'error'; readonly error: WireError };
 
 export function toWireError(error: unknown): WireError {

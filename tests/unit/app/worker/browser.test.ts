@@ -9,7 +9,7 @@ import { DEFAULT_ANALYSIS_PARAMS } from '../../../../src/core/gait/types';
 import { fakeClipText, fakeCore } from '../state/fakes';
 
 /** A Worker stand-in: messages are structured-cloned and delivered on a later task. */
-function fakeWorker(core = fakeCore()) {
+function fakeWorker(core = fakeCore(), sampleFrames = 40) {
   const received: WorkerRequest['type'][] = [];
   let terminated = false;
   const worker: WorkerLike & { crash(): void } = {
@@ -37,6 +37,7 @@ function fakeWorker(core = fakeCore()) {
     },
     core,
     () => performance.now(),
+    () => ({ text: fakeClipText(sampleFrames), id: 'w', name: 'worker sample' }),
   );
   return { worker, received, core };
 }
@@ -172,5 +173,26 @@ describe('browser engine', () => {
     await store.getState().idle();
     expect(store.getState().session.result!.rootPath[1]).toBe(7);
     expect(fake.core.calls.applyEdit).toBe(2);
+  });
+
+  it('makes the sample in the worker, and the store uses it by default', async () => {
+    const fake = fakeWorker(fakeCore(), 30);
+    const engine = createBrowserEngine({ createWorker: () => fake.worker, fns: fakeCore() });
+    const store = createEditorStore({
+      engine,
+      scheduler: (cb) => setTimeout(cb, 0),
+      prefsStorage: null,
+    });
+    const loading: string[] = [];
+    store.subscribe(
+      (s) => s.session.loading,
+      (l) => {
+        if (l !== null) loading.push(l.name);
+      },
+    );
+    expect(await store.getState().loadSample()).toBe(true);
+    expect(fake.received[0]).toBe('sample');
+    expect(loading[0]).toBe('sample');
+    expect(store.getState().session.clip).toMatchObject({ name: 'worker sample', frameCount: 30 });
   });
 });
