@@ -1,0 +1,43 @@
+/** Small timing helpers shared by the benchmarks. Node only. */
+import { existsSync } from 'node:fs';
+import { dirname, resolve } from 'node:path';
+import { fileURLToPath } from 'node:url';
+
+export const REPO = resolve(dirname(fileURLToPath(import.meta.url)), '..');
+export const MOCAP = resolve(REPO, '../shared/mocap');
+export const hasMocap = existsSync(MOCAP);
+
+/** Runs fn until `minMs` have passed (at least `minRuns` times) and returns per-run ms samples. */
+export function sample(fn: () => void, minRuns = 5, minMs = 300, maxRuns = 200): number[] {
+  const times: number[] = [];
+  const t0 = performance.now();
+  while (times.length < minRuns || (performance.now() - t0 < minMs && times.length < maxRuns)) {
+    const a = performance.now();
+    fn();
+    times.push(performance.now() - a);
+  }
+  return times;
+}
+
+export function median(xs: readonly number[]): number {
+  const s = [...xs].sort((a, b) => a - b);
+  const m = s.length >> 1;
+  return s.length % 2 ? s[m] : (s[m - 1] + s[m]) / 2;
+}
+
+export function percentile(xs: readonly number[], p: number): number {
+  const s = [...xs].sort((a, b) => a - b);
+  return s[Math.min(s.length - 1, Math.max(0, Math.ceil((p / 100) * s.length) - 1))];
+}
+
+export const round = (x: number, digits = 2) => Number(x.toFixed(digits));
+
+/** Prints rows as an aligned text table. */
+export function table(rows: readonly (readonly (string | number)[])[]): string {
+  const widths: number[] = [];
+  for (const row of rows)
+    row.forEach((cell, i) => (widths[i] = Math.max(widths[i] ?? 0, String(cell).length)));
+  return rows
+    .map((row) => row.map((cell, i) => String(cell).padEnd(widths[i])).join('  '))
+    .join('\n');
+}

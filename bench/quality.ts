@@ -1,0 +1,256 @@
+/**
+ * `npm run quality [-- --json]`: a fixed set of edits on the generated sample and on every walking
+ * clip of ../shared/mocap, with all three methods, and the design §5 metrics in one table.
+ * Checks the issue-4 targets for `footpath` and marks each row pass/FAIL.
+ */
+import { readFileSync } from 'node:fs';
+import { resolve } from 'node:path';
+import { analyzeMotion } from '../src/core/analysis/analyze';
+import type { Analysis } from '../src/core/analysis/types';
+import { parseBvh } from '../src/core/bvh/parse';
+import { writeBvh } from '../src/core/bvh/write';
+import { METHODS, type EditDocument, type HandleMove, type Method } from '../src/core/doc/types';
+import { applyEdit } from '../src/core/edit/pipeline';
+import { DEFAULT_ANALYSIS_PARAMS } from '../src/core/gait/types';
+import type { Motion } from '../src/core/motion/types';
+import { generateSampleWalk } from '../src/core/sample/walk';
+import { MOCAP, hasMocap, round, table } from './lib';
+
+const WALKING_CLIPS = [
+  'cmu_16_11.bvh',
+  'cmu_131_01.bvh',
+  'bandai2_walk_normal_001.bvh',
+  'bandai2_walk-turn-left_normal_001.bvh',
+  'bandai2_run_normal_001.bvh',
+  'mixamo_Walk-In-Circle.bvh',
+];
+
+interface NamedEdit {
+  readonly name: string;
+  readonly moves: (a: Analysis) => HandleMove[];
+}
+
+/** Unit normal (left of travel) of the control polygon at handle i. */
+function normalAt(a: Analysis, i: number): [number, number] {
+  const p = a.path.controlPoints;
+  const N = a.path.controlFrames.length;
+  const i0 = Math.max(0, i - 1);
+  const i1 = Math.min(N - 1, i + 1);
+  const dx = p[i1 * 2] - p[i0 * 2];
+  const dz = p[i1 * 2 + 1] - p[i0 * 2 + 1];
+  const n = Math.hypot(dx, dz) || 1;
+  return [-dz / n, dx / n];
+}
+
+const pathLength = (a: Analysis) => a.path.segmentLengths.reduce((s, x) => s + x, 0);
+
+/** Moves the last handle along the last segment's chord by `fraction` of the whole path. */
+function endPull(a: Analysis, fraction: number): HandleMove[] {
+  const p = a.path.controlPoints;
+  const N = a.path.controlFrames.length;
+  const dx = p[(N - 1) * 2] - p[(N - 2) * 2];
+  const dz = p[(N - 1) * 2 + 1] - p[(N - 2) * 2 + 1];
+  const n = Math.hypot(dx, dz) || 1;
+  const d = fraction * pathLength(a);
+  return [{ index: N - 1, dx: (dx / n) * d, dz: (dz / n) * d }];
+}
+
+const EDITS: readonly NamedEdit[] = [
+  {
+    name: 'bend 15%',
+    moves: (a) => {
+      const N = a.path.controlFrames.length;
+      const d = 0.15 * pathLength(a);
+      const out: HandleMove[] = [];
+      for (let i = 1; i < N - 1; i++) {
+        const [nx, nz] = normalAt(a, i);
+        out.push({ index: i, dx: nx * d, dz: nz * d });
+      }
+      return out;
+    },
+  },
+  { name: 'shorten 20%', moves: (a) => endPull(a, -0.2) },
+  { name: 'lengthen 20%', moves: (a) => endPull(a, 0.2) },
+  {
+    name: 'S-curve',
+    moves: (a) => {
+      const N = a.path.controlFrames.length;
+      const d = 0.1 * pathLength(a);
+      const out: HandleMove[] = [];
+      for (let i = 1; i < N - 1; i++) {
+        const [nx, nz] = normalAt(a, i);
+        const sign = i % 2 ? 1 : -1;
+        out.push({ index: i, dx: sign * nx * d, dz: sign * nz * d });
+      }
+      return out;
+    },
+  },
+];
+
+interface Row {
+  clip: string;
+  edit: string;
+  method: Method;
+  framesIn: number;
+  framesOut: number;
+  lengthChangePct: number;
+  skateInCm: number;
+  skateOutCm: number;
+  skateP95Cm: number;
+  skateCmPerM: number;
+  speedRatio: [number, number] | null;
+  pathMeanCm: number | null;
+  poseMaxDeg: number;
+  inputPoseMaxDeg: number;
+  unreachable: number;
+  ms: number;
+  checks?: Record<string, boolean>;
+}
+
+function loadClips(): { name: string; motion: Motion }[] {
+  const clips = [{ name: 'sample', motion: generateSampleWalk().motion }];
+  if (!hasMocap) {
+    process.stderr.write(`note: ${MOCAP} not found; only the generated sample is measured\n`);
+    return clips;
+  }
+  for (const file of WALKING_CLIPS)
+    clips.push({
+      name: file.replace(/\.bvh$/, ''),
+      motion: parseBvh(readFileSync(resolve(MOCAP, file), 'utf8')).motion,
+    });
+  return clips;
+}
+
+const rows: Row[] = [];
+const identity: { clip: string; maxAbsDiff: number; reparsedMaxAbsDiff: number }[] = [];
+
+for (const { name, motion } of loadClips()) {
+  const analysis = analyzeMotion(motion);
+  if (analysis.cycles.length === 0) {
+    process.stderr.write(
+      `note: ${name}: no cycles found, skipped (${analysis.warnings.join('; ')})\n`,
+    );
+    continue;
+  }
+  const base: Omit<EditDocument, 'moves' | 'method'> = {
+    v: 1,
+    source: { kind: 'file', name, sha256: '0'.repeat(64) },
+    params: DEFAULT_ANALYSIS_PARAMS,
+  };
+
+  // Identity: nothing moved → same motion in memory, and the written BVH re-parses to the input.
+  {
+    const out = applyEdit(analysis, { ...base, method: 'footpath', moves: [] }).motion;
+    let maxAbsDiff = out.frameCount === motion.frameCount ? 0 : Infinity;
+    for (let i = 0; i < motion.data.length && maxAbsDiff < Infinity; i++)
+      maxAbsDiff = Math.max(maxAbsDiff, Math.abs(out.data[i] - motion.data[i]));
+    const reparsed = parseBvh(writeBvh(out)).motion;
+    let reparsedMaxAbsDiff = 0;
+    for (let i = 0; i < motion.data.length; i++)
+      reparsedMaxAbsDiff = Math.max(
+        reparsedMaxAbsDiff,
+        Math.abs(reparsed.data[i] - motion.data[i]),
+      );
+    identity.push({ clip: name, maxAbsDiff, reparsedMaxAbsDiff });
+  }
+
+  for (const edit of EDITS) {
+    const moves = edit.moves(analysis);
+    const byMethod = new Map<Method, Row>();
+    for (const method of METHODS) {
+      const result = applyEdit(analysis, { ...base, method, moves });
+      const { report } = result;
+      const m = report.metrics;
+      const before = report.segments.reduce((s, x) => s + x.lengthBefore, 0);
+      const after = report.segments.reduce((s, x) => s + x.lengthAfter, 0);
+      const row: Row = {
+        clip: name,
+        edit: edit.name,
+        method,
+        framesIn: report.framesIn,
+        framesOut: report.framesOut,
+        lengthChangePct: round(((after - before) / before) * 100, 1),
+        skateInCm: round(m.input.skate.meanCm, 3),
+        skateOutCm: round(m.output.skate.meanCm, 3),
+        skateP95Cm: round(m.output.skate.p95Cm, 3),
+        skateCmPerM: round(m.output.skate.cmPerMetre, 2),
+        speedRatio: m.output.speedRatio
+          ? [round(m.output.speedRatio.min, 3), round(m.output.speedRatio.max, 3)]
+          : null,
+        pathMeanCm: m.output.pathFidelity ? round(m.output.pathFidelity.meanCm, 2) : null,
+        poseMaxDeg: round(m.output.poseMaxDeltaDeg, 2),
+        inputPoseMaxDeg: round(m.input.poseMaxDeltaDeg, 2),
+        unreachable: m.output.reach.frames,
+        ms: round(report.ms, 1),
+      };
+      byMethod.set(method, row);
+      rows.push(row);
+    }
+    const fp = byMethod.get('footpath')!;
+    const naive = byMethod.get('naive')!;
+    fp.checks = {
+      skateBelowInput: fp.skateOutCm <= fp.skateInCm + 1e-9,
+      skateFifthOfNaive: fp.skateOutCm <= naive.skateOutCm / 5 + 1e-9,
+      speedRatioIn10pct:
+        fp.speedRatio === null || (fp.speedRatio[0] >= 0.9 && fp.speedRatio[1] <= 1.1),
+      seamsWithinInput: fp.poseMaxDeg <= fp.inputPoseMaxDeg + 1e-6,
+      pathWithin5cm: fp.pathMeanCm === null || fp.pathMeanCm <= 5,
+    };
+  }
+}
+
+if (process.argv.includes('--json')) {
+  process.stdout.write(JSON.stringify({ rows, identity }) + '\n');
+} else {
+  const header = [
+    'clip',
+    'edit',
+    'method',
+    'frames',
+    'len Δ%',
+    'skate in→out cm',
+    'p95',
+    'cm/m',
+    'speed ratio',
+    'path cm',
+    'max Δrot° (in)',
+    'IK miss',
+    'ms',
+    'targets',
+  ];
+  const body = rows.map((r) => [
+    r.clip,
+    r.edit,
+    r.method,
+    `${r.framesIn}→${r.framesOut}`,
+    r.lengthChangePct,
+    `${r.skateInCm}→${r.skateOutCm}`,
+    r.skateP95Cm,
+    r.skateCmPerM,
+    r.speedRatio ? `${r.speedRatio[0]}–${r.speedRatio[1]}` : '-',
+    r.pathMeanCm ?? '-',
+    `${r.poseMaxDeg} (${r.inputPoseMaxDeg})`,
+    r.unreachable,
+    r.ms,
+    r.checks
+      ? Object.values(r.checks).every(Boolean)
+        ? 'pass'
+        : 'FAIL: ' +
+          Object.entries(r.checks)
+            .filter(([, ok]) => !ok)
+            .map(([k]) => k)
+            .join(',')
+      : '',
+  ]);
+  process.stdout.write(table([header, ...body]) + '\n\nidentity (no handle moved, footpath):\n');
+  process.stdout.write(
+    table([
+      ['clip', 'max |Δ| in memory', 'max |Δ| after write→parse'],
+      ...identity.map((i) => [i.clip, i.maxAbsDiff, i.reparsedMaxAbsDiff]),
+    ]) + '\n',
+  );
+  const fails = rows.filter((r) => r.checks && !Object.values(r.checks).every(Boolean)).length;
+  process.stdout.write(
+    `\nfootpath rows meeting every target: ${rows.filter((r) => r.checks).length - fails} of ${rows.filter((r) => r.checks).length}\n`,
+  );
+}

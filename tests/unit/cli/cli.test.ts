@@ -1,0 +1,131 @@
+import { describe, expect, it } from 'vitest';
+import { main, type Io } from '../../../src/cli/main';
+import { parseBvh } from '../../../src/core/bvh/parse';
+import { sampleBvhText } from '../../../src/core/sample/walk';
+
+/** An in-memory file system and captured stdout/stderr. */
+function fakeIo(files: Record<string, string>) {
+  const out: string[] = [];
+  const err: string[] = [];
+  const io: Io = {
+    out: (t) => out.push(t),
+    err: (t) => err.push(t),
+    readText: (p) => {
+      if (!(p in files)) throw Object.assign(new Error('ENOENT'), { code: 'ENOENT' });
+      return files[p];
+    },
+    writeText: (p, t) => {
+      files[p] = t;
+    },
+  };
+  return { io, out, err, files };
+}
+
+const sample = sampleBvhText();
+
+describe('cli', () => {
+  it('info --json reports the sample clip in the design §6 shape', async () => {
+    const { io, out } = fakeIo({ 'walk.bvh': sample });
+    expect(await main(['info', 'walk.bvh', '--json'], io)).toBe(0);
+    const info = JSON.parse(out.join(''));
+    expect(info.frames).toBe(740);
+    expect(info.motionRoot).toBe('Hips');
+    expect(info.jointNames[0]).toBe('Hips');
+    expect(info.feet.left.ankle).toBe('LeftFoot');
+    expect(info.controls.map((c: { frame: number }) => c.frame)).toHaveLength(4);
+    expect(info.segments).toHaveLength(3);
+    expect(info.cycles.length).toBeGreaterThan(3);
+    expect(info.lambdaMean).toBeGreaterThan(0);
+    expect(info.contacts.left.length).toBeGreaterThan(3);
+  });
+
+  it('a bad file exits 2 with one stderr line naming the file, line and reason', async () => {
+    const lines = sample.split('\n');
+    const firstFrame = lines.findIndex((l) => l.startsWith('Frame Time')) + 1;
+    lines[firstFrame] = lines[firstFrame].replace(/\S+$/, '1,5');
+    const broken = lines.join('\n');
+    const { io, err } = fakeIo({ 'bad.bvh': broken });
+    expect(await main(['info', 'bad.bvh'], io)).toBe(2);
+    const text = err.join('');
+    expect(text.trim().split('\n')).toHaveLength(1);
+    expect(text).toMatch(/bad\.bvh: .*line \d+/);
+    expect(text).not.toMatch(/at .*\.ts:\d+/);
+  });
+
+  it('a missing file and unknown options exit 2', async () => {
+    const { io, err } = fakeIo({});
+    expect(await main(['info', 'nope.bvh'], io)).toBe(2);
+    expect(err.join('')).toMatch(/nope\.bvh: cannot read file/);
+    expect(await main(['info', 'nope.bvh', '--bogus'], io)).toBe(2);
+    expect(await main(['frobnicate'], io)).toBe(2);
+  });
+
+  it('positions --csv writes one row per frame with x/y/z per node in file order', async () => {
+    const { io, out } = fakeIo({ 'walk.bvh': sample });
+    expect(await main(['positions', 'walk.bvh', '--frames', '10:13', '--csv'], io)).toBe(0);
+    const lines = out.join('').trim().split('\n');
+    expect(lines).toHaveLength(4);
+    const motion = parseBvh(sample).motion;
+    const nodes = motion.skeleton.order.length;
+    expect(lines[0].split(',')).toHaveLength(1 + nodes * 3);
+    expect(lines[0].startsWith('frame,Hips.x,Hips.y,Hips.z')).toBe(true);
+    expect(lines[1].split(',')[0]).toBe('10');
+  });
+
+  it('positions --json of frame 0 puts the root at its channel position', async () => {
+    const { io, out } = fakeIo({ 'walk.bvh': sample });
+    expect(await main(['positions', 'walk.bvh', '--frames', '0:1', '--json'], io)).toBe(0);
+    const json = JSON.parse(out.join(''));
+    const motion = parseBvh(sample).motion;
+    expect(json.names).toHaveLength(motion.skeleton.order.length);
+    const [x, y, z] = json.frames[0].positions[0];
+    expect(x).toBeCloseTo(motion.data[0], 5);
+    expect(y).toBeCloseTo(motion.data[1], 5);
+    expect(z).toBeCloseTo(motion.data[2], 5);
+  });
+
+  it('edit --move writes a BVH with the same hierarchy and a report', async () => {
+    const { io, files } = fakeIo({ 'walk.bvh': sample });
+    const code = await main(
+      [
+        'edit',
+        'walk.bvh',
+        '--move',
+        '1:0,-40',
+        '--move',
+        '2:0,-30',
+        '--out',
+        'out.bvh',
+        '--report',
+        'r.json',
+      ],
+      io,
+    );
+    expect(code).toBe(0);
+    const input = parseBvh(sample).motion;
+    const output = parseBvh(files['out.bvh']).motion;
+    expect(output.skeleton.joints.map((j) => j.name)).toEqual(
+      input.skeleton.joints.map((j) => j.name),
+    );
+    expect(output.skeleton.joints.map((j) => j.channels)).toEqual(
+      input.skeleton.joints.map((j) => j.channels),
+    );
+    expect(output.frameTime).toBe(input.frameTime);
+    const report = JSON.parse(files['r.json']);
+    expect(report.method).toBe('footpath');
+    expect(report.framesIn).toBe(740);
+    expect(report.framesOut).toBe(output.frameCount);
+    expect(report.frameMap).toHaveLength(output.frameCount);
+    expect(report.controls[1].after[1]).toBeCloseTo(report.controls[1].before[1] - 40, 6);
+    expect(report.segments).toHaveLength(3);
+    expect(report.metrics.output.skate.meanCm).toBeGreaterThanOrEqual(0);
+  });
+
+  it('edit rejects a handle that does not exist and a malformed --move', async () => {
+    const { io, err } = fakeIo({ 'walk.bvh': sample });
+    expect(await main(['edit', 'walk.bvh', '--move', '7:1,1', '--out', 'o.bvh'], io)).toBe(2);
+    expect(err.join('')).toMatch(/handle 7 does not exist/);
+    expect(await main(['edit', 'walk.bvh', '--move', '1:1;1', '--out', 'o.bvh'], io)).toBe(2);
+    expect(await main(['edit', 'walk.bvh', '--move', '1:nan,1', '--out', 'o.bvh'], io)).toBe(2);
+  });
+});
