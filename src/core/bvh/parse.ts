@@ -455,10 +455,10 @@ class Reader {
   private describeNode(node: OpenNode): string {
     if (node.joint >= 0) {
       const j = this.joints[node.joint]!;
-      return `${j.parent < 0 ? 'ROOT' : 'joint'} ${quote(j.name)} (line ${j.line})`;
+      return `${j.parent < 0 ? 'ROOT' : 'joint'} ${quoteName(j.name)} (line ${j.line})`;
     }
     const parent = this.joints[this.endSites[node.endSite]!.parent]!;
-    return `the End Site of ${quote(parent.name)} (line ${node.line})`;
+    return `the End Site of ${quoteName(parent.name)} (line ${node.line})`;
   }
 
   /** The joint a new JOINT or End Site hangs from; the open node must be a complete joint. */
@@ -690,7 +690,8 @@ class Reader {
     const C = this.channelCount;
     const maxValues = this.limits.maxValues;
     // F×C frame-major, i = f*C + c. Room for one row; after it, sized from that row's length.
-    let capacity = C;
+    // (Never above maxValues: a row that does not fit is refused at the capacity check.)
+    let capacity = Math.min(C, maxValues);
     let data = new Float64Array(capacity);
     let n = 0;
     let frames = 0;
@@ -864,7 +865,7 @@ class Reader {
     for (const d of this.joints) {
       const seenLine = byName.get(d.name);
       if (seenLine !== undefined && d.name.length > 0) {
-        this.warn(d.line, `joint name ${quote(d.name)} is also used on line ${seenLine}`);
+        this.warn(d.line, `joint name ${quoteName(d.name)} is also used on line ${seenLine}`);
       } else {
         byName.set(d.name, d.line);
       }
@@ -886,6 +887,11 @@ class Reader {
     this.warnings.sort((x, y) => x.line - y.line);
     return { joints, endSites, order: this.order, channelCount: this.channelCount };
   }
+}
+
+/** A joint name for messages: quoted, at most 40 characters. */
+function quoteName(name: string): string {
+  return quote(name.length > 40 ? name.slice(0, 39) + '…' : name);
 }
 
 /** Channel id of text[a, b), case-insensitive, or -1. */

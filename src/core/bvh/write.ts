@@ -104,20 +104,83 @@ export function writeBvh(motion: Motion, options: WriteOptions = {}): string {
     const j = joints[node.index]!;
     for (let k = 0; k < j.channels.length; k++) columns[w++] = j.channelStart + k;
   }
-  const row: string[] = new Array<string>(C);
+  out.push('');
+  const header = out.join('\n');
+  if (frameCount === 0) return header;
+  return header + writeRows(data, frameCount, C, columns, precision);
+}
+
+/** Bytes of room kept per value: the longest form is toFixed(20) of a value below 1e21 (43). */
+const MAX_VALUE_BYTES = 48;
+
+/** Digits of one value, least significant first (module scratch). */
+const digitScratch = new Uint8Array(24);
+
+/**
+ * The frame rows as ASCII bytes in one growing buffer, decoded once at the end: no string per
+ * value on the fast path (values that are exact short decimals, i.e. nearly all BVH data).
+ */
+function writeRows(
+  data: Float64Array,
+  frameCount: number,
+  C: number,
+  columns: Int32Array,
+  precision: number | 'full',
+): string {
+  // Full precision tries 6 decimals first: a value equal to r / 10^6 prints exactly that way.
+  const decimals = precision === 'full' ? DEFAULT_WRITE_PRECISION : precision;
+  const scale = POW10[decimals]!;
+  const tmp = digitScratch;
+  let bytes = new Uint8Array(Math.max(1024, frameCount * C * 9));
+  let w = 0;
   for (let f = 0; f < frameCount; f++) {
+    if (w + C * MAX_VALUE_BYTES > bytes.length) {
+      const grown = new Uint8Array(Math.max(bytes.length * 2, w + C * MAX_VALUE_BYTES));
+      grown.set(bytes.subarray(0, w));
+      bytes = grown;
+    }
     const base = f * C;
     for (let c = 0; c < C; c++) {
       const x = data[base + columns[c]!]!;
+      if (c > 0) bytes[w++] = 32;
+      if (x === 0) {
+        if (1 / x < 0) bytes[w++] = 45;
+        bytes[w++] = 48;
+        continue;
+      }
+      let r = Math.round(x * scale);
+      // Below 1e15, floor(r / 10) is exact, so the digit loop is too.
+      if (r / scale === x && Math.abs(r) < 1e15) {
+        // x is exactly r / 10^d: print r with the point d digits from the right, no trailing 0s.
+        if (r < 0) {
+          bytes[w++] = 45;
+          r = -r;
+        }
+        let len = 0;
+        do {
+          const q = Math.floor(r / 10);
+          tmp[len++] = 48 + (r - q * 10);
+          r = q;
+        } while (r > 0);
+        while (len <= decimals) tmp[len++] = 48;
+        let zeros = 0;
+        while (zeros < decimals && tmp[zeros] === 48) zeros++;
+        for (let i = len - 1; i >= decimals; i--) bytes[w++] = tmp[i]!;
+        if (zeros < decimals) {
+          bytes[w++] = 46;
+          for (let i = decimals - 1; i >= zeros; i--) bytes[w++] = tmp[i]!;
+        }
+        continue;
+      }
       if (!Number.isFinite(x)) {
         throw new RangeError(`frame ${f}, channel ${columns[c]}: ${x} is not a finite number`);
       }
-      row[c] = precision === 'full' ? exact(x) : rounded(x, precision);
+      const s = precision === 'full' ? String(x) : rounded(x, precision);
+      for (let i = 0; i < s.length; i++) bytes[w++] = s.charCodeAt(i);
     }
-    out.push(row.join(' '));
+    bytes[w++] = 10;
   }
-  out.push('');
-  return out.join('\n');
+  return new TextDecoder().decode(bytes.subarray(0, w));
 }
 
 function indent(depth: number): string {

@@ -117,6 +117,39 @@ describe('writeBvh', () => {
     expect(text.split('\n')[19]).toBe('1 90 0 0 0 0 20 0.12 -0');
   });
 
+  it('prints big, tiny and boundary values exactly in full precision, rounded at precision 0', () => {
+    const values = [
+      999999999.999999,
+      1e9 + 0.5,
+      123456789.123456,
+      -2147.483648,
+      4294967.296001,
+      1e15 / 1e6,
+      9007199254.740991,
+      1e21,
+      -1.7976931348623157e308,
+      5e-324,
+      1e-7,
+      0.1 + 0.2,
+      1 / 3,
+      -0,
+      0,
+    ];
+    const base = parseBvh(TWO_JOINTS).motion;
+    const frames = Math.ceil(values.length / 9);
+    const data = new Float64Array(frames * 9);
+    data.set(values);
+    const m: Motion = { ...base, frameCount: frames, data };
+    expect(countDifferent(parseBvh(writeBvh(m, { precision: 'full' })).motion.data, data)).toBe(0);
+    const whole = parseBvh(writeBvh(m, { precision: 0 })).motion.data;
+    values.forEach((x, i) =>
+      expect(Math.abs(whole[i]! - x)).toBeLessThanOrEqual(0.5 + Math.abs(x) * 2 ** -52),
+    );
+    const row = writeBvh(m, { precision: 0 }).split('\n')[18]!;
+    expect(row.split(' ')[0]).toBe('1000000000');
+    expect(row.split(' ')[3]).toBe('-2147');
+  });
+
   it('writes several ROOTs, several End Sites per joint and joints in file order', () => {
     const text = [
       'HIERARCHY',
