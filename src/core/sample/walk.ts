@@ -12,6 +12,10 @@
  * foot pitch and toe bend; the spine counter-rotates and the arms swing against the legs.
  * Local rotations are computed as quaternions, then written as ZYX Euler channels.
  *
+ * Default gait: 32 frames per step (112.5 steps/min), 26-frame swings, 6-frame double support,
+ * step length 72 cm → 1.35 m/s; a motion cycle (left lift-off → right landing) spans 58 frames,
+ * so λ ≈ 58 · 72 / 32 = 130.5 cm on the straight.
+ *
  * Units: centimetres (cmPerUnit = 1), Y-up, ground y = 0. No randomness.
  */
 import { quat as glQuat } from 'gl-matrix';
@@ -39,6 +43,7 @@ import {
   type Stance,
 } from './plan';
 import {
+  ANKLE_HEIGHT,
   HIP_OFFSET,
   J,
   JOINT_COUNT,
@@ -152,7 +157,6 @@ function timing(o: SampleOptions): Timing {
   return { fr, step, swing, double, firstLift, hopLift };
 }
 
-const _q = new Float64Array(4 * 8);
 const _v = new Float64Array(3 * 4);
 const _m3 = new Float64Array(9);
 const _qq = new Float64Array(4);
@@ -846,7 +850,7 @@ function groundTruth(
       plants.push({
         side: side === 0 ? 'left' : 'right',
         contact: all,
-        ankle: [st.x, 8, st.z],
+        ankle: [st.x, ANKLE_HEIGHT, st.z],
         yaw: st.yaw,
         landing: st.landing,
       });
