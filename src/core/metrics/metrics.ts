@@ -3,7 +3,6 @@
  * the tests (definitions spelled out in metrics/CONTEXT.md). Runs inside every recompute, so
  * it computes FK only for the motion root and the foot chains, and works in flat loops.
  */
-import { percentile } from '../gait/contacts';
 import type { FootContacts, Interval } from '../gait/types';
 import { angleBetween } from '../math/quat';
 import { ancestorClosure, jointChainPositions } from '../motion/fk';
@@ -20,6 +19,39 @@ function len2(x: number, z: number): number {
 function len3(x: number, y: number, z: number): number {
   return Math.sqrt(x * x + y * y + z * z);
 }
+
+// Grow-only scratch buffers (never returned): computeMetrics runs on every recompute, and a
+// fresh F×N×7 FK buffer per call was most of its garbage.
+const _f64: Float64Array[] = [];
+const _i32: Int32Array[] = [];
+function scratchF64(slot: number, n: number): Float64Array {
+  let b = _f64[slot];
+  if (!b || b.length < n) b = _f64[slot] = new Float64Array(Math.max(n, 16) * 1.25);
+  return b.subarray(0, n);
+}
+function scratchI32(slot: number, n: number): Int32Array {
+  let b = _i32[slot];
+  if (!b || b.length < n) b = _i32[slot] = new Int32Array(Math.max(n, 16) * 1.25);
+  return b.subarray(0, n);
+}
+// f64 slots
+const S_ROOT = 0,
+  S_FEET = 1,
+  S_GPOS = 2,
+  S_GROT = 3,
+  S_SMOOTH = 4,
+  S_DIST = 5,
+  S_DELTA = 6,
+  S_SLIDE_L = 7,
+  S_SLIDE_R = 8,
+  S_BOTH = 9,
+  S_SELECT = 10,
+  S_PREFIX = 11;
+// i32 slots
+const I_MAP = 0,
+  I_CONTACT = 1,
+  I_TOE = 2,
+  I_SLOT = 3;
 
 export type MetricsErrorKind = 'shapeMismatch' | 'badFrameMap';
 
@@ -76,7 +108,7 @@ export function computeMetrics(input: MetricsInput): MotionMetrics {
   while (o0 < F && frameMap[o0] < firstSource) o0++;
 
   // Root (x, z) per output frame, F×2, i = f*2; foot points F×4×3 when there are feet.
-  const rootXZ = new Float64Array(F * 2);
+  const rootXZ = scratchF64(S_ROOT, F * 2);
   const feet = analysis.feet;
   let footPositions: Float64Array | null = null;
   let boneError = 0;
@@ -95,7 +127,7 @@ export function computeMetrics(input: MetricsInput): MotionMetrics {
       footPositions = analysis.footPositions;
       rootPositionsXZ(rootXZ, skeleton, pose, analysis.motionRoot);
     } else {
-      footPositions = new Float64Array(F * 12); // F×4×3, i = (f*4 + k)*3
+      footPositions = scratchF64(S_FEET, F * 12); // F×4×3, i = (f*4 + k)*3
       boneError = feetAndRoot(footPositions, rootXZ, skeleton, pose, analysis);
     }
   } else {
@@ -138,8 +170,8 @@ export function computeMetrics(input: MetricsInput): MotionMetrics {
   if (input.targetCurve && input.targetCurve.length >= 2) {
     const window = cycleWindow(analysis.cycles);
     const n = F - o0;
-    const smooth = cycleAveragedPath(new Float64Array(n * 2), rootXZ.subarray(o0 * 2), window);
-    const d = distancesToPolyline(new Float64Array(n), smooth, input.targetCurve);
+    const smooth = cycleAveragedPath(scratchF64(S_SMOOTH, n * 2), rootXZ.subarray(o0 * 2), window);
+    const d = distancesToPolyline(scratchF64(S_DIST, n), smooth, input.targetCurve);
     let sum = 0,
       max = 0;
     for (let f = 0; f < n; f++) {
@@ -149,7 +181,7 @@ export function computeMetrics(input: MetricsInput): MotionMetrics {
     pathFidelity = { meanCm: n > 0 ? (sum / n) * cmPerUnit : 0, maxCm: max * cmPerUnit };
   }
 
-  const perFrame = poseDeltaPerFrame(new Float64Array(F), pose);
+  const perFrame = poseDeltaPerFrame(scratchF64(S_DELTA, F), pose);
   let poseMax = 0,
     poseMaxFrame = -1;
   for (let f = o0 + 1; f < F; f++) {
@@ -189,7 +221,7 @@ function finiteOr0(v: number): number {
 
 /** The frame map as an Int32Array (identity when absent), each entry checked against [0, Fs). */
 function checkedFrameMap(map: ArrayLike<number> | undefined, F: number, Fs: number): Int32Array {
-  const out = new Int32Array(F);
+  const out = scratchI32(I_MAP, F);
   if (map === undefined) {
     if (F !== Fs) {
       throw new MetricsError(
@@ -248,10 +280,10 @@ function feetAndRoot(
   }
   const chain = ancestorClosure(skeleton, wanted); // ascending joint indices
   const N = chain.length;
-  const slot = new Int32Array(skeleton.joints.length).fill(-1);
+  const slot = scratchI32(I_SLOT, skeleton.joints.length).fill(-1);
   for (let n = 0; n < N; n++) slot[chain[n]] = n;
-  const gpos = new Float64Array(F * N * 3); // F×N×3, i = (f*N + n)*3
-  const grot = new Float64Array(F * N * 4); // F×N×4, xyzw
+  const gpos = scratchF64(S_GPOS, F * N * 3); // F×N×3, i = (f*N + n)*3
+  const grot = scratchF64(S_GROT, F * N * 4); // F×N×4, xyzw
   jointChainPositions(skeleton, pose, chain, 0, F, gpos, grot);
 
   const rootSlot = slot[analysis.motionRoot];
@@ -380,6 +412,52 @@ function intervalIndex(out: Int32Array, intervals: readonly Interval[]): Int32Ar
 }
 
 /**
+ * The q-quantile of values with linear interpolation between order statistics — the same
+ * number as gait's `percentile` (sort a copy, interpolate at q·(n−1)), by quickselect on a
+ * scratch copy instead of a full sort. Input unchanged; 0 for no values.
+ */
+export function quantile(values: Float64Array, q: number): number {
+  const n = values.length;
+  if (n === 0) return 0;
+  const a = scratchF64(S_SELECT, n);
+  a.set(values);
+  const pos = Math.min(Math.max(q, 0), 1) * (n - 1);
+  const lo = Math.floor(pos);
+  const vlo = select(a, lo);
+  if (lo + 1 >= n || pos === lo) return vlo;
+  // After select, a[lo+1 …] holds the values ≥ a[lo]: the next order statistic is their min.
+  let vhi = Infinity;
+  for (let i = lo + 1; i < n; i++) if (a[i] < vhi) vhi = a[i];
+  return vlo + (vhi - vlo) * (pos - lo);
+}
+
+/** Hoare quickselect: reorders a so a[k] is the k-th smallest, smaller before, larger after. */
+function select(a: Float64Array, k: number): number {
+  let left = 0,
+    right = a.length - 1;
+  while (right > left) {
+    const pivot = a[(left + right) >> 1];
+    let i = left,
+      j = right;
+    while (i <= j) {
+      while (a[i] < pivot) i++;
+      while (a[j] > pivot) j--;
+      if (i <= j) {
+        const t = a[i];
+        a[i] = a[j];
+        a[j] = t;
+        i++;
+        j--;
+      }
+    }
+    if (k <= j) right = j;
+    else if (k >= i) left = i;
+    else break;
+  }
+  return a[k];
+}
+
+/**
  * Foot skate (design §5): per foot, over consecutive output frame pairs (f−1, f) whose source
  * frames lie in the same source contact interval, the horizontal (x, z) movement of the
  * planted point — the toe when the toe is in contact at both source frames, else the ankle.
@@ -399,8 +477,8 @@ function footSkateMetrics(
   }
   const travelM = travelCm / 100;
   const slides = [
-    slidesOf(footPositions, frameMap, contacts.left, 0, F, Fs),
-    slidesOf(footPositions, frameMap, contacts.right, 1, F, Fs),
+    slidesOf(scratchF64(S_SLIDE_L, F), footPositions, frameMap, contacts.left, 0, F, Fs),
+    slidesOf(scratchF64(S_SLIDE_R, F), footPositions, frameMap, contacts.right, 1, F, Fs),
   ];
   const result: FootSkate[] = [];
   let total = 0;
@@ -412,24 +490,25 @@ function footSkateMetrics(
     result.push({
       frames: s.length,
       meanCm: s.length > 0 ? sum / s.length : 0,
-      p95Cm: percentile(s, P95) * cmPerUnit,
+      p95Cm: quantile(s, P95) * cmPerUnit,
       cmPerMetre: travelM > 0 ? sum / travelM : 0,
     });
   }
-  const both = new Float64Array(slides[0].length + slides[1].length);
+  const both = scratchF64(S_BOTH, slides[0].length + slides[1].length);
   both.set(slides[0], 0);
   both.set(slides[1], slides[0].length);
   return {
     left: result[0],
     right: result[1],
     meanCm: both.length > 0 ? total / both.length : 0,
-    p95Cm: percentile(both, P95) * cmPerUnit,
+    p95Cm: quantile(both, P95) * cmPerUnit,
     cmPerMetre: travelM > 0 ? total / travelM : 0,
   };
 }
 
 /** The per-pair slides of one foot (side 0 left, 1 right), clip units. */
 function slidesOf(
+  out: Float64Array,
   footPositions: Float64Array,
   frameMap: Int32Array,
   foot: FootContacts,
@@ -437,9 +516,8 @@ function slidesOf(
   F: number,
   Fs: number,
 ): Float64Array {
-  const contactOf = intervalIndex(new Int32Array(Fs), foot.intervals);
-  const toeOf = intervalIndex(new Int32Array(Fs), foot.toe);
-  const out = new Float64Array(F);
+  const contactOf = intervalIndex(scratchI32(I_CONTACT, Fs), foot.intervals);
+  const toeOf = intervalIndex(scratchI32(I_TOE, Fs), foot.toe);
   let n = 0;
   for (let f = 1; f < F; f++) {
     const g0 = frameMap[f - 1],
@@ -454,7 +532,7 @@ function slidesOf(
       footPositions[i1 + 2] - footPositions[i0 + 2],
     );
   }
-  return out.slice(0, n);
+  return out.subarray(0, n);
 }
 
 /**
@@ -519,7 +597,8 @@ export function cycleAveragedPath(
   const F = xz.length >> 1;
   const half = Math.max(0, Math.floor(window / 2));
   // Prefix sums, (F+1)×2.
-  const pre = new Float64Array((F + 1) * 2);
+  const pre = scratchF64(S_PREFIX, (F + 1) * 2);
+  pre[0] = pre[1] = 0;
   for (let f = 0; f < F; f++) {
     pre[(f + 1) * 2] = pre[f * 2] + xz[f * 2];
     pre[(f + 1) * 2 + 1] = pre[f * 2 + 1] + xz[f * 2 + 1];
