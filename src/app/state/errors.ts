@@ -4,6 +4,7 @@
 interface Located {
   readonly line: number;
   readonly reason: string;
+  readonly excerpt?: unknown;
 }
 
 function isLocated(value: unknown): value is Located {
@@ -17,8 +18,13 @@ const MAX_MESSAGE = 300;
 
 export function describeError(error: unknown): string {
   let text: string;
-  if (isLocated(error)) text = `line ${error.line}: ${error.reason}`;
-  else if (error instanceof Error) text = error.message;
+  if (isLocated(error)) {
+    text = `line ${error.line}: ${error.reason}`;
+    // The parser quotes ≤ 60 characters of the offending line (issue 6 rule 1).
+    const excerpt = typeof error.excerpt === 'string' ? error.excerpt.trim() : '';
+    if (excerpt !== '' && !error.reason.includes(excerpt))
+      text += ` (near "${excerpt.slice(0, 60)}")`;
+  } else if (error instanceof Error) text = error.message;
   else if (
     typeof error === 'object' &&
     error !== null &&

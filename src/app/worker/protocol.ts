@@ -36,6 +36,7 @@ export interface WireError {
   readonly kind?: string;
   readonly line?: number;
   readonly reason?: string;
+  readonly excerpt?: string;
 }
 
 export type WorkerResponse =
@@ -77,6 +78,7 @@ export function toWireError(error: unknown): WireError {
       kind?: unknown;
       line?: unknown;
       reason?: unknown;
+      excerpt?: unknown;
     };
     const wire: { -readonly [K in keyof WireError]: WireError[K] } = {
       name: typeof e.name === 'string' ? e.name : 'Error',
@@ -85,6 +87,7 @@ export function toWireError(error: unknown): WireError {
     if (typeof e.kind === 'string') wire.kind = e.kind;
     if (typeof e.line === 'number') wire.line = e.line;
     if (typeof e.reason === 'string') wire.reason = e.reason;
+    if (typeof e.excerpt === 'string') wire.excerpt = e.excerpt;
     return wire;
   }
   return { name: 'Error', message: String(error) };
@@ -95,11 +98,13 @@ export class RemoteError extends Error {
   readonly kind: string | undefined;
   readonly line: number | undefined;
   readonly reason: string | undefined;
+  readonly excerpt: string | undefined;
   constructor(wire: WireError) {
     super(wire.message);
     this.name = wire.name;
     this.kind = wire.kind;
     this.line = wire.line;
     this.reason = wire.reason;
+    this.excerpt = wire.excerpt;
   }
 }
