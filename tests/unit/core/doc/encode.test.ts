@@ -232,6 +232,32 @@ describe('encodeDocument / decodeDocument', () => {
   });
 });
 
+describe('decodeDocument on hostile input', () => {
+  it('throws only DocError for random text and for mutated valid links', () => {
+    const good = encodeDocument(typicalEdit());
+    const check = (text: string) => {
+      try {
+        const doc = decodeDocument(text);
+        // Anything accepted must be a valid document again.
+        expect(decodeDocument(encodeDocument(doc))).toEqual(doc);
+      } catch (error) {
+        expect(error).toBeInstanceOf(DocError);
+      }
+    };
+    fc.assert(fc.property(fc.string({ maxLength: 300 }), check), { numRuns: 300 });
+    fc.assert(
+      fc.property(fc.nat(good.length - 1), fc.constantFrom(...'Aa0-_Zz9'), (i, c) => {
+        check(good.slice(0, i) + c + good.slice(i + 1));
+      }),
+      { numRuns: 300 },
+    );
+    fc.assert(
+      fc.property(fc.jsonValue(), (value) => check(encodeRaw(value))),
+      { numRuns: 300 },
+    );
+  });
+});
+
 describe('base64url', () => {
   it('round-trips every length 0..40 and matches Node base64url', () => {
     for (let n = 0; n <= 40; n++) {
