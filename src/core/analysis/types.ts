@@ -1,5 +1,6 @@
 import type { Motion, Pose } from '../motion/types';
 import type { AnalysisParams, Contacts, Cycle, Feet, GaitEvent } from '../gait/types';
+// eslint-disable-next-line no-restricted-imports -- our src/core/path module, not Node's `path`
 import type { PathModel } from '../path/types';
 
 /**
@@ -29,6 +30,11 @@ export interface Analysis {
   readonly lambda: number | null;
   readonly path: PathModel;
   readonly warnings: readonly string[];
+  /**
+   * First frame that is motion: 1 when frame 0 is a synthetic T-pose (cgspeed's CMU
+   * conversions), else 0. Contacts never start before it. Optional for hand-built Analyses.
+   */
+  readonly firstFrame?: number;
 }
 
 export type { GaitEvent };

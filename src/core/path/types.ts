@@ -18,4 +18,10 @@ export interface PathModel {
   readonly segmentLengths: readonly number[];
   /** Frames where the slope dz/dx of the fine path is 0 (paper §3.4 step 1). */
   readonly slopeZeroFrames: readonly number[];
+  /**
+   * The paper's slope k = dz/dx at every frame, from `heading` (F values; ±Infinity when the
+   * path runs exactly along z). Data for the ±m slope-sign test of §3.4 step 2. Optional so
+   * hand-built PathModels stay valid; `slopeFromHeading` in path.ts computes it from heading.
+   */
+  readonly slope?: Float64Array;
 }
