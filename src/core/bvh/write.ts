@@ -12,8 +12,10 @@
  *   ≤ 6 decimals reads back bit-exactly, and any value comes back within 0.5·10^-precision.
  *   Default 6 rather than full because edited motion would otherwise print 17 digits per value
  *   (files ~2.5× larger) for precision no animation needs.
- * - `precision: 'full'` writes every value in shortest round-trip form: write → parse is bit-exact
- *   (−0 is written as `-0`).
+ * - `precision: 'full'` writes every value so that write → parse is bit-exact (−0 as `-0`): the
+ *   6-decimal form when the value is exactly such a decimal, else the shortest round-trip form.
+ * - Frame rows go into one ASCII byte buffer decoded once at the end; values that are exact short
+ *   decimals (nearly all BVH data) are printed from their integer digits without a string each.
  *
  * Throws RangeError for a Motion that cannot be written faithfully (non-finite numbers, names
  * with line breaks or surrounding blanks, inconsistent sizes).
