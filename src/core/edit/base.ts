@@ -65,7 +65,7 @@ export interface EditBase {
   readonly anklePos: Float64Array;
   /** F×2, i = f*2 + s: index of the source contact interval holding frame f, −1 in swing. */
   readonly contactId: Int32Array;
-  /** Frames of the seam blend on each side of a splice (design §2.5: ≈ 4 at 60 fps). */
+  /** Frames of the seam blend on each side of a splice (design §2.5: 10 in all at 60 fps). */
   readonly blendHalf: number;
   /** Frames kept clear of control frames by splices. */
   readonly margin: number;
@@ -171,7 +171,7 @@ function buildBase(analysis: Analysis): EditBase {
   }
 
   const fps = 1 / motion.frameTime;
-  const blendHalf = Math.max(2, Math.round((4 * fps) / 60));
+  const blendHalf = Math.max(3, Math.round((5 * fps) / 60));
   const margin = blendHalf + Math.max(1, Math.round(0.05 * fps));
   const maxJointStep = largestJointStep(pose.lrot, F, J);
   const base: EditBase = {

@@ -45,7 +45,8 @@ export function sameSegment(a: Float64Array, b: Float64Array, n: number, k: numb
 export function buildCurve(points: Float64Array, tension: number, reuse?: EditCurve): EditCurve {
   const n = points.length >> 1;
   const segments = Math.max(0, n - 1);
-  const spline = new CardinalSpline(points, tension);
+  // An empty path (a clip with no frames) gets a placeholder point: it has no segment to read.
+  const spline = new CardinalSpline(n > 0 ? points : [0, 0], tension);
   const lengths = new Float64Array(segments);
   const W = TABLE_STEPS + 1;
   const tables = new Float64Array(segments * W);

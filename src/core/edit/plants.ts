@@ -34,6 +34,9 @@ const _rot = new Float64Array(4);
 const _yaw = new Float64Array(4);
 const _H = new Float64Array(3);
 const _T = new Float64Array(3);
+const _D = new Float64Array(3);
+const _a = new Float64Array(3);
+const _b = new Float64Array(3);
 const _lengths = new Float64Array(2);
 
 function smoothstep(t: number): number {
@@ -53,6 +56,23 @@ function sourceAnkle(base: EditBase, tl: Timeline, o: number, s: number, out: Fl
     const n = tl.nearest[o];
     for (let c = 0; c < 3; c++) out[c] = P[(n * 2 + s) * 3 + c];
   }
+}
+
+/** Source ankle of side s at source frame f. */
+function sourceAnkleAt(base: EditBase, f: number, s: number, out: Float64Array): void {
+  const P = base.anklePos;
+  out[0] = P[(f * 2 + s) * 3];
+  out[1] = P[(f * 2 + s) * 3 + 1];
+  out[2] = P[(f * 2 + s) * 3 + 2];
+}
+
+/** out = H(src) + D: a source point moved by the contact's rigid transform and offset. */
+function applyTarget(out: Float64Array, H: Float64Array, src: Float64Array, D: Float64Array): void {
+  const c = Math.cos(H[0]),
+    sn = Math.sin(H[0]);
+  out[0] = c * src[0] + sn * src[2] + H[1] + D[0];
+  out[1] = src[1] + D[1];
+  out[2] = -sn * src[0] + c * src[2] + H[2] + D[2];
 }
 
 /** Output contact runs of side s: [start, end) pairs; runs continue across a splice when both sides are in contact. */
@@ -129,29 +149,35 @@ export function footpathPlants(
         r1 = runs[r + 1];
       const mid = (r0 + r1 - 1) >> 1;
       // H: the rigid transform of the contact; walking away from mid it is re-expressed in
-      // each splice's far-side source coordinates (H ∘ G_{o−1}⁻¹ ∘ G_o).
+      // each splice's far-side source coordinates (H ∘ G_{o−1}⁻¹ ∘ G_o), plus an offset D
+      // that keeps the planted foot where the near side left it (the poses either side of a
+      // splice match only approximately).
       for (let dir = 1; dir >= -1; dir -= 2) {
         _H[0] = xf[mid * 3];
         _H[1] = xf[mid * 3 + 1];
         _H[2] = xf[mid * 3 + 2];
+        _D[0] = _D[1] = _D[2] = 0;
         for (let o = dir === 1 ? mid : mid - 1; dir === 1 ? o < r1 : o >= r0; o += dir) {
           const crossed = dir === 1 ? o > mid && tl.jump[o] === 1 : tl.jump[o + 1] === 1;
           if (crossed) {
             const from = o - dir; // the frame on the near side
+            const cont = Math.min(base.frames - 1, Math.max(0, tl.nearest[from] + dir));
+            sourceAnkleAt(base, cont, s, src);
+            applyTarget(_a, _H, src, _D);
             invertRigid(_T, 0, xf, from * 3);
             composeRigid(_T, 0, _T, 0, xf, o * 3);
             composeRigid(_H, 0, _H, 0, _T, 0);
+            sourceAnkleAt(base, tl.nearest[o], s, src);
+            applyTarget(_b, _H, src, _D);
+            for (let c = 0; c < 3; c++) _D[c] += _a[c] - _b[c];
           }
           sourceAnkle(base, tl, o, s, src);
-          const c = Math.cos(_H[0]),
-            sn = Math.sin(_H[0]);
-          const tx = c * src[0] + sn * src[2] + _H[1];
-          const tz = -sn * src[0] + c * src[2] + _H[2];
+          applyTarget(_a, _H, src, _D);
           const fi = (o * 4 + s * 2 + 1) * 3; // ankle of side s
           const i = (o * 2 + s) * 4;
-          corr[i] = tx - fkPos[fi];
-          corr[i + 1] = src[1] - fkPos[fi + 1];
-          corr[i + 2] = tz - fkPos[fi + 2];
+          corr[i] = _a[0] - fkPos[fi];
+          corr[i + 1] = _a[1] - fkPos[fi + 1];
+          corr[i + 2] = _a[2] - fkPos[fi + 2];
           corr[i + 3] = angleDiff(_H[0], xf[o * 3]);
           _has[o] = 1;
         }

@@ -1,0 +1,50 @@
+/** Shared fixtures for the edit tests: the generated sample walk, analysed once. */
+import { analyzeMotion } from '../../../../src/core/analysis/analyze';
+import type { Analysis } from '../../../../src/core/analysis/types';
+import type { EditDocument, HandleMove, Method } from '../../../../src/core/doc/types';
+import { generateSampleWalk } from '../../../../src/core/sample/walk';
+import type { SampleWalk } from '../../../../src/core/sample/types';
+
+let cached: { sample: SampleWalk; analysis: Analysis } | null = null;
+
+export function sample(): { sample: SampleWalk; analysis: Analysis } {
+  if (!cached) {
+    const s = generateSampleWalk();
+    cached = { sample: s, analysis: analyzeMotion(s.motion) };
+  }
+  return cached;
+}
+
+export function sampleAnalysis(): Analysis {
+  return sample().analysis;
+}
+
+export function editDoc(
+  analysis: Analysis,
+  method: Method,
+  moves: readonly HandleMove[],
+): EditDocument {
+  return {
+    v: 1,
+    source: { kind: 'sample', id: 'paper-walk' },
+    method,
+    params: analysis.params,
+    moves,
+  };
+}
+
+/** Moves every handle by (dx, dz). */
+export function translateAll(analysis: Analysis, dx: number, dz: number): HandleMove[] {
+  const N = analysis.path.controlPoints.length >> 1;
+  return Array.from({ length: N }, (_, index) => ({ index, dx, dz }));
+}
+
+/** Unit vector of the clip's overall travel (first to last control point). */
+export function travelDirection(analysis: Analysis): [number, number] {
+  const P = analysis.path.controlPoints;
+  const N = P.length >> 1;
+  const dx = P[(N - 1) * 2] - P[0],
+    dz = P[(N - 1) * 2 + 1] - P[1];
+  const len = Math.hypot(dx, dz);
+  return [dx / len, dz / len];
+}

@@ -1,0 +1,382 @@
+import { describe, expect, it } from 'vitest';
+import { applyEdit, editedControlPoints } from '../../../../src/core/edit/pipeline';
+import { EditError } from '../../../../src/core/edit/errors';
+import { editBase } from '../../../../src/core/edit/base';
+import { parseBvh } from '../../../../src/core/bvh/parse';
+import { writeBvh } from '../../../../src/core/bvh/write';
+import { poseFromMotion } from '../../../../src/core/motion/pose';
+import { jointChainPositions } from '../../../../src/core/motion/fk';
+import { yawOf } from '../../../../src/core/math/quat';
+import type { Analysis } from '../../../../src/core/analysis/types';
+import type { Method } from '../../../../src/core/doc/types';
+import { editDoc, sample, translateAll, travelDirection } from './fixtures';
+
+const METHODS: Method[] = ['footpath', 'paper', 'naive'];
+
+function rootWorld(analysis: Analysis, motion: Parameters<typeof poseFromMotion>[0]) {
+  const pose = poseFromMotion(motion);
+  const F = pose.frameCount;
+  const pos = new Float64Array(F * 3),
+    rot = new Float64Array(F * 4);
+  jointChainPositions(motion.skeleton, pose, Int32Array.of(analysis.motionRoot), 0, F, pos, rot);
+  return { pos, rot, F };
+}
+
+/** A bend: every interior handle sideways by `fraction` of the path length. */
+function bend(analysis: Analysis, fraction: number) {
+  const [ux, uz] = travelDirection(analysis);
+  const total = analysis.path.segmentLengths.reduce((a, b) => a + b, 0);
+  const N = analysis.path.controlPoints.length >> 1;
+  return Array.from({ length: N - 2 }, (_, i) => ({
+    index: i + 1,
+    dx: -uz * fraction * total,
+    dz: ux * fraction * total,
+  }));
+}
+
+describe('applyEdit — identity and purity', () => {
+  const { analysis } = sample();
+
+  it.each(['footpath', 'naive'] as Method[])(
+    '%s with no move returns the input exactly',
+    (method) => {
+      const before = analysis.motion.data.slice();
+      const poseBefore = analysis.pose.lrot.slice();
+      const pointsBefore = analysis.path.controlPoints.slice();
+      const res = applyEdit(analysis, editDoc(analysis, method, []));
+      expect(res.report.framesOut).toBe(analysis.motion.frameCount);
+      expect(res.report.frameMap).toEqual(
+        Array.from({ length: analysis.motion.frameCount }, (_, f) => f),
+      );
+      let worst = 0;
+      for (let i = 0; i < before.length; i++)
+        worst = Math.max(worst, Math.abs(res.motion.data[i] - before[i]));
+      expect(worst).toBeLessThanOrEqual(1e-9);
+      expect(res.motion.data).not.toBe(analysis.motion.data);
+      // inputs untouched
+      expect(analysis.motion.data).toEqual(before);
+      expect(analysis.pose.lrot).toEqual(poseBefore);
+      expect(analysis.path.controlPoints).toEqual(pointsBefore);
+      // the written BVH re-parses to the input's values
+      const again = parseBvh(writeBvh(res.motion)).motion;
+      const original = parseBvh(writeBvh(analysis.motion)).motion;
+      expect(again.data).toEqual(original.data);
+      expect(
+        res.report.segments.every((s) => s.cyclesDeleted === 0 && s.cyclesInserted === 0),
+      ).toBe(true);
+    },
+  );
+
+  it('editing twice gives the same result (no hidden state in the scratch buffers)', () => {
+    const doc = editDoc(analysis, 'footpath', bend(analysis, 0.1));
+    const a = applyEdit(analysis, doc);
+    applyEdit(analysis, editDoc(analysis, 'paper', []));
+    const b = applyEdit(analysis, doc);
+    expect(b.motion.data).toEqual(a.motion.data);
+  });
+});
+
+describe('applyEdit — placement', () => {
+  const { analysis } = sample();
+  const src = rootWorld(analysis, analysis.motion);
+
+  it.each(['footpath', 'naive'] as Method[])(
+    '%s: translating every handle moves every root by exactly that',
+    (method) => {
+      const res = applyEdit(analysis, editDoc(analysis, method, translateAll(analysis, 12.5, -30)));
+      expect(res.report.framesOut).toBe(src.F);
+      const out = rootWorld(analysis, res.motion);
+      for (let f = 0; f < src.F; f++) {
+        expect(out.pos[f * 3] - src.pos[f * 3]).toBeCloseTo(12.5, 7);
+        expect(out.pos[f * 3 + 1]).toBeCloseTo(src.pos[f * 3 + 1], 7);
+        expect(out.pos[f * 3 + 2] - src.pos[f * 3 + 2]).toBeCloseTo(-30, 7);
+        expect(yawOf(out.rot, f * 4)).toBeCloseTo(yawOf(src.rot, f * 4), 7);
+        expect(res.rootPath[f * 2]).toBeCloseTo(out.pos[f * 3], 7);
+      }
+    },
+  );
+
+  it('footpath: rotating every handle about a point rotates every root and its yaw', () => {
+    const P = analysis.path.controlPoints;
+    const N = P.length >> 1;
+    const a = 0.6;
+    const [cx, cz] = [100, -40];
+    const c = Math.cos(a),
+      s = Math.sin(a);
+    // Rot(a)(x, z) = (x cos a + z sin a, −x sin a + z cos a) is the yaw by a about +Y.
+    const moves = Array.from({ length: N }, (_, i) => {
+      const x = P[i * 2] - cx,
+        z = P[i * 2 + 1] - cz;
+      return { index: i, dx: cx + c * x + s * z - P[i * 2], dz: cz - s * x + c * z - P[i * 2 + 1] };
+    });
+    const res = applyEdit(analysis, editDoc(analysis, 'footpath', moves));
+    expect(res.report.framesOut).toBe(src.F);
+    const out = rootWorld(analysis, res.motion);
+    for (let f = 0; f < src.F; f += 7) {
+      const x = src.pos[f * 3] - cx,
+        z = src.pos[f * 3 + 2] - cz;
+      expect(out.pos[f * 3]).toBeCloseTo(cx + c * x + s * z, 5);
+      expect(out.pos[f * 3 + 2]).toBeCloseTo(cz - s * x + c * z, 5);
+      const dyaw = yawOf(out.rot, f * 4) - yawOf(src.rot, f * 4);
+      expect(Math.cos(dyaw)).toBeCloseTo(c, 6);
+      expect(Math.sin(dyaw)).toBeCloseTo(s, 6);
+    }
+  });
+
+  it('naive keeps every frame and only moves the root (arc-length placement)', () => {
+    const res = applyEdit(analysis, editDoc(analysis, 'naive', bend(analysis, 0.15)));
+    expect(res.report.framesOut).toBe(src.F);
+    expect(res.report.splices).toHaveLength(0);
+    const base = editBase(analysis);
+    const C = analysis.motion.skeleton.channelCount;
+    const rootCols = new Set<number>();
+    const j = analysis.motion.skeleton.joints[analysis.motionRoot];
+    for (let n = 0; n < j.channels.length; n++) rootCols.add(j.channelStart + n);
+    for (let f = 0; f < src.F; f += 11) {
+      for (let c = 0; c < C; c++) {
+        if (!rootCols.has(c))
+          expect(res.motion.data[f * C + c]).toBe(analysis.motion.data[f * C + c]);
+      }
+    }
+    // each frame sits at its source arc fraction of its segment on the edited curve: the root
+    // path's distance along each segment grows with the source's
+    for (let k = 0; k < base.segStart.length; k++) {
+      for (let f = base.segStart[k] + 1; f < base.segEnd[k]; f++)
+        expect(base.phi[f]).toBeGreaterThanOrEqual(base.phi[f - 1]);
+    }
+  });
+});
+
+describe('applyEdit — cycles, retiming, seams, plants (footpath)', () => {
+  const { analysis, sample: walk } = sample();
+  const lambda = analysis.lambda ?? 0;
+  const [ux, uz] = travelDirection(analysis);
+  const lastSeg = analysis.path.segmentLengths.length - 1;
+  const N = analysis.path.controlPoints.length >> 1;
+
+  /** Pulls the end handle back (d < 0) or out along the travel direction. */
+  const pullEnd = (d: number) => [{ index: N - 1, dx: ux * d, dz: uz * d }];
+
+  it('has cycles and λ to work with', () => {
+    expect(lambda).toBeGreaterThan(0);
+    expect(analysis.cycles.filter((c) => c.general).length).toBeGreaterThan(4);
+  });
+
+  it('a small shortening (≈0.2 λ) deletes nothing and retimes instead', () => {
+    const res = applyEdit(analysis, editDoc(analysis, 'footpath', pullEnd(-0.2 * lambda)));
+    const seg = res.report.segments[lastSeg];
+    expect(seg.lengthAfter).toBeLessThan(seg.lengthBefore);
+    expect(seg.detected).toContain('length');
+    expect(seg.cyclesDeleted).toBe(0);
+    expect(seg.timeScale).toBeLessThan(1);
+    expect(res.report.framesOut).toBeLessThan(res.report.framesIn);
+    expect(Math.abs(seg.speedRatio - 1)).toBeLessThan(0.25);
+    // the paper deletes a whole cycle for the same edit (eq. 2's ceiling)
+    const paper = applyEdit(analysis, editDoc(analysis, 'paper', pullEnd(-0.2 * lambda)));
+    expect(paper.report.segments[lastSeg].cyclesDeleted).toBe(1);
+  });
+
+  it('a shortening by ≈1.3 λ deletes one cycle at a matched pose, away from the hop', () => {
+    const res = applyEdit(analysis, editDoc(analysis, 'footpath', pullEnd(-1.3 * lambda)));
+    const seg = res.report.segments[lastSeg];
+    expect(seg.cyclesDeleted).toBe(1);
+    expect(res.report.splices).toHaveLength(1);
+    const sp = res.report.splices[0];
+    expect(sp.kind).toBe('deleted');
+    const hop = walk.truth.hop;
+    if (hop) expect(sp.sourceEnd <= hop[0] || sp.sourceStart >= hop[1]).toBe(true);
+    expect(Math.abs(seg.speedRatio - 1)).toBeLessThan(0.15);
+    // seams and the time warp stay within the input's own largest per-frame rotation change
+    const m = res.report.metrics;
+    expect(m.output.poseMaxDeltaDeg).toBeLessThanOrEqual(m.input.poseMaxDeltaDeg + 1e-6);
+  });
+
+  it('a lengthening inserts general cycles (repeats E..F)', () => {
+    const res = applyEdit(analysis, editDoc(analysis, 'footpath', pullEnd(1.4 * lambda)));
+    const seg = res.report.segments[lastSeg];
+    expect(seg.lengthAfter).toBeGreaterThan(seg.lengthBefore);
+    expect(seg.cyclesInserted).toBeGreaterThanOrEqual(1);
+    expect(res.report.framesOut).toBeGreaterThan(res.report.framesIn);
+    expect(res.report.splices.every((s) => s.kind === 'inserted')).toBe(true);
+    expect(Math.abs(seg.speedRatio - 1)).toBeLessThan(0.15);
+  });
+
+  it('special cycles are never cut', () => {
+    const special: Analysis = {
+      ...analysis,
+      cycles: analysis.cycles.map((c) => ({ ...c, general: false })),
+    };
+    const res = applyEdit(special, editDoc(special, 'footpath', pullEnd(-1.3 * lambda)));
+    expect(res.report.splices).toHaveLength(0);
+    expect(res.report.segments.every((s) => s.cyclesDeleted === 0)).toBe(true);
+    expect(res.report.warnings.some((w) => w.includes('usable general cycle'))).toBe(true);
+  });
+
+  it('a bend keeps the feet planted: skate at the input level and ≤ 1/5 of naive', () => {
+    const moves = bend(analysis, 0.15);
+    const fp = applyEdit(analysis, editDoc(analysis, 'footpath', moves)).report.metrics;
+    const naive = applyEdit(analysis, editDoc(analysis, 'naive', moves)).report.metrics;
+    expect(fp.output.skate.meanCm).toBeLessThanOrEqual(fp.input.skate.meanCm + 0.05);
+    expect(fp.output.skate.meanCm).toBeLessThanOrEqual(naive.output.skate.meanCm / 5);
+    expect(fp.output.skate.p95Cm).toBeLessThan(0.5 + fp.input.skate.p95Cm);
+    expect(fp.output.reach.frames).toBe(0);
+    expect(fp.output.boneLengthMaxError).toBeLessThan(1e-9);
+  });
+
+  it('a planted foot stays put (within 0.5 cm per contact) after a bend', () => {
+    const res = applyEdit(analysis, editDoc(analysis, 'footpath', bend(analysis, 0.15)));
+    const pose = poseFromMotion(res.motion);
+    const feet = analysis.feet;
+    expect(feet).not.toBeNull();
+    if (!feet || !analysis.contacts) return;
+    const toes = Int32Array.of(feet.left.toe, feet.right.toe);
+    const F = pose.frameCount;
+    const pos = new Float64Array(F * 6);
+    jointChainPositions(res.motion.skeleton, pose, toes, 0, F, pos);
+    const map = res.report.frameMap;
+    const cm = analysis.cmPerUnit;
+    let checked = 0;
+    [analysis.contacts.left, analysis.contacts.right].forEach((foot, s) => {
+      // the flat-foot part of each contact: heel and toe both down, where the toe does not roll
+      for (const [a, b] of foot.toe) {
+        // each appearance of the contact in the output (an inserted cycle repeats it)
+        let o = 0;
+        while (o < F) {
+          if (!(map[o] >= a + 2 && map[o] < b - 2)) {
+            o++;
+            continue;
+          }
+          const start = o;
+          while (
+            o < F &&
+            map[o] >= a + 2 &&
+            map[o] < b - 2 &&
+            (o === start || map[o] >= map[o - 1])
+          )
+            o++;
+          if (o - start < 3) continue;
+          const x0 = pos[(start * 2 + s) * 3],
+            z0 = pos[(start * 2 + s) * 3 + 2];
+          for (let g = start; g < o; g++) {
+            const d = Math.hypot(pos[(g * 2 + s) * 3] - x0, pos[(g * 2 + s) * 3 + 2] - z0) * cm;
+            expect(d).toBeLessThan(0.5);
+          }
+          checked++;
+        }
+      }
+    });
+    expect(checked).toBeGreaterThan(5);
+  });
+});
+
+describe('applyEdit — methods, report and edge cases', () => {
+  const { analysis } = sample();
+
+  it.each(METHODS)('%s reports every segment, control and metric', (method) => {
+    const res = applyEdit(analysis, editDoc(analysis, method, bend(analysis, 0.1)));
+    const r = res.report;
+    expect(r.method).toBe(method);
+    expect(r.segments).toHaveLength(analysis.path.segmentLengths.length);
+    expect(r.controls).toHaveLength(analysis.path.controlPoints.length >> 1);
+    expect(r.controls[1].after[0]).not.toBe(r.controls[1].before[0]);
+    expect(r.frameMap).toHaveLength(r.framesOut);
+    expect(res.rootPath.length).toBe(r.framesOut * 2);
+    expect(res.editedCurve.length).toBeGreaterThan(2 * 50);
+    expect(res.motion.frameCount).toBe(r.framesOut);
+    expect(res.motion.frameTime).toBe(analysis.motion.frameTime);
+    expect(r.metrics.output.frames).toBe(r.framesOut);
+    expect(r.ms).toBeGreaterThan(0);
+    for (const v of res.motion.data) expect(Number.isFinite(v)).toBe(true);
+  });
+
+  it('paper puts the root on the edited curve and deletes by eq. (2) in shrunken segments', () => {
+    const N = analysis.path.controlPoints.length >> 1;
+    const [ux, uz] = travelDirection(analysis);
+    const d = -(analysis.lambda ?? 0) * 0.5;
+    const res = applyEdit(
+      analysis,
+      editDoc(analysis, 'paper', [{ index: N - 1, dx: ux * d, dz: uz * d }]),
+    );
+    const seg = res.report.segments[N - 2];
+    expect(seg.detected).toContain('length');
+    expect(seg.cyclesDeleted).toBe(1); // ⌈0.5⌉
+    expect(res.report.framesOut).toBeLessThan(res.report.framesIn);
+    const curve = res.editedCurve;
+    // every root lies on (near) the dense edited curve
+    for (let o = 0; o < res.report.framesOut; o += 13) {
+      const px = res.rootPath[o * 2],
+        pz = res.rootPath[o * 2 + 1];
+      let best = Infinity;
+      for (let m = 0; m + 1 < curve.length / 2; m++) {
+        const ax = curve[m * 2],
+          az = curve[m * 2 + 1];
+        const bx = curve[m * 2 + 2] - ax,
+          bz = curve[m * 2 + 3] - az;
+        const t = Math.min(
+          1,
+          Math.max(0, ((px - ax) * bx + (pz - az) * bz) / (bx * bx + bz * bz || 1)),
+        );
+        best = Math.min(best, Math.hypot(px - ax - t * bx, pz - az - t * bz));
+      }
+      expect(best).toBeLessThan(0.5);
+    }
+  });
+
+  it('rejects handles outside [0, N), repeated handles and another N', () => {
+    const N = analysis.path.controlPoints.length >> 1;
+    const bad = (moves: { index: number; dx: number; dz: number }[]) => () =>
+      applyEdit(analysis, editDoc(analysis, 'footpath', moves));
+    expect(bad([{ index: N, dx: 1, dz: 0 }])).toThrow(EditError);
+    expect(bad([{ index: -1, dx: 1, dz: 0 }])).toThrow(/outside/);
+    expect(
+      bad([
+        { index: 0, dx: 1, dz: 0 },
+        { index: 0, dx: 2, dz: 0 },
+      ]),
+    ).toThrow(/more than one/);
+    expect(bad([{ index: 0, dx: Number.NaN, dz: 0 }])).toThrow(EditError);
+    const other = {
+      ...editDoc(analysis, 'footpath', []),
+      params: { ...analysis.params, controls: 6 },
+    };
+    try {
+      applyEdit(analysis, other);
+      expect.unreachable();
+    } catch (e) {
+      expect(e).toBeInstanceOf(EditError);
+      expect((e as EditError).kind).toBe('controlsMismatch');
+    }
+    const P = editedControlPoints(
+      analysis,
+      editDoc(analysis, 'footpath', [{ index: 1, dx: 3, dz: -4 }]),
+    );
+    expect(P[2]).toBe(analysis.path.controlPoints[2] + 3);
+    expect(P[3]).toBe(analysis.path.controlPoints[3] - 4);
+    expect(P).not.toBe(analysis.path.controlPoints);
+  });
+
+  it('without feet the plants are skipped with a warning', () => {
+    const noFeet: Analysis = { ...analysis, feet: null };
+    const res = applyEdit(noFeet, editDoc(noFeet, 'footpath', bend(noFeet, 0.1)));
+    expect(res.report.warnings.some((w) => w.includes('no feet'))).toBe(true);
+    expect(res.report.framesOut).toBeGreaterThan(0);
+  });
+
+  it('without cycles nothing is deleted or inserted, only retimed', () => {
+    const noCycles: Analysis = { ...analysis, cycles: [], lambda: null };
+    const N = analysis.path.controlPoints.length >> 1;
+    const [ux, uz] = travelDirection(analysis);
+    const res = applyEdit(
+      noCycles,
+      editDoc(noCycles, 'footpath', [{ index: N - 1, dx: -ux * 60, dz: -uz * 60 }]),
+    );
+    expect(res.report.splices).toHaveLength(0);
+    expect(res.report.warnings.some((w) => w.includes('λ unknown'))).toBe(true);
+    expect(res.report.framesOut).toBeLessThan(res.report.framesIn);
+    const paper = applyEdit(
+      noCycles,
+      editDoc(noCycles, 'paper', [{ index: N - 1, dx: -ux * 60, dz: -uz * 60 }]),
+    );
+    expect(paper.report.framesOut).toBe(paper.report.framesIn);
+  });
+});

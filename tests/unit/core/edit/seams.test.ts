@@ -1,0 +1,40 @@
+import { describe, expect, it } from 'vitest';
+import { blendSeamJoints, seamWeight } from '../../../../src/core/edit/seams';
+import { angleBetween, fromAxisAngle } from '../../../../src/core/math/quat';
+
+describe('seam blend (design §2.5)', () => {
+  it('weights start near ½ at the seam and ease to 0', () => {
+    const half = 5;
+    expect(seamWeight(0, half)).toBeGreaterThan(0.45);
+    expect(seamWeight(0, half)).toBeLessThan(0.5);
+    for (let d = 1; d < half; d++)
+      expect(seamWeight(d, half)).toBeLessThan(seamWeight(d - 1, half));
+    expect(seamWeight(half, half)).toBe(0);
+  });
+
+  it('spreads a rotation jump so no frame steps more than the clip does elsewhere (slerp)', () => {
+    // One joint turning 1° per frame about X; the output jumps from source frame 9 to 30
+    // (a deleted run [10, 30)), so its rotation steps by 21° at the seam.
+    const Fsrc = 60;
+    const src = new Float64Array(Fsrc * 4);
+    for (let f = 0; f < Fsrc; f++) fromAxisAngle(src, f * 4, 1, 0, 0, (f * Math.PI) / 180);
+    const frames = [
+      ...Array.from({ length: 10 }, (_, i) => i),
+      ...Array.from({ length: 30 }, (_, i) => 30 + i),
+    ];
+    const out = new Float64Array(frames.length * 4);
+    frames.forEach((f, o) => out.set(src.subarray(f * 4, f * 4 + 4), o * 4));
+    const stepBefore = angleBetween(out, 9 * 4, out, 10 * 4);
+    expect(stepBefore * (180 / Math.PI)).toBeCloseTo(21, 6);
+    blendSeamJoints(out, frames.length, src, Fsrc, 1, Int32Array.of(0), 10, 9, 30, 8);
+    let worst = 0;
+    for (let o = 1; o < frames.length; o++)
+      worst = Math.max(worst, angleBetween(out, (o - 1) * 4, out, o * 4));
+    expect(worst * (180 / Math.PI)).toBeLessThan(5); // spread over 16 frames instead of 21° in one
+    // untouched far from the seam
+    expect(Array.from(out.subarray(0, 4))).toEqual(Array.from(src.subarray(0, 4)));
+    expect(Array.from(out.subarray(39 * 4, 40 * 4))).toEqual(
+      Array.from(src.subarray(59 * 4, 60 * 4)),
+    );
+  });
+});
