@@ -4,7 +4,7 @@
  * silently destroys earlier work: the previous autosave is moved under `autosave.previous.*`.
  */
 
-import { sameSource } from '../../core/doc/document';
+import { documentsEqual, sameSource } from '../../core/doc/document';
 import type { EditorStore } from '../state/store';
 import {
   PREVIOUS_PREFIX,
@@ -75,6 +75,19 @@ export async function bootstrap(store: EditorStore, deps: BootstrapDeps): Promis
     request,
     restored,
     autosave,
-    openHref: async (href) => openLaunchRequest(store, readLaunchRequest(href), deps),
+    openHref: async (href) => {
+      const next = readLaunchRequest(href);
+      const { session, doc } = store.getState();
+      // A link for the clip already open edits it in place (an undo step), no reload.
+      if (
+        next.kind === 'link' &&
+        session.clip !== null &&
+        sameSource(next.doc.source, session.clip.source)
+      ) {
+        if (documentsEqual({ ...next.doc, source: session.clip.source }, doc)) return true;
+        return store.getState().applySharedDocument(next.doc);
+      }
+      return openLaunchRequest(store, next, deps);
+    },
   };
 }

@@ -286,4 +286,20 @@ describe('bootstrap', () => {
     expect(second.store.getState().session.pendingFile).toBeNull();
     boot.autosave!.detach();
   });
+
+  it('openHref with a link for the open clip edits it in place as an undo step', async () => {
+    const { store, core } = storeWithFakes();
+    const boot = await bootstrap(store, { href: PAGE, kv: null, sampleId: SAMPLE_ID });
+    const clip = store.getState().session.clip;
+    const parses = core.calls.parse;
+    const doc = withMove(defaultDocument({ kind: 'sample', id: SAMPLE_ID }), 2, 8, 8);
+    expect(await boot.openHref(shareUrl(doc, PAGE))).toBe(true);
+    expect(store.getState().session.clip).toBe(clip);
+    expect(core.calls.parse).toBe(parses);
+    expect(store.getState().doc).toEqual(doc);
+    expect(store.getState().history.past).toHaveLength(1);
+    // The same link again changes nothing.
+    expect(await boot.openHref(shareUrl(doc, PAGE))).toBe(true);
+    expect(store.getState().history.past).toHaveLength(1);
+  });
 });
