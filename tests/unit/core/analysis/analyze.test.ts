@@ -95,6 +95,49 @@ describe('analyzeMotion on the generated sample (ground truth by construction)',
   });
 });
 
+describe('analyzeMotion overrides and degenerate clips', () => {
+  const sample = generateSampleWalk();
+
+  it('takes the feet and the motion root from the caller', () => {
+    const byName = analyzeMotion(
+      sample.motion,
+      {},
+      {
+        feet: { left: { ankle: 'LeftFoot' }, right: { ankle: 'RightFoot' } },
+      },
+    );
+    expect(byName.feet?.left.ankle).toBe(sample.feet.left.ankle);
+    const swapped = analyzeMotion(
+      sample.motion,
+      {},
+      {
+        feet: { left: sample.feet.right, right: sample.feet.left },
+      },
+    );
+    expect(swapped.contacts?.left.intervals).toEqual(
+      analyzeMotion(sample.motion).contacts?.right.intervals,
+    );
+    const bad = analyzeMotion(sample.motion, {}, { motionRoot: 999 });
+    expect(bad.motionRoot).toBe(analyzeMotion(sample.motion).motionRoot);
+    expect(bad.warnings.join(' ')).toMatch(/motion root 999/);
+  });
+
+  it('never throws on one- or two-frame clips', () => {
+    const C = sample.motion.skeleton.channelCount;
+    for (const frames of [1, 2, 3]) {
+      const short = {
+        ...sample.motion,
+        frameCount: frames,
+        data: sample.motion.data.slice(0, frames * C),
+      };
+      const a = analyzeMotion(short);
+      expect(a.cycles).toEqual([]);
+      expect(a.path.controlFrames.length).toBe(Math.min(frames, 4));
+      expect(allFinite(a)).toBe(true);
+    }
+  });
+});
+
 describe.skipIf(!existsSync(MOCAP))(
   'analyzeMotion on the shared real clips (../shared/mocap)',
   () => {
