@@ -700,6 +700,7 @@ class Reader {
     let lineStart = this.lineStart;
     let nextProgress = p + PROGRESS_STEP;
     const pow10 = POW10;
+    const onProgress = this.onProgress;
     let firstExtraLine = 0;
     let lastRowLine = 0;
     for (;;) {
@@ -714,8 +715,8 @@ class Reader {
         continue;
       }
       if (p >= end) break;
-      if (p >= nextProgress && this.onProgress) {
-        this.onProgress(p / end);
+      if (p >= nextProgress && onProgress !== undefined) {
+        onProgress(p / end);
         nextProgress = p + PROGRESS_STEP;
       }
       if (n + C > capacity) {
