@@ -59,6 +59,11 @@ export const DEFAULT_MAX_STRETCH = 0.999;
 
 /** Bend angles with sin below this count as a straight (or fully folded) leg. */
 const STRAIGHT_SIN = 1e-6;
+/**
+ * Below this sin of the bend (≈ 2°) the bend plane leans towards the foot-forward plane
+ * (see solveLegIK); above it the leg's own plane is used unchanged.
+ */
+const NEAR_STRAIGHT_SIN = Math.sin((2 * Math.PI) / 180);
 /** A miss below this fraction of the leg length (rounding of a target at the reach limit) counts as reached. */
 const REACH_TOLERANCE = 1e-9;
 
@@ -417,17 +422,30 @@ export function solveLegIK(
     const nx = uy * wz - uz * wy,
       ny = uz * wx - ux * wz,
       nz = ux * wy - uy * wx;
-    const nl = len3(nx, ny, nz);
-    if (nl > STRAIGHT_SIN) {
+    const nl = len3(nx, ny, nz); // sin of the knee's bend
+    if (nl >= NEAR_STRAIGHT_SIN) {
       _v[V_N] = nx / nl;
       _v[V_N + 1] = ny / nl;
       _v[V_N + 2] = nz / nl;
     } else {
-      // Straight (or folded) leg: bend towards the foot's forward axis.
+      // Nearly straight: the leg's own plane is ill-defined (noise), so lean it towards the
+      // fallback plane (bend towards the foot's forward axis), fully at a straight leg and
+      // not at all at NEAR_STRAIGHT_SIN, so the plane moves continuously as the leg straightens.
       _v[V_U] = ux;
       _v[V_U + 1] = uy;
       _v[V_U + 2] = uz;
       straightLegNormal(skeleton, pose, frame, leg, V_U);
+      const g = 1 - nl / NEAR_STRAIGHT_SIN;
+      const wgt = g * g * NEAR_STRAIGHT_SIN;
+      const bx = nx + wgt * _v[V_N],
+        by = ny + wgt * _v[V_N + 1],
+        bz = nz + wgt * _v[V_N + 2];
+      const bl = len3(bx, by, bz);
+      if (bl > STRAIGHT_SIN * NEAR_STRAIGHT_SIN) {
+        _v[V_N] = bx / bl;
+        _v[V_N + 1] = by / bl;
+        _v[V_N + 2] = bz / bl;
+      } // else: a slight backward bend cancelled the lean exactly; keep the forward plane.
     }
 
     // Knee. The new knee→ankle direction is u turned about n by the wanted interior angle:

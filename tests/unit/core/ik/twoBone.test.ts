@@ -283,6 +283,39 @@ describe('solveLegIK', () => {
     }
   });
 
+  it("uses a nearly straight leg's own plane from 2° of bend, and leans to the toes below", () => {
+    const sk = makeSkeleton([
+      { name: 'Hips', parent: -1, offset: [0, 0, 0] },
+      { name: 'UpLeg', parent: 0, offset: [1, -1, 0] },
+      { name: 'Leg', parent: 1, offset: [0, -7, 0] },
+      { name: 'Foot', parent: 2, offset: [0, -7, 0] },
+      { name: 'Toe', parent: 3, offset: [0, -0.5, 2] },
+    ]);
+    const leg = { hip: 1, knee: 2, ankle: 3, toe: 4, toeEnd: -1 };
+    const deg = Math.PI / 180;
+    /** Sideways (about Z) knee bend → the knee's x after pulling the ankle 2 units up. */
+    const kneeSideAfter = (bend: number): number => {
+      const pose = restPose(sk, 1);
+      setRot(pose, 0, 2, [0, 0, 1], bend);
+      const a = pos(fkOracle(sk, pose, 0), 3);
+      const res = solveLegIK(sk, pose, 0, leg, [a[0], a[1] + 2, a[2]], null);
+      expect(res.reached).toBe(true);
+      const fk = fkOracle(sk, pose, 0);
+      expect(len(sub(pos(fk, 3), [a[0], a[1] + 2, a[2]]))).toBeLessThan(1e-9);
+      return { x: pos(fk, 2)[0] - 1, z: pos(fk, 2)[2] };
+    };
+    const own = kneeSideAfter(3 * deg); // clearly bent sideways: stays sideways
+    expect(Math.abs(own.z)).toBeLessThan(1e-9);
+    expect(Math.abs(own.x)).toBeGreaterThan(1);
+    const tiny = kneeSideAfter(1e-4 * deg); // noise-level bend: goes forward (+Z, the toes)
+    expect(tiny.z).toBeGreaterThan(1);
+    expect(Math.abs(tiny.x)).toBeLessThan(0.05 * tiny.z);
+    // Continuous across the 2° threshold: no jump of the knee between 1.99° and 2.01°.
+    const below = kneeSideAfter(1.99 * deg),
+      above = kneeSideAfter(2.01 * deg);
+    expect(Math.hypot(below.x - above.x, below.z - above.z)).toBeLessThan(0.01);
+  });
+
   it('bends a straight leg with no toe joint towards its End Site, then the pelvis +Z', () => {
     const specs = [
       { name: 'Hips', parent: -1, offset: [0, 0, 0] as Vec3 },
