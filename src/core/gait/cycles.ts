@@ -84,14 +84,14 @@ export function findCycles(
     const midLeft = Math.floor((a + b) / 2);
     const midRight = Math.floor((c + d) / 2);
     if (!onGround(events, 'right', midLeft) || !onGround(events, 'left', midRight)) continue; // a jump
-    const left = halfCycle('left', a, b, heading);
-    const right = halfCycle('right', c, d, heading);
+    const left = halfCycle('left', a, b, heading, rootXZ);
+    const right = halfCycle('right', c, d, heading, rootXZ);
     const turnDeg =
       Math.abs(left.turnDeg) >= Math.abs(right.turnDeg) ? left.turnDeg : right.turnDeg;
     cycles.push({
       start: a,
       end: d,
-      lambda: Math.hypot(rootXZ[d * 2] - rootXZ[a * 2], rootXZ[d * 2 + 1] - rootXZ[a * 2 + 1]),
+      lambda: rootDistance(rootXZ, a, d),
       general: Math.abs(turnDeg) <= params.turnLimitDeg,
       turnDeg,
       halves: [left, right],
@@ -124,13 +124,20 @@ function halfCycle(
   start: number,
   landing: number,
   heading: Float64Array,
+  rootXZ: Float64Array,
 ): HalfCycle {
   return {
     side,
     start,
     landing,
     turnDeg: angleDifference(heading[landing], heading[start]) * RAD2DEG,
+    lambda: rootDistance(rootXZ, start, landing),
   };
+}
+
+/** (x, z) distance of the root between frames a and b. */
+function rootDistance(rootXZ: Float64Array, a: number, b: number): number {
+  return Math.hypot(rootXZ[b * 2] - rootXZ[a * 2], rootXZ[b * 2 + 1] - rootXZ[a * 2 + 1]);
 }
 
 export interface StepLength {

@@ -58,6 +58,11 @@ export interface HalfCycle {
   readonly landing: number;
   /** Heading change in degrees between the lift frame and the landing frame. */
   readonly turnDeg: number;
+  /**
+   * Half-cycle step length (paper §3.2, "λ/2"): (x, z) distance of the motion root between
+   * `start` and `landing`, clip units. Optional so hand-built HalfCycles stay valid.
+   */
+  readonly lambda?: number;
 }
 
 /**

@@ -83,6 +83,9 @@ describe('findCycles (paper §3.2)', () => {
       expect(g.right.some(([s]) => s === c.end)).toBe(true);
       const dz = g.rootXZ[c.end * 2 + 1] - g.rootXZ[c.start * 2 + 1];
       expect(c.lambda).toBeCloseTo(Math.abs(dz), 9);
+      const halfDz = g.rootXZ[left.landing * 2 + 1] - g.rootXZ[left.start * 2 + 1];
+      expect(left.lambda).toBeCloseTo(Math.abs(halfDz), 9); // λ/2 of the left half-cycle
+      expect((left.lambda ?? 0) + (right.lambda ?? 0)).toBeGreaterThan(0.8 * c.lambda);
       expect(c.general).toBe(true);
     }
     for (let i = 1; i < cycles.length; i++) {
