@@ -294,7 +294,7 @@ describe('solveLegIK', () => {
     const leg = { hip: 1, knee: 2, ankle: 3, toe: 4, toeEnd: -1 };
     const deg = Math.PI / 180;
     /** Sideways (about Z) knee bend → the knee's x after pulling the ankle 2 units up. */
-    const kneeSideAfter = (bend: number): number => {
+    const kneeSideAfter = (bend: number): { x: number; z: number } => {
       const pose = restPose(sk, 1);
       setRot(pose, 0, 2, [0, 0, 1], bend);
       const a = pos(fkOracle(sk, pose, 0), 3);
