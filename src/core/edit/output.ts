@@ -22,18 +22,6 @@ export interface OutputFlags {
 
 const _near = new Float64Array(3);
 
-function isLegChanged(
-  flags: OutputFlags,
-  o: number,
-  j: number,
-  legJoints: readonly (readonly number[])[],
-): boolean {
-  for (let s = 0; s < legJoints.length; s++) {
-    if (flags.legChanged[o * 2 + s] === 1 && legJoints[s].includes(j)) return true;
-  }
-  return false;
-}
-
 /**
  * Writes joint j of output frame o from the pose (rotation channels via quatToEuler nearest to
  * `near`, position channels from lpos) into data.
@@ -145,6 +133,15 @@ export function buildOutputMotion(
   const data = new Float64Array(Fo * C); // F'×C, i = o*C + c, degrees for rotations
   const angles = new Float64Array(J * 3); // J×3: last written angles (radians)
   const written = new Int32Array(J).fill(-2); // output frame each joint was last written at
+  const { euler, rotCol } = layout;
+  const chStart = new Int32Array(J),
+    chEnd = new Int32Array(J);
+  for (let j = 0; j < J; j++) {
+    chStart[j] = skeleton.joints[j].channelStart;
+    chEnd[j] = chStart[j] + skeleton.joints[j].channels.length;
+  }
+  const legSide = new Uint8Array(J); // 1 left leg joint, 2 right
+  legJoints.forEach((list, s) => list.forEach((j) => (legSide[j] = s + 1)));
   const writeOne = (o: number, j: number, row: number): void => {
     if (written[j] === o - 1) {
       _near[0] = angles[j * 3];
@@ -181,29 +178,32 @@ export function buildOutputMotion(
         brow = timing.fb[o] * C;
       const w = timing.w[o];
       const rootOut = flags.rootChanged[o] === 1;
+      const legL = flags.legChanged[o * 2] === 1,
+        legR = flags.legChanged[o * 2 + 1] === 1;
       for (let j = 0; j < J; j++) {
-        if ((j === motionRoot && rootOut) || isLegChanged(flags, o, j, legJoints)) {
+        const leg = legSide[j];
+        if ((j === motionRoot && rootOut) || (leg === 1 && legL) || (leg === 2 && legR)) {
           writeOne(o, j, row);
           continue;
         }
-        const joint = skeleton.joints[j];
-        const c0 = joint.channelStart,
-          c1 = c0 + joint.channels.length;
-        let close = layout.euler[j] === 1;
+        let close = euler[j] === 1;
         if (close) {
-          for (let n = 0; n < 3 && close; n++) {
-            const col = layout.rotCol[j * 3 + n];
-            if (Math.abs(src[brow + col] - src[arow + col]) > EULER_LERP_MAX_DEG) close = false;
-          }
-          const mid = layout.rotCol[j * 3 + 1];
-          if (Math.abs(src[arow + mid]) > EULER_LERP_GIMBAL_DEG) close = false;
+          const c0 = rotCol[j * 3],
+            c1 = rotCol[j * 3 + 1],
+            c2 = rotCol[j * 3 + 2];
+          close =
+            Math.abs(src[brow + c0] - src[arow + c0]) <= EULER_LERP_MAX_DEG &&
+            Math.abs(src[brow + c1] - src[arow + c1]) <= EULER_LERP_MAX_DEG &&
+            Math.abs(src[brow + c2] - src[arow + c2]) <= EULER_LERP_MAX_DEG &&
+            Math.abs(src[arow + c1]) <= EULER_LERP_GIMBAL_DEG;
         }
         if (!close) {
           writeOne(o, j, row);
           continue;
         }
-        for (let c = c0; c < c1; c++)
+        for (let c = chStart[j], e = chEnd[j]; c < e; c++) {
           data[row + c] = src[arow + c] + w * (src[brow + c] - src[arow + c]);
+        }
       }
     }
   }
