@@ -95,6 +95,31 @@ describe('analyzeMotion on the generated sample (ground truth by construction)',
   });
 });
 
+describe('analyzeMotion on sample variants (other frame rates, no hop, a right turn)', () => {
+  const variants = [
+    { fps: 30 },
+    { fps: 120, frames: 1480 },
+    { hop: false },
+    { turnDeg: -90, fps: 50, frames: 600 },
+  ];
+  for (const options of variants) {
+    it(`matches the truth for ${JSON.stringify(options)}`, () => {
+      const s = generateSampleWalk(options);
+      const a = analyzeMotion(s.motion);
+      expect(a.events.map((e) => `${e.side} ${e.kind}`)).toEqual(
+        s.truth.events.map((e) => `${e.side} ${e.kind}`),
+      );
+      s.truth.events.forEach((t, i) =>
+        expect(Math.abs(a.events[i].frame - t.frame)).toBeLessThanOrEqual(1),
+      );
+      expect(a.cycles.length).toBe(s.truth.cycles.length);
+      expect(Math.abs((a.lambda ?? 0) - s.truth.lambdaMean) / s.truth.lambdaMean).toBeLessThan(
+        0.01,
+      );
+    });
+  }
+});
+
 describe('analyzeMotion overrides and degenerate clips', () => {
   const sample = generateSampleWalk();
 
