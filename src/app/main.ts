@@ -34,22 +34,10 @@ import { ParamPanel } from './ui/panel';
 import { ProgressBar } from './ui/progress';
 import { installTestHook, LatencyProbe } from './ui/testHook';
 import { Timeline } from './ui/timeline';
-import { createMainThreadEngine } from './worker/engine';
-import { parseBvh } from '../core/bvh/parse';
-import { analyzeMotion } from '../core/analysis/analyze';
-import { applyEdit } from '../core/edit/pipeline';
-import { sampleBvhText } from '../core/sample/walk';
+import { createBrowserEngine } from './worker/browser';
 
-// The core functions bound here until worker/core-fns.ts binds them itself.
-const engine = createMainThreadEngine({
-  parse: (text, onProgress) => parseBvh(text, onProgress === undefined ? {} : { onProgress }),
-  analyze: (motion, params) => analyzeMotion(motion, params),
-  applyEdit: (analysis, doc) => applyEdit(analysis, doc),
-});
-const store = createEditorStore({
-  engine,
-  sample: () => ({ text: sampleBvhText(), id: SAMPLE_ID, name: 'sample-walk.bvh' }),
-});
+// Short clips compute on the main thread; big files and long clips in a Web Worker.
+const store = createEditorStore({ engine: createBrowserEngine() });
 const actions = (): EditorState => store.getState();
 
 // ---- view ----
@@ -96,11 +84,11 @@ let seen: Partial<{
   drag: EditorState['session']['drag'];
   playhead: number;
   follow: boolean;
+  handleAnalysis: EditorState['session']['analysis'];
 }> = {};
 
 function sync(s: EditorState): void {
   const { session, prefs, doc } = s;
-  let scene = false;
   const clip = session.clip;
   if (clip !== seen.clip) {
     setText(clipName, clip ? clip.name : 'no clip');
@@ -108,22 +96,24 @@ function sync(s: EditorState): void {
     setText(clipMeta, clip ? clipSummary(clip.frameCount, clip.fps, clip.duration) : '');
     if (clip) viewer.setClip(clip.motion, session.analysis);
     seen = { clip, analysis: session.analysis };
-    scene = true;
   } else if (session.analysis !== seen.analysis) {
     viewer.setAnalysis(session.analysis);
     seen.analysis = session.analysis;
     seen.result = undefined;
-    scene = true;
   }
   if (session.result !== seen.result || session.compareResult !== seen.compare) {
     viewer.setResult(session.result, session.compareResult);
     seen.result = session.result;
     seen.compare = session.compareResult;
     seen.playhead = undefined;
-    latency.resultArrived(session.timing.editMs);
-    scene = true;
   }
-  if (doc !== seen.doc || session.hover !== seen.hover || session.drag !== seen.drag || scene) {
+  if (
+    doc !== seen.doc ||
+    session.hover !== seen.hover ||
+    session.drag !== seen.drag ||
+    session.analysis !== seen.handleAnalysis
+  ) {
+    seen.handleAnalysis = session.analysis;
     const analysis = session.analysis;
     viewer.setHandles(
       handlePositions(s),
@@ -135,18 +125,15 @@ function sync(s: EditorState): void {
     seen.doc = doc;
     seen.hover = session.hover;
     seen.drag = session.drag;
-    scene = true;
   }
   if (session.playhead !== seen.playhead) {
     viewer.setFrame(session.playhead);
     seen.playhead = session.playhead;
-    scene = true;
   }
   if (prefs.followCamera !== seen.follow) {
     viewer.setFollow(prefs.followCamera);
     followButton.classList.toggle('on', prefs.followCamera);
     seen.follow = prefs.followCamera;
-    scene = true;
   }
   const frames = session.result ? session.result.report.framesOut : (clip?.frameCount ?? 0);
   const source = sourceFrameAt(s);
@@ -168,9 +155,16 @@ function sync(s: EditorState): void {
   help.show(prefs.panels.help);
   document.body.dataset.busy = String(session.busy);
   playback(session.playing);
-  if (scene) viewer.invalidate();
 }
-store.subscribe((s) => sync(s));
+// Store changes only schedule a frame; the view pulls the state once per frame, right before
+// rendering (react-three-fiber's demand loop). Many store updates per frame (dragTo, busy,
+// result) cost one sync, and the work after a worker message runs in its own task.
+viewer.onBeforeRender(() => sync(actions()));
+store.subscribe(() => viewer.invalidate());
+store.subscribe(
+  (s) => s.session.result,
+  () => latency.resultArrived(actions().session.timing.editMs),
+);
 
 // ---- playback: a loop only while playing ----
 let playing = false;

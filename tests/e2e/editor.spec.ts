@@ -208,13 +208,11 @@ test.describe.serial('editor', () => {
     const text = readFileSync(file, 'utf8');
     expect(text.startsWith('HIERARCHY')).toBe(true);
     expect(text).toContain(`Frames: ${s.result!.framesOut}`);
-    await page
-      .getByTestId('file-input')
-      .setInputFiles({
-        name: download.suggestedFilename(),
-        mimeType: 'text/plain',
-        buffer: Buffer.from(text),
-      });
+    await page.getByTestId('file-input').setInputFiles({
+      name: download.suggestedFilename(),
+      mimeType: 'text/plain',
+      buffer: Buffer.from(text),
+    });
     await expect(page.getByTestId('clip-name')).toHaveText(download.suggestedFilename());
     await settle(page);
     const r = await state(page);

@@ -18,8 +18,9 @@ test.describe.serial('bad input from outside', () => {
     expect((await messageText(page)).toLowerCase()).toContain('link');
 
     // The preview server answers every path with the page, so the 404 comes from a route.
-    await page.route('**/no-such-clip.bvh', (route) =>
-      route.fulfill({ status: 404, body: 'not here' }),
+    await page.route(
+      (url) => url.pathname === '/no-such-clip.bvh',
+      (route) => route.fulfill({ status: 404, body: 'not here' }),
     );
     await openEditor(page, '/?src=/no-such-clip.bvh');
     s = await state(page);

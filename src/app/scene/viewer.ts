@@ -63,6 +63,7 @@ export class Viewer {
   private followValid = false;
   private frameRequested = false;
   private readonly afterRender: ((time: number) => void)[] = [];
+  private readonly beforeRender: (() => void)[] = [];
   /** Frames rendered since start (tests and the benchmark read it). */
   renderCount = 0;
 
@@ -105,9 +106,15 @@ export class Viewer {
 
   /** Renders now (also used by the test hook before reading pixels). */
   render(time = performance.now()): void {
+    for (const callback of this.beforeRender) callback();
     this.renderer.render(this.scene, this.camera);
     this.renderCount++;
     for (const callback of this.afterRender) callback(time);
+  }
+
+  /** Runs right before each render: where the owner pushes its state into the view. */
+  onBeforeRender(callback: () => void): void {
+    this.beforeRender.push(callback);
   }
 
   onAfterRender(callback: (time: number) => void): void {

@@ -13,7 +13,7 @@ import type { Cycle } from '../../core/gait/types';
 import type { EditResult } from '../../core/edit/types';
 import { cssColor } from '../scene/colors';
 
-function cycleAt(cycles: readonly Cycle[], frame: number): Cycle | null {
+function cycleIndex(cycles: readonly Cycle[], frame: number): number {
   let lo = 0;
   let hi = cycles.length - 1;
   while (lo <= hi) {
@@ -21,9 +21,9 @@ function cycleAt(cycles: readonly Cycle[], frame: number): Cycle | null {
     const c = cycles[mid];
     if (frame < c.start) hi = mid - 1;
     else if (frame >= c.end) lo = mid + 1;
-    else return c;
+    else return mid;
   }
-  return null;
+  return -1;
 }
 
 export class Timeline {
@@ -76,6 +76,13 @@ export class Timeline {
   private lastSource = 0;
 
   draw(playhead: number, sourceFrame: number): void {
+    if (
+      !this.dirty &&
+      playhead === this.lastPlayhead &&
+      sourceFrame === this.lastSource &&
+      this.sized()
+    )
+      return;
     this.lastPlayhead = playhead;
     this.lastSource = sourceFrame;
     const dpr = Math.min(window.devicePixelRatio || 1, 2);
@@ -103,6 +110,43 @@ export class Timeline {
     }
   }
 
+  private sized(): boolean {
+    const dpr = Math.min(window.devicePixelRatio || 1, 2);
+    return (
+      this.canvas.width === Math.max(1, Math.round(this.canvas.clientWidth * dpr)) &&
+      this.canvas.height === Math.max(1, Math.round(this.canvas.clientHeight * dpr))
+    );
+  }
+
+  /**
+   * Fills one row: column x shows the cycle of frame frameOf(x); runs of columns with the
+   * same cycle are one rectangle.
+   */
+  private fillRow(
+    ctx: CanvasRenderingContext2D,
+    width: number,
+    y: number,
+    h: number,
+    frameOf: (x: number) => number,
+  ): void {
+    const cycles = this.analysis?.cycles ?? [];
+    let runStart = 0;
+    let runCycle = -2;
+    for (let x = 0; x <= width; x++) {
+      const c = x < width ? cycleIndex(cycles, frameOf(x)) : -2;
+      if (c === runCycle) continue;
+      if (runCycle >= 0) {
+        const cycle = cycles[runCycle];
+        ctx.fillStyle = cycle.general ? cssColor('cycleGeneral') : cssColor('cycleSpecial');
+        ctx.globalAlpha = runCycle % 2 === 0 ? 1 : 0.7;
+        ctx.fillRect(runStart, y, x - runStart, h);
+      }
+      runStart = x;
+      runCycle = c;
+    }
+    ctx.globalAlpha = 1;
+  }
+
   private drawStatic(width: number, height: number): void {
     this.dirty = false;
     this.cache.width = width;
@@ -113,33 +157,22 @@ export class Timeline {
     const gap = Math.max(1, Math.round(height * 0.06));
     ctx.fillStyle = '#15171b';
     ctx.fillRect(0, 0, width, height);
-    const cycles = this.analysis?.cycles ?? [];
-    const general = cssColor('cycleGeneral');
-    const special = cssColor('cycleSpecial');
     const nIn = this.framesIn;
     // Source row: cycles, alternating shade so neighbours are told apart.
-    for (let x = 0; x < width && nIn > 0; x++) {
-      const f = Math.round((x / Math.max(1, width - 1)) * (nIn - 1));
-      const c = cycleAt(cycles, f);
-      if (!c) continue;
-      ctx.fillStyle = c.general ? general : special;
-      ctx.globalAlpha = cycles.indexOf(c) % 2 === 0 ? 1 : 0.7;
-      ctx.fillRect(x, 0, 1, half - gap);
-    }
-    ctx.globalAlpha = 1;
+    if (nIn > 0)
+      this.fillRow(ctx, width, 0, half - gap, (x) =>
+        Math.round((x / Math.max(1, width - 1)) * (nIn - 1)),
+      );
     const result = this.result;
     if (result) {
       const map = result.report.frameMap;
       const nOut = result.report.framesOut;
-      for (let x = 0; x < width && nOut > 0; x++) {
-        const f = Math.round((x / Math.max(1, width - 1)) * (nOut - 1));
-        const c = cycleAt(cycles, map[f] ?? f);
-        if (!c) continue;
-        ctx.fillStyle = c.general ? general : special;
-        ctx.globalAlpha = cycles.indexOf(c) % 2 === 0 ? 1 : 0.7;
-        ctx.fillRect(x, half, 1, half);
+      if (nOut > 0) {
+        this.fillRow(ctx, width, half, half, (x) => {
+          const f = Math.round((x / Math.max(1, width - 1)) * (nOut - 1));
+          return map[f] ?? f;
+        });
       }
-      ctx.globalAlpha = 1;
       for (const s of result.report.splices) {
         const len = s.sourceEnd - s.sourceStart;
         if (s.kind === 'deleted') {
