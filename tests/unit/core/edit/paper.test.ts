@@ -10,7 +10,10 @@ import {
   retimeBefore,
 } from '../../../../src/core/edit/paper';
 import { editBase } from '../../../../src/core/edit/base';
-import { sampleAnalysis } from './fixtures';
+import { editDoc, sampleAnalysis } from './fixtures';
+import { analyzeMotion } from '../../../../src/core/analysis/analyze';
+import { applyEdit } from '../../../../src/core/edit/pipeline';
+import { generateSampleWalk } from '../../../../src/core/sample/walk';
 
 describe('paper equations', () => {
   it('eq. (2) on the worked example: |531 − 510| / 100 = 0.21 → one cycle', () => {
@@ -73,5 +76,37 @@ describe('paper equations', () => {
     const beforeE = pose.indexOf(d.E - 1);
     const nCE = d.E - 1 - C;
     expect(root[beforeE]).toBe(C + Math.floor(nCE + (d.F - d.E) / 2));
+  });
+});
+
+describe('§3.4 detection: both tests, reported per segment', () => {
+  // Heading 75° at frame 0 puts a slope-0 frame (dz/dx = 0) inside segment 1, like the
+  // paper's frame 280.
+  const analysis = analyzeMotion(generateSampleWalk({ headingDeg: 75 }).motion);
+  const zero = analysis.path.slopeZeroFrames;
+  const base = editBase(analysis);
+
+  it('the sample has a slope-0 frame inside segment 1', () => {
+    expect(zero.length).toBeGreaterThan(0);
+    expect(zero.some((f) => base.segOf[f] === 1)).toBe(true);
+  });
+
+  it('fires the slope-sign test where the edited slopes around it flip and the segment shrank', () => {
+    const res = applyEdit(analysis, editDoc(analysis, 'paper', [{ index: 2, dx: -60, dz: 10 }]));
+    const seg = res.report.segments[1];
+    expect(seg.lengthAfter).toBeLessThan(seg.lengthBefore);
+    expect(seg.detected).toEqual(['length', 'slope']);
+    expect(seg.cyclesDeleted).toBe(
+      cyclesToDelete(seg.lengthBefore, seg.lengthAfter, analysis.lambda ?? 0),
+    );
+    // a lengthened segment never fires
+    expect(res.report.segments[2].lengthAfter).toBeGreaterThan(res.report.segments[2].lengthBefore);
+    expect(res.report.segments[2].detected).toEqual([]);
+  });
+
+  it('reports the length test alone when the slopes keep their signs', () => {
+    const res = applyEdit(analysis, editDoc(analysis, 'paper', [{ index: 2, dx: -20, dz: -20 }]));
+    const seg = res.report.segments[1];
+    expect(seg.detected).toEqual(['length']);
   });
 });

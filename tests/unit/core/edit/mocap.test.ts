@@ -1,0 +1,63 @@
+import { existsSync, readFileSync } from 'node:fs';
+import path from 'node:path';
+import { describe, expect, it } from 'vitest';
+import { analyzeMotion } from '../../../../src/core/analysis/analyze';
+import { parseBvh } from '../../../../src/core/bvh/parse';
+import { writeBvh } from '../../../../src/core/bvh/write';
+import { applyEdit } from '../../../../src/core/edit/pipeline';
+import { editDoc, travelDirection } from './fixtures';
+
+const MOCAP = path.resolve(__dirname, '../../../../../shared/mocap');
+const WALKS = ['cmu_16_11.bvh', 'bandai2_walk_normal_001.bvh', 'mixamo_Walk-In-Circle.bvh'];
+const ALL = [
+  ...WALKS,
+  'cmu_01_01.bvh',
+  'cmu_131_01.bvh',
+  'cmu_141_16.bvh',
+  'bandai2_run_normal_001.bvh',
+];
+
+function load(name: string) {
+  const motion = parseBvh(readFileSync(path.join(MOCAP, name), 'utf8')).motion;
+  return analyzeMotion(motion);
+}
+
+describe.skipIf(!existsSync(MOCAP))('applyEdit on real clips (../shared/mocap)', () => {
+  it.each(ALL)('%s: no move gives the input back exactly, in memory and through BVH', (name) => {
+    const analysis = load(name);
+    for (const method of ['footpath', 'naive'] as const) {
+      const res = applyEdit(analysis, editDoc(analysis, method, []));
+      expect(res.motion.frameCount).toBe(analysis.motion.frameCount);
+      let worst = 0;
+      const a = res.motion.data,
+        b = analysis.motion.data;
+      for (let i = 0; i < b.length; i++) worst = Math.max(worst, Math.abs(a[i] - b[i]));
+      expect(worst).toBeLessThanOrEqual(1e-9);
+      expect(parseBvh(writeBvh(res.motion)).motion.data).toEqual(
+        parseBvh(writeBvh(analysis.motion)).motion.data,
+      );
+    }
+  });
+
+  it.each(WALKS)(
+    '%s: a sideways bend keeps the skate near the input and far below naive',
+    (name) => {
+      const analysis = load(name);
+      const [ux, uz] = travelDirection(analysis);
+      const total = analysis.path.segmentLengths.reduce((s, x) => s + x, 0);
+      const N = analysis.path.controlPoints.length >> 1;
+      const moves = Array.from({ length: N - 2 }, (_, i) => ({
+        index: i + 1,
+        dx: -uz * 0.1 * total,
+        dz: ux * 0.1 * total,
+      }));
+      const fp = applyEdit(analysis, editDoc(analysis, 'footpath', moves)).report;
+      const naive = applyEdit(analysis, editDoc(analysis, 'naive', moves)).report;
+      expect(fp.metrics.output.skate.meanCm).toBeLessThanOrEqual(
+        fp.metrics.input.skate.meanCm * 1.25 + 0.02,
+      );
+      expect(fp.metrics.output.skate.meanCm).toBeLessThan(naive.metrics.output.skate.meanCm);
+      for (const v of fp.frameMap) expect(v).toBeLessThan(analysis.motion.frameCount);
+    },
+  );
+});
