@@ -36,13 +36,18 @@ const t0 = performance.now();
 const { motion } = parseBvh(text);
 const coldMs = performance.now() - t0;
 const parseMs = median(() => parseBvh(text), 20, 30);
+// CPU time too: on a shared, loaded machine wall time mostly measures the other processes.
+const cpu0 = process.cpuUsage();
+for (let i = 0; i < 30; i++) parseBvh(text);
+const cpu = process.cpuUsage(cpu0);
+const parseCpuMs = (cpu.user + cpu.system) / 1000 / 30;
 const writeMs = median(() => writeBvh(motion), 3, 7);
 const fullMs = median(() => writeBvh(motion, { precision: 'full' }), 3, 7);
 console.log(
   `${file}: ${mb.toFixed(2)} MB, ${motion.frameCount} frames × ${motion.skeleton.channelCount} channels`,
 );
 console.log(
-  `parse  cold ${coldMs.toFixed(1)} ms; warm median ${parseMs.toFixed(2)} ms = ${(mb / (parseMs / 1000)).toFixed(0)} MB/s`,
+  `parse  cold ${coldMs.toFixed(1)} ms; warm median ${parseMs.toFixed(2)} ms = ${(mb / (parseMs / 1000)).toFixed(0)} MB/s; CPU ${parseCpuMs.toFixed(2)} ms = ${(mb / (parseCpuMs / 1000)).toFixed(0)} MB/s`,
 );
 console.log(
   `write  6 decimals ${writeMs.toFixed(1)} ms = ${(mb / (writeMs / 1000)).toFixed(0)} MB/s; full ${fullMs.toFixed(1)} ms`,
