@@ -109,15 +109,22 @@ if (!hasMocap) console.log(`(shared clips skipped: ${MOCAP} not found)`);
 if (hasMocap) {
   const motion = load('cmu_01_01');
   const analysisMs = median(sample(() => analyzeMotion(motion), 3, 1000));
-  const pose = poseFromMotion(motion);
+  // One full FK pass from the clip = Euler→quat conversion + FK of every joint (bench/run.ts).
   const fkMs = median(
+    sample(
+      () => forwardKinematics(motion.skeleton, poseFromMotion(motion), 0, motion.frameCount),
+      3,
+      1000,
+    ),
+  );
+  const pose = poseFromMotion(motion);
+  const fkOnlyMs = median(
     sample(() => forwardKinematics(motion.skeleton, pose, 0, motion.frameCount), 3, 1000),
   );
-  const poseMs = median(sample(() => poseFromMotion(motion), 3, 1000));
   console.log(
-    `\ncmu_01_01 (${motion.frameCount} frames): whole analysis ${round(analysisMs)} ms ` +
-      `(of which pose conversion ${round(poseMs)} ms); one full FK pass ${round(fkMs)} ms; ` +
-      `ratio ${round(analysisMs / fkMs)}`,
+    `\ncmu_01_01 (${motion.frameCount} frames): whole analysis ${round(analysisMs)} ms; ` +
+      `one full FK pass (Euler→quat + FK) ${round(fkMs)} ms, of which FK alone ` +
+      `${round(fkOnlyMs)} ms; ratio ${round(analysisMs / fkMs)}`,
   );
 }
 
