@@ -19,6 +19,7 @@ import {
   withSource,
 } from '../../core/doc/document';
 import type { EditDocument, Method, SourceRef } from '../../core/doc/types';
+import { validateParams } from '../../core/doc/validate';
 import { METHODS } from '../../core/doc/types';
 import type { EditResult } from '../../core/edit/types';
 import { defaultSample } from '../worker/core-fns';
@@ -509,7 +510,17 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
 
         setParams: (partial) => {
           if (!canEdit()) return;
-          commit(withParams(get().doc, partial));
+          const next = withParams(get().doc, partial);
+          try {
+            // The same bounds as a shared link: the panel cannot make a document a link can't carry.
+            validateParams(next.params);
+          } catch (error) {
+            setSession({
+              status: status('error', `Parameter not applied: ${describeError(error)}`),
+            });
+            return;
+          }
+          commit(next);
         },
 
         setCompare: (method) => {

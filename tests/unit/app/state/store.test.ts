@@ -161,6 +161,30 @@ describe('editor store: loading', () => {
   });
 });
 
+describe('editor store: overlapping loads', () => {
+  it('the later load wins even when the earlier one finishes last', async () => {
+    const core = fakeCore();
+    const inner = createMainThreadEngine(core);
+    const gates: (() => void)[] = [];
+    const engine = {
+      ...inner,
+      // Each parse waits until the test opens its gate.
+      parse: (text: string, onProgress?: (f: number) => void) =>
+        new Promise<void>((resolve) => gates.push(resolve)).then(() =>
+          inner.parse(text, onProgress),
+        ),
+    };
+    const store = createEditorStore({ engine, scheduler: manualScheduler(), prefsStorage: null });
+    const first = store.getState().loadClipText(fakeClipText(10), 'first.bvh', SAMPLE);
+    const second = store.getState().loadClipText(fakeClipText(20), 'second.bvh', SAMPLE);
+    gates[1]!();
+    expect(await second).toBe(true);
+    gates[0]!();
+    expect(await first).toBe(false);
+    expect(store.getState().session.clip!.name).toBe('second.bvh');
+  });
+});
+
 describe('editor store: drag and history', () => {
   it('one drag is one undo step, however many moves it has', async () => {
     const { store, settle } = await loaded();
@@ -284,6 +308,19 @@ describe('editor store: drag and history', () => {
     await settle();
     expect(store.getState().doc.params.tension).toBe(0);
     expect(store.getState().session.analysis!.params.tension).toBe(0);
+  });
+
+  it('out-of-bounds parameters are refused with a message and no undo step', async () => {
+    const { store } = await loaded();
+    const doc = store.getState().doc;
+    store.getState().setParams({ controls: 3 });
+    expect(store.getState().doc).toBe(doc);
+    expect(store.getState().session.status!.text).toBe(
+      'Parameter not applied: params.controls: 3 is out of range [4, 64]',
+    );
+    store.getState().setParams({ tension: Number.NaN });
+    expect(store.getState().doc).toBe(doc);
+    expect(store.getState().history.past).toHaveLength(0);
   });
 
   it('undo back to a seen document reuses the memoised result (no applyEdit)', async () => {
