@@ -79,6 +79,15 @@ describe('analyzeMotion on the generated sample (ground truth by construction)',
     }
   });
 
+  it('follows the designed path heading within 1° while walking (pelvis sway smoothed out)', () => {
+    let worst = 0;
+    for (let f = 30; f < 620; f++) {
+      const d = a.path.heading[f] - truth.heading[f];
+      worst = Math.max(worst, Math.abs(Math.atan2(Math.sin(d), Math.cos(d))));
+    }
+    expect((worst * 180) / Math.PI).toBeLessThan(1);
+  });
+
   it("places the paper's control points and segment lengths", () => {
     expect(a.path.controlFrames.map((f) => f + 1)).toEqual([1, 247, 494, 740]);
     expect(a.path.segmentLengths.length).toBe(3);
