@@ -54,6 +54,8 @@ import type { ControlReport, EditReport, EditResult, SegmentReport, SpliceReport
 
 /** Largest time-warp factor per segment; beyond it the stride changes instead. */
 export const MAX_TIME_SCALE = 1.25;
+/** Residual stride ratios closer to 1 than this are not time-warped. */
+export const TIME_WARP_DEAD_BAND = 0.02;
 
 /**
  * The N×2 control points after the document's moves (a new array; the analysis is untouched).
@@ -231,6 +233,9 @@ export function applyEdit(analysis: Analysis, doc: EditDocument): EditResult {
       const Lkept = base.segTravel[k] > 0 ? (L * kept.travel) / base.segTravel[k] : L;
       let r = Lkept > 0 ? Ln / Lkept : 1;
       if (!(r > 0)) r = 1;
+      // Within ±TIME_WARP_DEAD_BAND the stride change is left to the foot plants: a warp that
+      // small is invisible but would turn every frame of the segment into a blend.
+      if (Math.abs(r - 1) < TIME_WARP_DEAD_BAND) r = 1;
       if (r > MAX_TIME_SCALE || r < 1 / MAX_TIME_SCALE) {
         warnings.push(`segment ${k}: time warp ×${r.toFixed(2)} clamped to ×${MAX_TIME_SCALE}`);
         r = Math.min(MAX_TIME_SCALE, Math.max(1 / MAX_TIME_SCALE, r));
