@@ -7,6 +7,10 @@
  * `--timeline clip` prints, for every `step`-th frame of that clip, heel and toe height above
  * their rest level and speed (leg lengths, leg lengths per second) with the detected
  * contacts: what the contact counts in tests/unit/core/analysis were checked against.
+ * `--strip clip` prints the same compressed, 100 frames a line: per foot, the lower of heel
+ * and toe as `_` on the floor and still, `,` on the floor and slow, `~` on the floor and
+ * fast, `o` a little up and still, `-` a little up, `=` up, `^` high; under it the detected
+ * contact (L / R).
  */
 import { readFileSync } from 'node:fs';
 import { resolve } from 'node:path';
@@ -135,6 +139,57 @@ if (timelineAt > 0) {
   const step = stepAt > 0 ? Math.max(1, Number(process.argv[stepAt + 1])) : 1;
   const a = name === 'sample' ? sampleAnalysis : (analyses.get(name) ?? analyzeMotion(load(name)));
   printTimeline(name, a, step);
+}
+
+const stripAt = process.argv.indexOf('--strip');
+if (stripAt > 0) {
+  const name = process.argv[stripAt + 1];
+  const stepAt = process.argv.indexOf('--step');
+  const step = stepAt > 0 ? Math.max(1, Number(process.argv[stepAt + 1])) : 1;
+  const a = name === 'sample' ? sampleAnalysis : (analyses.get(name) ?? analyzeMotion(load(name)));
+  printStrip(name, a, step);
+}
+
+function printStrip(name: string, a: Analysis, step: number): void {
+  if (!a.contacts) return;
+  const P = a.footPositions;
+  const F = a.motion.frameCount;
+  const dt = a.motion.frameTime;
+  const leg = a.legLength;
+  const levels = restLevels(P, F, a.firstFrame ?? 0, Infinity);
+  const on = (iv: readonly Interval[], f: number) => iv.some(([s, e]) => f >= s && f < e);
+  const symbol = (f: number, k0: number): string => {
+    const heel = (P[(f * 4 + k0) * 3 + 1] - levels[k0]) / leg;
+    const toe = (P[(f * 4 + k0 + 1) * 3 + 1] - levels[k0 + 1]) / leg;
+    const k = heel < toe ? k0 : k0 + 1;
+    const h = Math.min(heel, toe);
+    const a0 = Math.max(0, f - 1);
+    const b0 = Math.min(F - 1, f + 1);
+    const i = (a0 * 4 + k) * 3;
+    const j = (b0 * 4 + k) * 3;
+    const v =
+      Math.hypot(P[j] - P[i], P[j + 1] - P[i + 1], P[j + 2] - P[i + 2]) / ((b0 - a0) * dt) / leg;
+    if (h < 0.03) return v < 0.3 ? '_' : v < 1 ? ',' : '~';
+    if (h < 0.08) return v < 0.3 ? 'o' : '-';
+    return h < 0.15 ? '=' : '^';
+  };
+  console.log(`\n${name}: ${F} frames, 1 character = ${step} frame(s)`);
+  for (let s = 0; s < F; s += 100 * step) {
+    const lines = ['', '', '', '', ''];
+    for (let f = s; f < Math.min(F, s + 100 * step); f += step) {
+      lines[0] += (f / step) % 10 === 0 ? '|' : ' ';
+      lines[1] += symbol(f, 0);
+      lines[2] += on(a.contacts.left.intervals, f) ? 'L' : ' ';
+      lines[3] += symbol(f, 2);
+      lines[4] += on(a.contacts.right.intervals, f) ? 'R' : ' ';
+    }
+    console.log(
+      `${String(s).padStart(5)} ${lines[0]}\n${lines
+        .slice(1)
+        .map((l) => `      ${l}`)
+        .join('\n')}`,
+    );
+  }
 }
 
 /** Heel/toe height (leg lengths above rest level) and 3-D speed (leg/s) per frame. */
