@@ -162,6 +162,11 @@ export interface AutosaveOptions {
   readonly clearTimer?: (handle: unknown) => void;
   /** Called when a save fails (quota, blocked); the default shows a status warning. */
   readonly onError?: (error: unknown) => void;
+  /**
+   * Where to listen for `pagehide` / `visibilitychange` to write at once when the page goes
+   * away (default: globalThis when it has addEventListener; null for none).
+   */
+  readonly lifecycle?: Pick<EventTarget, 'addEventListener' | 'removeEventListener'> | null;
 }
 
 export interface Autosave {
@@ -179,7 +184,7 @@ export function attachAutosave(
   kv: AsyncKeyValue,
   options: AutosaveOptions = {},
 ): Autosave {
-  const debounceMs = options.debounceMs ?? 400;
+  const debounceMs = options.debounceMs ?? 250;
   const setTimer = options.setTimer ?? ((cb, ms) => setTimeout(cb, ms));
   const clearTimer =
     options.clearTimer ?? ((h) => clearTimeout(h as ReturnType<typeof setTimeout>));
@@ -234,9 +239,23 @@ export function attachAutosave(
     { equalityFn: (a, b) => a[0] === b[0] && a[1] === b[1] && a[2] === b[2] },
   );
 
+  const lifecycle =
+    options.lifecycle !== undefined
+      ? options.lifecycle
+      : typeof globalThis.addEventListener === 'function'
+        ? globalThis
+        : null;
+  const onLeave = (): void => {
+    if (timer !== null) void flush();
+  };
+  lifecycle?.addEventListener('pagehide', onLeave);
+  lifecycle?.addEventListener('visibilitychange', onLeave);
+
   return {
     flush,
     detach: () => {
+      lifecycle?.removeEventListener('pagehide', onLeave);
+      lifecycle?.removeEventListener('visibilitychange', onLeave);
       unsubscribe();
       if (timer !== null) clearTimer(timer);
       timer = null;

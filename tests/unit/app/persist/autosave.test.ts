@@ -161,4 +161,18 @@ describe('autosave', () => {
     await autosave.flush();
     expect(store.getState().session.status!.text).toBe('Autosave failed: QuotaExceededError');
   });
+
+  it('writes at once when the page is hidden or closed', async () => {
+    const kv = createMemoryKeyValue();
+    const { store } = storeWithFakes();
+    await store.getState().loadSample();
+    const lifecycle = new EventTarget();
+    const autosave = attachAutosave(store, kv, { debounceMs: 60_000, lifecycle });
+    await dragHandle(store, 1, 33, 3);
+    expect(kv.map.has(AUTOSAVE_DOC_KEY)).toBe(false);
+    lifecycle.dispatchEvent(new Event('pagehide'));
+    await new Promise((r) => setTimeout(r, 0));
+    expect(JSON.parse(kv.map.get(AUTOSAVE_DOC_KEY) as string)).toEqual(store.getState().doc);
+    autosave.detach();
+  });
 });
