@@ -4,20 +4,20 @@
  */
 export const COLORS = {
   background: 0x1d2026,
-  gridMajor: 0x4a505c,
-  gridMinor: 0x30343c,
+  gridMajor: 0x5a616e,
+  gridMinor: 0x3a3f4a,
   /** Unlit bone colour: the e2e test counts pixels of exactly this colour. */
   bone: 0xe8d5b7,
   joint: 0xf4f1ea,
   /** Ankle, toe and toe End Site of both legs. */
   foot: 0xff4fa3,
-  ghost: 0x9d8cff,
+  ghost: 0xffd166,
   originalPath: 0x8d99ae,
   editedPath: 0x3ddc97,
   editedCurve: 0xb8f5d9,
   handle: 0x4dabf7,
   handleHover: 0xffffff,
-  handleDrag: 0xffc857,
+  handleDrag: 0xff9f1c,
   originalFootprint: 0x8d99ae,
   editedFootprint: 0x3ddc97,
   deleted: 0xff5d73,

@@ -220,7 +220,8 @@ export class Viewer {
     const cmPerUnit =
       this.analysis?.cmPerUnit && this.analysis.cmPerUnit > 0 ? this.analysis.cmPerUnit : 100;
     const cell = 100 / cmPerUnit; // one metre
-    const span = Math.max(maxX - minX, maxZ - minZ) + this.legLength * 8;
+    // Generous: edited paths usually reach past the original one.
+    const span = Math.max(maxX - minX, maxZ - minZ) * 2 + this.legLength * 10;
     const divisions = Math.min(400, Math.max(4, Math.ceil(span / cell)));
     this.grid = new THREE.GridHelper(
       divisions * cell,

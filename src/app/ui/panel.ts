@@ -35,6 +35,7 @@ export class ParamPanel {
   private lambdaController: Controller;
   private lastDoc: EditDocument | null = null;
   private lastCompare: Method | null | undefined;
+  private lastEnabled: boolean | undefined;
   /** Measured λ of the clip, used as the starting value when λ is switched to fixed. */
   measuredLambda: number | null = null;
 
@@ -95,8 +96,10 @@ export class ParamPanel {
 
   /** Mirrors the document and preferences into the controls (after undo, load, links). */
   sync(doc: EditDocument, prefs: Preferences, enabled: boolean): void {
-    if (doc === this.lastDoc && prefs.compare === this.lastCompare) return;
+    if (doc === this.lastDoc && prefs.compare === this.lastCompare && enabled === this.lastEnabled)
+      return;
     this.lastDoc = doc;
+    this.lastEnabled = enabled;
     this.lastCompare = prefs.compare;
     const m = this.model;
     const p = doc.params;
