@@ -58,11 +58,13 @@ export default tseslint.config(
             { group: ['three', 'three/*'], message: 'src/core is pure: no three.js.' },
             { group: ['zustand', 'zustand/*'], message: 'src/core is pure: no store.' },
             { group: ['**/app/**', '**/app'], message: 'src/core may not import src/app.' },
-            {
-              group: ['node:*', 'fs', 'path', 'os'],
-              message: 'src/core runs in the browser too: no Node modules.',
-            },
+            { group: ['node:*'], message: 'src/core runs in the browser too: no Node modules.' },
           ],
+          // Exact names only: a pattern 'path' would also match our own src/core/path imports.
+          paths: ['fs', 'path', 'os', 'crypto', 'child_process'].map((name) => ({
+            name,
+            message: 'src/core runs in the browser too: no Node modules.',
+          })),
         },
       ],
       'no-restricted-globals': [

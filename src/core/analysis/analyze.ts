@@ -24,7 +24,6 @@ import { nodePositions } from '../motion/fk';
 import { poseFromMotion } from '../motion/pose';
 import { estimateUnits, findFeet, findMotionRoot, type FeetOverride } from '../motion/skeleton';
 import type { Motion, NodeRef, Pose } from '../motion/types';
-// eslint-disable-next-line no-restricted-imports -- our src/core/path module, not Node's `path` (the lint group matches any segment named path)
 import { buildPathDetail } from '../path/path';
 import type { Analysis } from './types';
 

@@ -1,6 +1,5 @@
 import type { Motion, Pose } from '../motion/types';
 import type { AnalysisParams, Contacts, Cycle, Feet, GaitEvent } from '../gait/types';
-// eslint-disable-next-line no-restricted-imports -- our src/core/path module, not Node's `path`
 import type { PathModel } from '../path/types';
 
 /**

@@ -61,6 +61,12 @@ export class CardinalSpline {
   /** N cumulative lengths at the control points, valid once `cumulativeReady`. */
   private readonly cumulative: Float64Array;
   private cumulativeReady = false;
+  /**
+   * Absolute quadrature tolerance: rounding level of the coordinates. Without it a segment
+   * whose points coincide up to rounding noise (a clip that never travels) has a relative
+   * tolerance of ~0 and the adaptive split runs to its full depth, 2^24 evaluations.
+   */
+  private readonly absTol: number;
 
   /** points: N×2 packed (x0, z0, x1, z1, …), N ≥ 1, finite; tension t finite (paper: 0). */
   constructor(points: ArrayLike<number>, tension = 0) {
@@ -83,6 +89,9 @@ export class CardinalSpline {
     this.s = (1 - tension) / 2;
     this.table = new Float64Array(Math.max(0, this.count - 1) * (PIECES + 1)).fill(NaN);
     this.cumulative = new Float64Array(this.count);
+    let magnitude = 0;
+    for (let i = 0; i < points.length; i++) magnitude = Math.max(magnitude, Math.abs(points[i]));
+    this.absTol = 1e-15 * Math.max(magnitude, 1e-300);
   }
 
   /** Number of segments, N − 1 (0 for a single point). */
@@ -244,7 +253,7 @@ export class CardinalSpline {
   private integrate(k: number, a: number, b: number): number {
     if (b <= a) return 0;
     const whole = this.gauss(k, a, b);
-    return this.adaptive(k, a, b, whole, QUAD_TOL * Math.max(whole, 1e-300), 0);
+    return this.adaptive(k, a, b, whole, Math.max(QUAD_TOL * whole, this.absTol), 0);
   }
 
   /** The cumulative-length knots of segment k (computed once): PIECES+1 values. */
