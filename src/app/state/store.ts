@@ -363,6 +363,13 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
             );
           }
           if (!editable) notes.push('fewer than 2 frames: editing disabled');
+          // What the analysis could not find (no feet, no cycles…) explains a flat result.
+          const analysisWarnings = analysis === null ? [] : analysis.warnings;
+          if (analysisWarnings.length > 0) {
+            const more =
+              analysisWarnings.length > 1 ? ` (+${analysisWarnings.length - 1} more)` : '';
+            notes.push(`${analysisWarnings[0]!}${more}`);
+          }
           if (matchedPending) notes.push('applied the shared edit');
           const prevSession = get().session;
           playClock = 0;
@@ -383,7 +390,9 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
               loading: null,
               pendingFile: matchedPending ? null : prevSession.pendingFile,
               status: status(
-                parsed.warnings.length > 0 || !editable ? 'warning' : 'info',
+                parsed.warnings.length > 0 || !editable || analysisWarnings.length > 0
+                  ? 'warning'
+                  : 'info',
                 notes.join('; '),
               ),
               timing: {

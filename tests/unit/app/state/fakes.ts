@@ -85,6 +85,7 @@ export function fakeCore(): FakeCore {
         motion,
         params,
         path: { controlFrames, controlPoints },
+        warnings: motion.frameCount === 13 ? ['no feet found: editing moves the root only'] : [],
       } as unknown as Analysis;
     },
     applyEdit(analysis, doc) {

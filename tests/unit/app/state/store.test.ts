@@ -110,6 +110,18 @@ describe('editor store: loading', () => {
     expect(store.getState().session.drag).toBeNull();
   });
 
+  it('analysis warnings appear in the load message', async () => {
+    const { store } = setup();
+    expect(await store.getState().loadClipText(fakeClipText(13), 'quadruped.bvh', SAMPLE)).toBe(
+      true,
+    );
+    const status = store.getState().session.status!;
+    expect(status.kind).toBe('warning');
+    expect(status.text).toBe(
+      'Opened quadruped.bvh: 13 frames at 30 fps; no feet found: editing moves the root only',
+    );
+  });
+
   it('a load with a shared document applies it and makes it the baseline', async () => {
     const { store } = setup();
     const shared = withMove(defaultDocument(SAMPLE), 2, 5, -5);
