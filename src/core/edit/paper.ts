@@ -4,7 +4,6 @@
  */
 import type { EditBase } from './base';
 import type { EditCurve } from './curve';
-// eslint-disable-next-line no-restricted-imports -- our src/core/path/path.ts, not Node's 'path'
 import { slopeSignTest } from '../path/path';
 
 /** §3.3: the increment of the spline parameter u per frame, step = (N − 1)/n. */

@@ -21,7 +21,7 @@ import type { EditDocument } from '../doc/types';
 import { computeMetrics } from '../metrics/metrics';
 import type { MotionMetrics } from '../metrics/types';
 import { nodePositions } from '../motion/fk';
-import type { Motion, NodeRef, Pose } from '../motion/types';
+import type { NodeRef, Pose } from '../motion/types';
 import { fromYaw, multiply, conjugate, rotateVec3, slerp } from '../math/quat';
 import type { FootJoints } from '../gait/types';
 import { editBase, type EditBase } from './base';
@@ -305,9 +305,6 @@ export function applyEdit(analysis: Analysis, doc: EditDocument): EditResult {
   for (let o = 0; o < tl.count; o++) {
     rootPath[o * 2] = rootWorld[o * 3];
     rootPath[o * 2 + 1] = rootWorld[o * 3 + 2];
-  }
-  if (plants.maxDrop > 0) {
-    // root world y was lowered in the pose only; the path is (x, z) so it is unaffected.
   }
   const editedCurve = S > 0 ? sampleCurve(edited) : moved.slice();
   const footPositions = base.legs ? outputFeet(base, pose, base.legs) : undefined;
@@ -760,13 +757,11 @@ function placePaper(
 
 /** Point (x, z) and tangent heading of a curve at global u. */
 function curveAt(out: Float64Array, curve: EditCurve, u: number): void {
-  const k = Math.min(curve.count - 2, Math.max(0, Math.floor(u)));
   curve.spline.evaluate(_p2, u);
   out[0] = _p2[0];
   out[1] = _p2[1];
   curve.spline.derivative(_p2, u);
   out[2] = _p2[0] === 0 && _p2[1] === 0 ? 0 : Math.atan2(_p2[0], _p2[1]);
-  void k;
 }
 
 /** Output foot positions F'×4×3 in the layout of Analysis.footPositions. */
@@ -788,5 +783,3 @@ function toeNode(foot: FootJoints): NodeRef {
   if (foot.toeEnd >= 0) return { kind: 'end', index: foot.toeEnd };
   return { kind: 'joint', index: foot.ankle };
 }
-
-export type { Motion };

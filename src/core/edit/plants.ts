@@ -251,7 +251,7 @@ export function footpathPlants(
     const d = drop[o];
     if (!(d > 0)) continue;
     maxDrop = Math.max(maxDrop, d);
-    lowerRoot(base, pose, o, d, J, m);
+    lowerRoot(base, pose, o, tl.nearest[o], d, J, m);
     flags.rootChanged[o] = 1;
     need[o * 2] = 1;
     need[o * 2 + 1] = 1;
@@ -280,7 +280,15 @@ export function footpathPlants(
 }
 
 /** Lowers the motion root's world position by d at output frame o (local y if it is a ROOT). */
-function lowerRoot(base: EditBase, pose: Pose, o: number, d: number, J: number, m: number): void {
+function lowerRoot(
+  base: EditBase,
+  pose: Pose,
+  o: number,
+  source: number,
+  d: number,
+  J: number,
+  m: number,
+): void {
   const p = (o * J + m) * 3;
   if (base.rootParent < 0) {
     pose.lpos[p + 1] -= d;
@@ -288,7 +296,7 @@ function lowerRoot(base: EditBase, pose: Pose, o: number, d: number, J: number, 
   }
   // World offset (0, −d, 0) in the parent's frame: conj(parentRot)·(0, −d, 0).
   const q = base.parentRot;
-  const f = base.frames > 0 ? Math.min(base.frames - 1, o) : 0;
+  const f = source;
   const x = -q[f * 4],
     y = -q[f * 4 + 1],
     z = -q[f * 4 + 2],
