@@ -71,8 +71,6 @@ export interface EditBase {
   readonly margin: number;
   /** General, plausible cycles per segment with their best splice, cheapest first. */
   readonly candidates: readonly (readonly SpliceCandidate[])[];
-  /** Largest per-frame local rotation change of any joint in the input, radians. */
-  readonly maxJointStep: number;
 }
 
 const cache = new WeakMap<Analysis, EditBase>();
@@ -173,7 +171,6 @@ function buildBase(analysis: Analysis): EditBase {
   const fps = 1 / motion.frameTime;
   const blendHalf = Math.max(3, Math.round((5 * fps) / 60));
   const margin = blendHalf + Math.max(1, Math.round(0.05 * fps));
-  const maxJointStep = largestJointStep(pose.lrot, F, J);
   const base: EditBase = {
     analysis,
     skeleton,
@@ -203,7 +200,6 @@ function buildBase(analysis: Analysis): EditBase {
     blendHalf,
     margin,
     candidates: [],
-    maxJointStep,
   };
   return { ...base, candidates: findCandidates(base) };
 }
@@ -220,17 +216,6 @@ export function frameFraction(
 ): number {
   if (total > 0) return travelled / total;
   return count > 0 ? index / count : 0;
-}
-
-function largestJointStep(lrot: Float64Array, F: number, J: number): number {
-  let best = 0;
-  for (let f = 1; f < F; f++) {
-    for (let j = 0; j < J; j++) {
-      const a = angleBetween(lrot, ((f - 1) * J + j) * 4, lrot, (f * J + j) * 4);
-      if (a > best) best = a;
-    }
-  }
-  return best;
 }
 
 /**
