@@ -28,6 +28,7 @@
  * Frames before `firstFrame` (e.g. the T-pose that cgspeed's conversions put at frame 0) are
  * not motion: they are never in contact and do not enter the ground estimate.
  */
+import { quantile } from '../math/quantile';
 import type { AnalysisParams, Contacts, FootContacts, Interval } from './types';
 
 /** Leave contact only above this multiple of the enter thresholds (hysteresis). */
@@ -195,10 +196,7 @@ export function floorVelocity(
     vx.push((footPositions[ib] - footPositions[ia]) / ((b - a) * frameTime));
     vz.push((footPositions[ib + 2] - footPositions[ia + 2]) / ((b - a) * frameTime));
   }
-  return Float64Array.of(
-    percentile(Float64Array.from(vx), 0.5),
-    percentile(Float64Array.from(vz), 0.5),
-  );
+  return Float64Array.of(quantile(vx, 0.5), quantile(vz, 0.5));
 }
 
 /**
@@ -218,7 +216,7 @@ export function restLevels(
   for (let k = 0; k < POINTS; k++) {
     for (let f = first; f < frameCount; f++)
       heights[f - first] = footPositions[(f * POINTS + k) * 3 + 1];
-    levels[k] = percentile(heights, GROUND_PERCENTILE);
+    levels[k] = quantile(heights, GROUND_PERCENTILE);
   }
   for (let k = 0; k < 2; k++) {
     const lowest = Math.min(levels[k], levels[k + 2]);
@@ -226,16 +224,6 @@ export function restLevels(
     if (levels[k + 2] - lowest > tolerance) levels[k + 2] = lowest;
   }
   return levels;
-}
-
-/** The q-quantile (0..1) of values, by sorting a copy (input unchanged). */
-export function percentile(values: Float64Array, q: number): number {
-  if (values.length === 0) return 0;
-  const sorted = Float64Array.from(values).sort();
-  const pos = Math.min(Math.max(q, 0), 1) * (sorted.length - 1);
-  const lo = Math.floor(pos);
-  const hi = Math.min(lo + 1, sorted.length - 1);
-  return sorted[lo] + (sorted[hi] - sorted[lo]) * (pos - lo);
 }
 
 /** Raw contacts of one foot point under the two thresholds with hysteresis. */

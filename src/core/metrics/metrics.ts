@@ -4,6 +4,7 @@
  * it computes FK only for the motion root and the foot chains, and works in flat loops.
  */
 import type { FootContacts, Interval } from '../gait/types';
+import { quantile } from '../math/quantile';
 import { angleBetween } from '../math/quat';
 import { ancestorClosure, jointChainPositions } from '../motion/fk';
 import { poseFromMotion } from '../motion/pose';
@@ -45,8 +46,7 @@ const S_ROOT = 0,
   S_SLIDE_L = 7,
   S_SLIDE_R = 8,
   S_BOTH = 9,
-  S_SELECT = 10,
-  S_PREFIX = 11;
+  S_PREFIX = 10;
 // i32 slots
 const I_MAP = 0,
   I_CONTACT = 1,
@@ -409,52 +409,6 @@ function intervalIndex(out: Int32Array, intervals: readonly Interval[]): Int32Ar
     for (let f = Math.max(0, a); f < Math.min(b, out.length); f++) out[f] = k;
   }
   return out;
-}
-
-/**
- * The q-quantile of values with linear interpolation between order statistics — the same
- * number as gait's `percentile` (sort a copy, interpolate at q·(n−1)), by quickselect on a
- * scratch copy instead of a full sort. Input unchanged; 0 for no values.
- */
-export function quantile(values: Float64Array, q: number): number {
-  const n = values.length;
-  if (n === 0) return 0;
-  const a = scratchF64(S_SELECT, n);
-  a.set(values);
-  const pos = Math.min(Math.max(q, 0), 1) * (n - 1);
-  const lo = Math.floor(pos);
-  const vlo = select(a, lo);
-  if (lo + 1 >= n || pos === lo) return vlo;
-  // After select, a[lo+1 …] holds the values ≥ a[lo]: the next order statistic is their min.
-  let vhi = Infinity;
-  for (let i = lo + 1; i < n; i++) if (a[i] < vhi) vhi = a[i];
-  return vlo + (vhi - vlo) * (pos - lo);
-}
-
-/** Hoare quickselect: reorders a so a[k] is the k-th smallest, smaller before, larger after. */
-function select(a: Float64Array, k: number): number {
-  let left = 0,
-    right = a.length - 1;
-  while (right > left) {
-    const pivot = a[(left + right) >> 1];
-    let i = left,
-      j = right;
-    while (i <= j) {
-      while (a[i] < pivot) i++;
-      while (a[j] > pivot) j--;
-      if (i <= j) {
-        const t = a[i];
-        a[i] = a[j];
-        a[j] = t;
-        i++;
-        j--;
-      }
-    }
-    if (k <= j) right = j;
-    else if (k >= i) left = i;
-    else break;
-  }
-  return a[k];
 }
 
 /**

@@ -4,7 +4,6 @@ import {
   dropShort,
   fillGaps,
   inIntervals,
-  percentile,
   unionIntervals,
 } from '../../../../src/core/gait/contacts';
 import { DEFAULT_ANALYSIS_PARAMS, type Interval } from '../../../../src/core/gait/types';
@@ -158,14 +157,6 @@ describe('interval helpers', () => {
     ]);
     expect(inIntervals([[2, 4]], 4)).toBe(false);
     expect(inIntervals([[2, 4]], 2)).toBe(true);
-  });
-
-  it('takes percentiles without reordering the input', () => {
-    const v = Float64Array.from([5, 1, 4, 2, 3]);
-    expect(percentile(v, 0)).toBe(1);
-    expect(percentile(v, 0.5)).toBe(3);
-    expect(percentile(v, 1)).toBe(5);
-    expect(Array.from(v)).toEqual([5, 1, 4, 2, 3]);
   });
 });
 

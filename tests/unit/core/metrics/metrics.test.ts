@@ -5,10 +5,7 @@ import {
   cycleAveragedPath,
   distancesToPolyline,
   poseDeltaPerFrame,
-  quantile,
 } from '../../../../src/core/metrics/metrics';
-import { percentile } from '../../../../src/core/gait/contacts';
-import fc from 'fast-check';
 import { fromAxisAngle } from '../../../../src/core/math/quat';
 import type { Analysis } from '../../../../src/core/analysis/types';
 import type { Contacts, Cycle, Interval } from '../../../../src/core/gait/types';
@@ -565,23 +562,5 @@ describe('computeMetrics: reach, bones, purity, errors', () => {
     expect(m.skate.left.frames).toBe(0);
     expect(m.skate.meanCm).toBe(0);
     expect(m.travelCm).toBeCloseTo(4 * CM, 9);
-  });
-});
-
-describe('quantile', () => {
-  it("equals gait's sort-based percentile, duplicates included, and leaves its input alone", () => {
-    fc.assert(
-      fc.property(
-        fc.array(fc.integer({ min: 0, max: 20 }), { minLength: 0, maxLength: 60 }),
-        fc.double({ min: 0, max: 1, noNaN: true }),
-        (ints, q) => {
-          const v = Float64Array.from(ints, (i) => i * 0.37);
-          const copy = v.slice();
-          expect(quantile(v, q)).toBe(percentile(v, q));
-          expect(v).toEqual(copy);
-        },
-      ),
-      { numRuns: 300, seed: 7 },
-    );
   });
 });
