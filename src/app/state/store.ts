@@ -63,6 +63,8 @@ export type EditorStore = Mutate<StoreApi<EditorState>, [['zustand/subscribeWith
 
 /** Undo depth kept (older steps are dropped). */
 export const HISTORY_LIMIT = 200;
+/** A main edit slower than this (ms) defers the compare method's edit until the drag ends. */
+const COMPARE_DEFER_MS = 16;
 /** Edit results kept for instant undo/redo. */
 const RESULT_CACHE = 8;
 
@@ -146,6 +148,7 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
   let loadSeq = 0;
   let loadsInFlight = 0;
   let playClock = 0;
+  let compareDeferred = false;
   const results = new Map<string, EditResult>();
   let idleWaiters: (() => void)[] = [];
 
@@ -224,10 +227,18 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
           }
           const main = await editFor(clip.id, doc, doc.method);
           const compareMethod = prefs.compare;
-          const compare =
-            compareMethod !== null && compareMethod !== doc.method
-              ? await editFor(clip.id, doc, compareMethod)
-              : null;
+          // While dragging, a slow edit (> one frame) defers the second method to the drag's
+          // end so the dragged path keeps up; the ghost shows its last result meanwhile.
+          const deferCompare = get().session.drag !== null && main.ms > COMPARE_DEFER_MS;
+          let compare: { result: EditResult } | null = null;
+          if (compareMethod !== null && compareMethod !== doc.method) {
+            if (deferCompare) {
+              compareDeferred = true;
+              compare = session.compareResult === null ? null : { result: session.compareResult };
+            } else {
+              compare = await editFor(clip.id, doc, compareMethod);
+            }
+          }
           // A newer clip replaced this one while we computed: drop the result.
           if (get().session.clip !== clip) return;
           const s = get().session;
@@ -494,6 +505,10 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
           if (drag === null) return;
           if (documentsEqual(doc, drag.startDoc)) {
             set({ doc: drag.startDoc, session: { ...session, drag: null } });
+            if (compareDeferred) {
+              compareDeferred = false;
+              requestRecompute();
+            }
             return;
           }
           const past = [...history.past, drag.startDoc];
@@ -502,6 +517,10 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
             history: { past, future: [] },
             session: { ...session, drag: null, dragCount: session.dragCount + 1 },
           });
+          if (compareDeferred) {
+            compareDeferred = false;
+            requestRecompute();
+          }
         },
 
         cancelDrag: () => {
@@ -509,6 +528,7 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
           const drag = session.drag;
           if (drag === null) return;
           set({ doc: drag.startDoc, session: { ...session, drag: null } });
+          compareDeferred = false;
           requestRecompute();
         },
 

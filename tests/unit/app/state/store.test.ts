@@ -363,6 +363,44 @@ describe('editor store: drag and history', () => {
     expect(store.getState().session.compareResult).toBeNull();
   });
 
+  it('while dragging with slow edits, the compare method waits for the drag to end', async () => {
+    const core = fakeCore();
+    const methods: string[] = [];
+    const applyEdit = core.applyEdit;
+    core.applyEdit = (analysis, doc) => {
+      methods.push(doc.method);
+      return applyEdit(analysis, doc);
+    };
+    let t = 0;
+    const scheduler = manualScheduler();
+    const store = createEditorStore({
+      engine: createMainThreadEngine(core, () => (t += 20)), // every edit "takes" 20 ms
+      scheduler,
+      prefsStorage: null,
+      sample: () => ({ text: fakeClipText(100), id: 'fake-walk', name: 'Sample walk' }),
+    });
+    await store.getState().loadSample();
+    store.getState().setCompare('naive');
+    scheduler.flush();
+    await store.getState().idle();
+    const ghostBefore = store.getState().session.compareResult;
+    expect(ghostBefore!.report.method).toBe('naive');
+    methods.length = 0;
+    store.getState().beginDrag(1);
+    for (const z of [5, 10, 15]) {
+      store.getState().dragTo(40, z);
+      scheduler.flush();
+      await store.getState().idle();
+    }
+    expect(methods).toEqual(['footpath', 'footpath', 'footpath']);
+    expect(store.getState().session.compareResult).toBe(ghostBefore);
+    store.getState().endDrag();
+    scheduler.flush();
+    await store.getState().idle();
+    expect(methods).toEqual(['footpath', 'footpath', 'footpath', 'naive']);
+    expect(store.getState().session.compareResult!.rootPath[1]).toBe(15);
+  });
+
   it('newDocument drops the edit and revert returns to the baseline, both undoable', async () => {
     const { store, settle } = setup();
     const shared = withMove(defaultDocument(SAMPLE), 2, 5, -5);
