@@ -9,6 +9,7 @@ import { jointChainPositions } from '../../../../src/core/motion/fk';
 import { yawOf } from '../../../../src/core/math/quat';
 import type { Analysis } from '../../../../src/core/analysis/types';
 import type { Method } from '../../../../src/core/doc/types';
+import { analyzeMotion } from '../../../../src/core/analysis/analyze';
 import { editDoc, sample, translateAll, travelDirection } from './fixtures';
 
 const METHODS: Method[] = ['footpath', 'paper', 'naive'];
@@ -379,4 +380,32 @@ describe('applyEdit — methods, report and edge cases', () => {
     );
     expect(paper.report.framesOut).toBe(paper.report.framesIn);
   });
+});
+
+describe('applyEdit — tiny clips', () => {
+  const { analysis } = sample();
+  const m = analysis.motion;
+
+  it.each([0, 1, 2, 5])(
+    '%i frames: every method returns a finite clip of the right length',
+    (F) => {
+      const motion = { ...m, frameCount: F, data: m.data.slice(0, F * m.skeleton.channelCount) };
+      const a = analyzeMotion(motion);
+      for (const method of METHODS) {
+        const moves = F > 0 ? [{ index: 0, dx: 1, dz: 2 }] : [];
+        const res = applyEdit(a, editDoc(a, method, moves));
+        expect(res.motion.frameCount).toBe(res.report.framesOut);
+        expect(res.report.framesIn).toBe(F);
+        if (F <= 1) expect(res.report.framesOut).toBe(F);
+        for (const v of res.motion.data) expect(Number.isFinite(v)).toBe(true);
+        for (const v of res.rootPath) expect(Number.isFinite(v)).toBe(true);
+        if (F === 1) {
+          // one frame, one handle: the move translates the root
+          const src = rootWorld(a, motion);
+          expect(res.rootPath[0]).toBeCloseTo(src.pos[0] + 1, 9);
+          expect(res.rootPath[1]).toBeCloseTo(src.pos[2] + 2, 9);
+        }
+      }
+    },
+  );
 });
