@@ -144,6 +144,41 @@ export function rotateVec3<T extends NumArray>(
 }
 
 /**
+ * Point out = p + q·v·q⁻¹ (q unit): v given in the frame with rotation q and origin p — a
+ * child's world position from its parent's world transform and its local offset (eq. 1).
+ * Reads all inputs before writing, so out may alias p or v.
+ */
+export function transformPoint<T extends NumArray>(
+  out: T,
+  o: number,
+  q: NumArray,
+  qo: number,
+  p: NumArray,
+  po: number,
+  v: NumArray,
+  vo: number,
+): T {
+  const qx = q[qo],
+    qy = q[qo + 1],
+    qz = q[qo + 2],
+    qw = q[qo + 3];
+  const vx = v[vo],
+    vy = v[vo + 1],
+    vz = v[vo + 2];
+  const px = p[po],
+    py = p[po + 1],
+    pz = p[po + 2];
+  // t = 2·(q.xyz × v); q·v·q⁻¹ = v + w·t + q.xyz × t
+  const tx = 2 * (qy * vz - qz * vy);
+  const ty = 2 * (qz * vx - qx * vz);
+  const tz = 2 * (qx * vy - qy * vx);
+  out[o] = px + vx + qw * tx + (qy * tz - qz * ty);
+  out[o + 1] = py + vy + qw * ty + (qz * tx - qx * tz);
+  out[o + 2] = pz + vz + qw * tz + (qx * ty - qy * tx);
+  return out;
+}
+
+/**
  * Spherical interpolation from a (t = 0) to b (t = 1) along the shortest arc (b is negated
  * when a·b < 0). Inputs unit. Own code rather than gl-matrix `quat.slerp`, whose linear
  * fallback below 1 − cos Ω = 1e-6 is not renormalised (errors ~1e-7); here the fallback is

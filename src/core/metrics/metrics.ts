@@ -5,7 +5,7 @@
  */
 import type { FootContacts, Interval } from '../gait/types';
 import { quantile } from '../math/quantile';
-import { angleBetween } from '../math/quat';
+import { angleBetween, transformPoint } from '../math/quat';
 import { ancestorClosure, jointChainPositions } from '../motion/fk';
 import { poseFromMotion } from '../motion/pose';
 import type { Pose, Skeleton } from '../motion/types';
@@ -309,7 +309,8 @@ function feetAndRoot(
         footPositions[o + 4] = gpos[t + 1];
         footPositions[o + 5] = gpos[t + 2];
       } else if (site) {
-        siteInto(footPositions, o + 3, grot, gpos, f * N + siteOwner, site.offset);
+        const g = f * N + siteOwner;
+        transformPoint(footPositions, o + 3, grot, g * 4, gpos, g * 3, site.offset, 0);
       } else {
         footPositions[o + 3] = gpos[a];
         footPositions[o + 4] = gpos[a + 1];
@@ -337,27 +338,6 @@ function feetAndRoot(
     }
   }
   return worst;
-}
-
-function siteInto(
-  out: Float64Array,
-  o: number,
-  grot: Float64Array,
-  gpos: Float64Array,
-  g: number,
-  v: readonly number[],
-): void {
-  const r = g * 4;
-  const px = grot[r],
-    py = grot[r + 1],
-    pz = grot[r + 2],
-    pw = grot[r + 3];
-  const tx = 2 * (py * v[2] - pz * v[1]);
-  const ty = 2 * (pz * v[0] - px * v[2]);
-  const tz = 2 * (px * v[1] - py * v[0]);
-  out[o] = gpos[g * 3] + v[0] + pw * tx + (py * tz - pz * ty);
-  out[o + 1] = gpos[g * 3 + 1] + v[1] + pw * ty + (pz * tx - px * tz);
-  out[o + 2] = gpos[g * 3 + 2] + v[2] + pw * tz + (px * ty - py * tx);
 }
 
 /** Zero-length OFFSETs are compared in units of 1 % of the leg length instead of 0. */

@@ -5,11 +5,16 @@
  * parents[j] < j, so one forward loop per frame (orangeduck `quat.py fk`). Hot loops are
  * inlined; scratch is module-level; nothing is allocated per frame.
  */
+import { transformPoint } from '../math/quat';
 import { MotionError, checkRange } from './errors';
 import { channelLayout, localFrame } from './pose';
 import type { Motion, NodeRef, Pose, Skeleton, WorldTransforms } from './types';
 
-/** Writes the world transform of joint j (slot gi) from its parent's (slot gp) and local (li). */
+/**
+ * Eq. (1) for one joint: world transform of slot gi from its parent's world slot gp and its
+ * local slot li — grot = grot[gp]·lrot, gpos = gpos[gp] + grot[gp]·lpos. Inlined rather than
+ * quat.multiply + quat.transformPoint: the calls measured 2× slower over a whole clip.
+ */
 function compose(
   grot: Float64Array,
   gpos: Float64Array,
@@ -84,6 +89,27 @@ function fkFrame(
   }
 }
 
+/**
+ * World transforms of the joints in `needed` only (ascending, closed under parents, from
+ * ancestorClosure) for one frame: local slots li0+j → global slots j.
+ */
+function fkSubset(
+  needed: Int32Array,
+  parents: Int32Array,
+  lrot: Float64Array,
+  lpos: Float64Array,
+  li0: number,
+  grot: Float64Array,
+  gpos: Float64Array,
+): void {
+  for (let n = 0; n < needed.length; n++) {
+    const j = needed[n];
+    const p = parents[j];
+    if (p < 0) setRoot(grot, gpos, j, lrot, lpos, li0 + j);
+    else compose(grot, gpos, j, p, lrot, lpos, li0 + j);
+  }
+}
+
 function checkPose(skeleton: Skeleton, pose: Pose, start: number, end: number): void {
   const J = skeleton.joints.length;
   if (pose.jointCount !== J) {
@@ -146,43 +172,10 @@ export function endSitePositions(
     for (let e = 0; e < E; e++) {
       const site = skeleton.endSites[e];
       const g = f * J + site.parent;
-      endSiteInto(
-        res,
-        (f * E + e) * 3,
-        grot,
-        gpos,
-        g,
-        site.offset[0],
-        site.offset[1],
-        site.offset[2],
-      );
+      transformPoint(res, (f * E + e) * 3, grot, g * 4, gpos, g * 3, site.offset, 0);
     }
   }
   return res;
-}
-
-/** out[o..o+2] = gpos[g] + grot[g]·(vx, vy, vz). */
-function endSiteInto(
-  out: Float64Array,
-  o: number,
-  grot: Float64Array,
-  gpos: Float64Array,
-  g: number,
-  vx: number,
-  vy: number,
-  vz: number,
-): void {
-  const r = g * 4;
-  const px = grot[r],
-    py = grot[r + 1],
-    pz = grot[r + 2],
-    pw = grot[r + 3];
-  const tx = 2 * (py * vz - pz * vy);
-  const ty = 2 * (pz * vx - px * vz);
-  const tz = 2 * (px * vy - py * vx);
-  out[o] = gpos[g * 3] + vx + pw * tx + (py * tz - pz * ty);
-  out[o + 1] = gpos[g * 3 + 1] + vy + pw * ty + (pz * tx - px * tz);
-  out[o + 2] = gpos[g * 3 + 2] + vz + pw * tz + (px * ty - py * tx);
 }
 
 // One-frame scratch, grown on demand (never returned). Read into locals before hot loops.
@@ -241,16 +234,8 @@ export function worldPositions(motion: Motion, start: number, end: number): Floa
         out[o + 2] = sGpos[i * 3 + 2];
       } else {
         const site = skeleton.endSites[i];
-        endSiteInto(
-          out,
-          o,
-          sGrot,
-          sGpos,
-          site.parent,
-          site.offset[0],
-          site.offset[1],
-          site.offset[2],
-        );
+        const g = site.parent;
+        transformPoint(out, o, sGrot, g * 4, sGpos, g * 3, site.offset, 0);
       }
     }
   }
@@ -311,13 +296,7 @@ export function jointChainPositions(
   const { grot: sGrot, gpos: sGpos } = ensureScratch(J);
   const { lrot, lpos } = pose;
   for (let f = 0; f < F; f++) {
-    const li0 = (start + f) * J;
-    for (let n = 0; n < needed.length; n++) {
-      const j = needed[n];
-      const p = parents[j];
-      if (p < 0) setRoot(sGrot, sGpos, j, lrot, lpos, li0 + j);
-      else compose(sGrot, sGpos, j, p, lrot, lpos, li0 + j);
-    }
+    fkSubset(needed, parents, lrot, lpos, (start + f) * J, sGrot, sGpos);
     for (let n = 0; n < N; n++) {
       const j = joints[n];
       const o = (f * N + n) * 3;
@@ -375,19 +354,13 @@ export function nodePositions(
   const { grot: sGrot, gpos: sGpos } = ensureScratch(J);
   const { lrot, lpos } = pose;
   for (let f = 0; f < F; f++) {
-    const li0 = (start + f) * J;
-    for (let m = 0; m < needed.length; m++) {
-      const j = needed[m];
-      const p = parents[j];
-      if (p < 0) setRoot(sGrot, sGpos, j, lrot, lpos, li0 + j);
-      else compose(sGrot, sGpos, j, p, lrot, lpos, li0 + j);
-    }
+    fkSubset(needed, parents, lrot, lpos, (start + f) * J, sGrot, sGpos);
     for (let n = 0; n < N; n++) {
       const o = (f * N + n) * 3;
       const j = owner[n];
       if (isEnd[n] === 1) {
         const site = skeleton.endSites[nodes[n].index];
-        endSiteInto(res, o, sGrot, sGpos, j, site.offset[0], site.offset[1], site.offset[2]);
+        transformPoint(res, o, sGrot, j * 4, sGpos, j * 3, site.offset, 0);
       } else {
         res[o] = sGpos[j * 3];
         res[o + 1] = sGpos[j * 3 + 1];

@@ -14,6 +14,7 @@ import {
   rotateVec3,
   slerp,
   toMat3,
+  transformPoint,
   yawOf,
 } from '../../../../src/core/math/quat';
 
@@ -42,6 +43,25 @@ describe('quat', () => {
       expect(buf[11]).toBeCloseTo(ref.w, 14);
       multiply(buf, 0, buf, 0, buf, 4); // out aliases a
       for (let c = 0; c < 4; c++) expect(buf[c]).toBeCloseTo(buf[8 + c], 15);
+    }
+  });
+
+  it('transformPoint is p + q·v like three.js applyQuaternion then add, and may alias p or v', () => {
+    for (let n = 1; n < 20; n++) {
+      const q = randomUnit(n);
+      const p = [0.5 * n, -1, 3];
+      const ref = new Vector3(1.5, -2, 0.25).applyQuaternion(tq(q)).add(new Vector3(...p));
+      const buf = new Float64Array([9, 1.5, -2, 0.25, ...p]); // v at 1, p at 4
+      transformPoint(buf, 1, q, 0, buf, 4, buf, 1); // out aliases v
+      expect(buf[1]).toBeCloseTo(ref.x, 13);
+      expect(buf[2]).toBeCloseTo(ref.y, 13);
+      expect(buf[3]).toBeCloseTo(ref.z, 13);
+      expect(buf[0]).toBe(9);
+      const buf2 = new Float64Array([...p, 1.5, -2, 0.25]); // p at 0, v at 3
+      transformPoint(buf2, 0, q, 0, buf2, 0, buf2, 3); // out aliases p
+      expect(buf2[0]).toBeCloseTo(ref.x, 13);
+      expect(buf2[1]).toBeCloseTo(ref.y, 13);
+      expect(buf2[2]).toBeCloseTo(ref.z, 13);
     }
   });
 
