@@ -30,20 +30,13 @@
  * ≤ turnLimitDeg (paper: 60°), otherwise special.
  */
 import type { AnalysisParams, Cycle, GaitEvent, HalfCycle } from './types';
+import { angleDifference } from '../math/angle';
 import { eventFrames } from './events';
 
 /** Longest span accepted as one motion cycle, seconds. */
 export const MAX_CYCLE_S = 4;
 
 const RAD2DEG = 180 / Math.PI;
-
-/** Signed smallest angle a − b in radians, in (−π, π]. */
-export function angleDifference(a: number, b: number): number {
-  let d = (a - b) % (2 * Math.PI);
-  if (d > Math.PI) d -= 2 * Math.PI;
-  else if (d <= -Math.PI) d += 2 * Math.PI;
-  return d;
-}
 
 function firstAfter(frames: readonly number[], after: number): number {
   for (const f of frames) if (f > after) return f;

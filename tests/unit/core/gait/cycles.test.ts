@@ -1,10 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import {
-  angleDifference,
-  cycleStepLength,
-  findCycles,
-  onGround,
-} from '../../../../src/core/gait/cycles';
+import { cycleStepLength, findCycles, onGround } from '../../../../src/core/gait/cycles';
 import { contactEvents, eventFrames } from '../../../../src/core/gait/events';
 import type { Contacts, Cycle, GaitEvent, Interval } from '../../../../src/core/gait/types';
 import { DEFAULT_ANALYSIS_PARAMS } from '../../../../src/core/gait/types';
@@ -222,11 +217,6 @@ describe('findCycles (paper §3.2)', () => {
     const root = straightRoot(140, (f) => (f < 35 ? 0 : Math.PI / 2));
     const loose = findCycles(events, root.rootXZ, root.heading, 1 / 60, { turnLimitDeg: 95 });
     expect(loose[0].general).toBe(true);
-  });
-
-  it('measures turns across ±180° (signed, left turn positive)', () => {
-    expect(angleDifference(Math.PI - 0.1, -Math.PI + 0.1)).toBeCloseTo(-0.2, 12);
-    expect(angleDifference(0.3, 0.1)).toBeCloseTo(0.2, 12);
   });
 
   it('finds nothing in a clip without events', () => {
