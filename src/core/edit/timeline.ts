@@ -108,6 +108,8 @@ export function pickSplices(
     list.some((s) => a.start < s.end + gap && s.start < a.end + gap);
   if (k > 0) {
     // Best set: fewest splices first, then lowest summed cost, with Σ cycles as close to k.
+    // The cheapest few dozen candidates bound the search on long clips (≤ 3 splices deep).
+    const pool = candidates.slice(0, SEARCH_POOL);
     let best: SpliceCandidate[] = [];
     let bestScore = Infinity;
     const search = (
@@ -122,8 +124,8 @@ export function pickSplices(
         best = chosen.slice();
       }
       if (cycles >= k || chosen.length >= 3) return;
-      for (let i = from; i < candidates.length; i++) {
-        const c = candidates[i];
+      for (let i = from; i < pool.length; i++) {
+        const c = pool[i];
         if (cycles + c.cycles > k || clash(c, chosen)) continue;
         chosen.push(c);
         search(i + 1, chosen, cycles + c.cycles, cost + c.cost);
@@ -174,6 +176,9 @@ export function spliceCycles(splices: readonly Splice[]): { deleted: number; ins
   }
   return { deleted, inserted };
 }
+
+/** Candidates (cheapest first) the deletion search looks at. */
+export const SEARCH_POOL = 40;
 
 // Grow-only scratch for one segment's virtual sequence.
 let _vf = new Int32Array(1024);
