@@ -38,9 +38,46 @@ export const MAX_CYCLE_S = 4;
 
 const RAD2DEG = 180 / Math.PI;
 
+/** Index of the first of the ascending `frames` that is > after (frames.length if none). */
+function upperBound(frames: ArrayLike<number>, after: number): number {
+  let lo = 0,
+    hi = frames.length;
+  while (lo < hi) {
+    const mid = (lo + hi) >> 1;
+    if (frames[mid] > after) hi = mid;
+    else lo = mid + 1;
+  }
+  return lo;
+}
+
+/** First of the ascending `frames` after `after`, -1 if none (binary search: a long clip has thousands). */
 function firstAfter(frames: readonly number[], after: number): number {
-  for (const f of frames) if (f > after) return f;
-  return -1;
+  const i = upperBound(frames, after);
+  return i < frames.length ? frames[i] : -1;
+}
+
+/** One side's events in list order (ascending frames): frames and 1 for touch-down, 0 lift-off. */
+interface SideEvents {
+  readonly frames: number[];
+  readonly landing: number[];
+}
+
+function sideEvents(events: readonly GaitEvent[], side: GaitEvent['side']): SideEvents {
+  const frames: number[] = [];
+  const landing: number[] = [];
+  for (const e of events) {
+    if (e.side !== side) continue;
+    frames.push(e.frame);
+    landing.push(e.kind === 'touchDown' ? 1 : 0);
+  }
+  return { frames, landing };
+}
+
+/** onGround over a prepared side: the last event at or before frame, else the first event. */
+function onGroundAt(side: SideEvents, frame: number): boolean {
+  const i = upperBound(side.frames, frame);
+  if (i > 0) return side.landing[i - 1] === 1;
+  return i < side.frames.length && side.landing[0] === 0;
 }
 
 /**
@@ -60,6 +97,8 @@ export function findCycles(
   const leftLand = eventFrames(events, 'left', 'touchDown');
   const rightLift = eventFrames(events, 'right', 'liftOff');
   const rightLand = eventFrames(events, 'right', 'touchDown');
+  const leftSide = sideEvents(events, 'left');
+  const rightSide = sideEvents(events, 'right');
   const maxFrames = MAX_CYCLE_S / frameTime;
   const cycles: Cycle[] = [];
   let earliest = -1;
@@ -76,7 +115,7 @@ export function findCycles(
     if (d - a > maxFrames) continue;
     const midLeft = Math.floor((a + b) / 2);
     const midRight = Math.floor((c + d) / 2);
-    if (!onGround(events, 'right', midLeft) || !onGround(events, 'left', midRight)) continue; // a jump
+    if (!onGroundAt(rightSide, midLeft) || !onGroundAt(leftSide, midRight)) continue; // a jump
     const left = halfCycle('left', a, b, heading, rootXZ);
     const right = halfCycle('right', c, d, heading, rootXZ);
     const turnDeg =
@@ -103,13 +142,7 @@ export function onGround(
   side: GaitEvent['side'],
   frame: number,
 ): boolean {
-  let last: GaitEvent | null = null;
-  for (const e of events) {
-    if (e.side !== side) continue;
-    if (e.frame > frame) return last ? last.kind === 'touchDown' : e.kind === 'liftOff';
-    last = e;
-  }
-  return last !== null && last.kind === 'touchDown';
+  return onGroundAt(sideEvents(events, side), frame);
 }
 
 function halfCycle(

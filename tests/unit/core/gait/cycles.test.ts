@@ -164,6 +164,52 @@ describe('findCycles (paper §3.2)', () => {
     expect(onGround(events, 'right', 45)).toBe(false);
   });
 
+  it('answers onGround as a scan of the events would, before, on and after every event', () => {
+    const events = contactEvents(
+      contactsOf(
+        [
+          [5, 12],
+          [30, 50],
+          [70, 80],
+        ],
+        [
+          [0, 20],
+          [40, 60],
+        ],
+      ),
+      90,
+    );
+    for (const side of ['left', 'right'] as const) {
+      const own = events.filter((e) => e.side === side);
+      for (let f = -1; f <= 91; f++) {
+        const before = own.filter((e) => e.frame <= f);
+        const expected =
+          before.length > 0
+            ? before[before.length - 1].kind === 'touchDown'
+            : own.length > 0 && own[0].kind === 'liftOff';
+        expect(onGround(events, side, f)).toBe(expected);
+      }
+    }
+  });
+
+  it('finds every cycle of a long walk (thousands of events) in one pass', () => {
+    const strides = 3000;
+    const P = 60;
+    const F = strides * P;
+    const left: Interval[] = [];
+    const right: Interval[] = [];
+    for (let s = 0; s < strides; s++) {
+      left.push([s * P, s * P + 36]);
+      right.push([s * P + 30, Math.min(F, s * P + 66)]);
+    }
+    const cycles = cyclesOf(left, right, F);
+    expect(cycles.length).toBe(strides - 1);
+    cycles.forEach((c, i) => {
+      expect(c.start).toBe(i * P + 36); // left lift-off
+      expect(c.end).toBe((i + 1) * P + 30); // right touch-down
+    });
+  });
+
   it('does not count a left hop inside the right swing', () => {
     // L off 20, L on 40, R off 50, L off 60 and on 70 (hop) while R is up, R on 90
     const cycles = cyclesOf(
