@@ -157,6 +157,7 @@ describe('findFeet on hand-made skeletons', () => {
     });
     const r = findFeet(sk);
     expect(r.reason).toBeNull();
+    expect(r.feet).not.toBeNull();
     if (r.feet === null) return;
     for (const [s, side] of (['left', 'right'] as const).entries()) {
       const f = r.feet[side];
@@ -340,6 +341,7 @@ describe.skipIf(!HAVE_MOCAP)('skeleton understanding on every shared clip', () =
       return;
     }
     expect(r.reason).toBeNull();
+    expect(r.feet).not.toBeNull();
     if (r.feet === null) return;
     for (const side of ['left', 'right'] as const) {
       const f = r.feet[side];
