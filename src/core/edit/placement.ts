@@ -6,7 +6,11 @@
  * Rot(a)(x, z) = (x cos a + z sin a, −x sin a + z cos a) is the yaw by a about +Y (it turns +Z
  * towards +X, like quat.fromYaw).
  */
+import { angleDifference } from '../math/angle';
 import type { NumArray } from '../math/quat';
+
+/** Smallest signed difference a − b of two angles, in (−π, π] (math/angle). */
+export const angleDiff = angleDifference;
 
 /** out = a ∘ b (apply b, then a). Inputs are read before writing, so out may alias. */
 export function composeRigid(
@@ -109,12 +113,4 @@ export function placeDelta(
   out[o] = px + (ncx - cx) + ((c - 1) * rx + s * rz);
   out[o + 1] = pz + (ncz - cz) + (-s * rx + (c - 1) * rz);
   return out;
-}
-
-/** Smallest signed difference a − b of two angles, in (−π, π]. */
-export function angleDiff(a: number, b: number): number {
-  let d = (a - b) % (2 * Math.PI);
-  if (d > Math.PI) d -= 2 * Math.PI;
-  else if (d <= -Math.PI) d += 2 * Math.PI;
-  return d;
 }
