@@ -5,6 +5,7 @@
  * bump, so every contact boundary is known to the frame.
  */
 import type { Interval } from '../../../../src/core/gait/types';
+import { rng } from '../math/rng';
 
 export interface SyntheticGait {
   readonly footPositions: Float64Array; // F×4×3, i = (f*4 + k)*3
@@ -41,18 +42,6 @@ const ANKLE_HEIGHT = 0.08; // × leg length, ankle joint above the floor when pl
 const TOE_FORWARD = 0.15; // × leg length
 const TOE_HEIGHT = 0.02;
 const SWING_HEIGHT = 0.18;
-
-/** A deterministic pseudo-random generator (mulberry32). */
-export function rng(seed: number): () => number {
-  let a = seed >>> 0;
-  return () => {
-    a = (a + 0x6d2b79f5) >>> 0;
-    let t = a;
-    t = Math.imul(t ^ (t >>> 15), t | 1);
-    t ^= t + Math.imul(t ^ (t >>> 7), t | 61);
-    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
-  };
-}
 
 /**
  * Builds the gait. Left foot phase 0 = its lift-off; the right foot runs half a period later.
