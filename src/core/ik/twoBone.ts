@@ -18,13 +18,9 @@ import {
   normalize,
   rotateVec3,
 } from '../math/quat';
+import { len3 } from '../math/vec';
 import type { FootJoints } from '../gait/types';
 import type { Pose, Skeleton } from '../motion/types';
-
-/** √(x² + y² + z²) — Math.hypot is several times slower in V8. */
-function len3(x: number, y: number, z: number): number {
-  return Math.sqrt(x * x + y * y + z * z);
-}
 
 export type IkErrorKind = 'invalidChain' | 'frameOutOfRange';
 

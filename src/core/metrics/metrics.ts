@@ -6,20 +6,11 @@
 import type { FootContacts, Interval } from '../gait/types';
 import { quantile } from '../math/quantile';
 import { angleBetween, transformPoint } from '../math/quat';
+import { len2, len3 } from '../math/vec';
 import { ancestorClosure, jointChainPositions } from '../motion/fk';
 import { poseFromMotion } from '../motion/pose';
 import type { Pose, Skeleton } from '../motion/types';
 import type { CycleSpeed, FootSkate, MetricsInput, MotionMetrics } from './types';
-
-/** √(x² + z²) — Math.hypot is several times slower in V8 and these run per frame. */
-function len2(x: number, z: number): number {
-  return Math.sqrt(x * x + z * z);
-}
-
-/** √(x² + y² + z²). */
-function len3(x: number, y: number, z: number): number {
-  return Math.sqrt(x * x + y * y + z * z);
-}
 
 // Grow-only scratch buffers (never returned): computeMetrics runs on every recompute, and a
 // fresh F×N×7 FK buffer per call was most of its garbage.
