@@ -41,7 +41,9 @@ const store = createEditorStore({ engine: createBrowserEngine() });
 const actions = (): EditorState => store.getState();
 
 // ---- view ----
-const viewer = new Viewer($('.viewport'));
+// `?aa=1` / `?aa=0` forces antialiasing (e.g. for screenshots on a software renderer).
+const aa = new URLSearchParams(location.search).get('aa');
+const viewer = new Viewer($('.viewport'), aa === null ? {} : { antialias: aa === '1' });
 const messages = new MessageArea(() => actions().clearStatus());
 const progress = new ProgressBar();
 const metrics = new MetricsPanel($('.metrics'));
@@ -125,6 +127,7 @@ function sync(s: EditorState): void {
     seen.doc = doc;
     seen.hover = session.hover;
     seen.drag = session.drag;
+    viewer.setInteractive(session.drag !== null);
   }
   if (session.playhead !== seen.playhead) {
     viewer.setFrame(session.playhead);
@@ -163,7 +166,10 @@ viewer.onBeforeRender(() => sync(actions()));
 store.subscribe(() => viewer.invalidate());
 store.subscribe(
   (s) => s.session.result,
-  () => latency.resultArrived(actions().session.timing.editMs),
+  () => {
+    const t = actions().session.timing;
+    latency.resultArrived(t.editMs, t.recomputeMs);
+  },
 );
 
 // ---- playback: a loop only while playing ----

@@ -5,6 +5,7 @@
  * Run: npm run bench:browser
  */
 import { test } from '@playwright/test';
+import os from 'node:os';
 import path from 'node:path';
 import { MOCAP, handleAt, hasMocap, openEditor, settle, state } from './helpers';
 
@@ -70,6 +71,10 @@ test('drag a handle on cmu_01_01: recompute and move→frame latency', async ({ 
       median: round(quantile(perf.recomputes, 0.5)),
       p95: round(quantile(perf.recomputes, 0.95)),
     },
+    requestToResultMs: {
+      median: round(quantile(perf.requestToResult, 0.5)),
+      p95: round(quantile(perf.requestToResult, 0.95)),
+    },
     moveToFrameMs: {
       samples: perf.latencies.length,
       median: round(quantile(perf.latencies, 0.5)),
@@ -82,6 +87,8 @@ test('drag a handle on cmu_01_01: recompute and move→frame latency', async ({ 
       maxMs: round(Math.max(0, ...longTasks)),
     },
     framesOut: end.result?.framesOut ?? null,
+    renderedFrames: end.renderCount - loaded.renderCount,
+    loadAverage: os.loadavg().map((x) => Math.round(x * 100) / 100),
     dragCount: end.dragCount,
   };
   console.log(`BENCH drag ${JSON.stringify(report, null, 1)}`);

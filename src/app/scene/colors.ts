@@ -4,8 +4,8 @@
  */
 export const COLORS = {
   background: 0x1d2026,
-  gridMajor: 0x5a616e,
-  gridMinor: 0x3a3f4a,
+  gridMajor: 0x6a7280,
+  gridMinor: 0x4a505c,
   /** Unlit bone colour: the e2e test counts pixels of exactly this colour. */
   bone: 0xe8d5b7,
   joint: 0xf4f1ea,

@@ -41,6 +41,77 @@ function placement(ax: number, az: number, tx: number, tz: number): FootprintPla
   return { x: ax + dx * 0.4, z: az + dz * 0.4, yaw: Math.atan2(dx, dz), length: len * 1.5 };
 }
 
+/**
+ * True when WebGL runs on a CPU rasteriser (SwiftShader, llvmpipe): there, 4× MSAA doubles
+ * the cost of a frame (~55 → ~28 ms at 800×600 measured in headless Chromium), so the
+ * editor drops it to stay responsive while dragging.
+ */
+function softwareRenderer(): boolean {
+  try {
+    const gl = document.createElement('canvas').getContext('webgl2');
+    if (!gl) return false;
+    const info = gl.getExtension('WEBGL_debug_renderer_info');
+    const name = String(gl.getParameter(info ? info.UNMASKED_RENDERER_WEBGL : gl.RENDERER));
+    gl.getExtension('WEBGL_lose_context')?.loseContext();
+    return /swiftshader|llvmpipe|softpipe|software/i.test(name);
+  } catch {
+    return false;
+  }
+}
+
+/**
+ * A ground grid of `divisions`×`divisions` cells centred on the origin, drawn as thin flat
+ * quads rather than GL lines: 1-px lines near the camera went missing in SwiftShader, and
+ * quads also keep a visible width on high-DPI screens. Every 5th line is brighter.
+ */
+function groundGrid(divisions: number, cell: number): THREE.Mesh {
+  const half = (divisions * cell) / 2;
+  const lines = divisions + 1;
+  const quads = lines * 2;
+  const position = new Float32Array(quads * 4 * 3); // quads × 4 corners × xyz
+  const color = new Float32Array(position.length);
+  const index = new Uint32Array(quads * 6);
+  const major = new THREE.Color(COLORS.gridMajor);
+  const minor = new THREE.Color(COLORS.gridMinor);
+  let q = 0;
+  for (let family = 0; family < 2; family++) {
+    for (let i = 0; i < lines; i++) {
+      const isMajor = (i - Math.floor(divisions / 2)) % 5 === 0;
+      const c = isMajor ? major : minor;
+      const w = cell * (isMajor ? 0.012 : 0.007);
+      const fixed = -half + i * cell;
+      const corners = [
+        [fixed - w, -half],
+        [fixed + w, -half],
+        [fixed + w, half],
+        [fixed - w, half],
+      ];
+      for (let k = 0; k < 4; k++) {
+        const o = (q * 4 + k) * 3;
+        const [u, v] = corners[k];
+        position[o] = family === 0 ? u : v;
+        position[o + 1] = 0;
+        position[o + 2] = family === 0 ? v : u;
+        color[o] = c.r;
+        color[o + 1] = c.g;
+        color[o + 2] = c.b;
+      }
+      index.set([q * 4, q * 4 + 1, q * 4 + 2, q * 4, q * 4 + 2, q * 4 + 3], q * 6);
+      q++;
+    }
+  }
+  const geometry = new THREE.BufferGeometry();
+  geometry.setAttribute('position', new THREE.BufferAttribute(position, 3));
+  geometry.setAttribute('color', new THREE.BufferAttribute(color, 3));
+  geometry.setIndex(new THREE.BufferAttribute(index, 1));
+  const grid = new THREE.Mesh(
+    geometry,
+    new THREE.MeshBasicMaterial({ vertexColors: true, side: THREE.DoubleSide }),
+  );
+  grid.name = 'grid';
+  return grid;
+}
+
 export class Viewer {
   readonly canvas: HTMLCanvasElement;
   readonly renderer: THREE.WebGLRenderer;
@@ -48,7 +119,7 @@ export class Viewer {
   readonly controls: OrbitControls;
   private readonly scene = new THREE.Scene();
   private readonly container: HTMLElement;
-  private grid: THREE.GridHelper | null = null;
+  private grid: THREE.Mesh | null = null;
   private readonly path = new PathView();
   private skeleton: SkeletonView | null = null;
   private ghost: SkeletonView | null = null;
@@ -64,16 +135,22 @@ export class Viewer {
   private frameRequested = false;
   private readonly afterRender: ((time: number) => void)[] = [];
   private readonly beforeRender: (() => void)[] = [];
+  private readonly software: boolean;
+  private readonly basePixelRatio: number;
+  private interactive = false;
   /** Frames rendered since start (tests and the benchmark read it). */
   renderCount = 0;
 
-  constructor(container: HTMLElement) {
+  /** antialias: force MSAA on or off; default on, except on a CPU rasteriser. */
+  constructor(container: HTMLElement, options: { antialias?: boolean } = {}) {
     this.container = container;
+    this.software = softwareRenderer();
     this.renderer = new THREE.WebGLRenderer({
-      antialias: true,
+      antialias: options.antialias ?? !this.software,
       powerPreference: 'high-performance',
     });
-    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
+    this.basePixelRatio = Math.min(window.devicePixelRatio || 1, 2);
+    this.renderer.setPixelRatio(this.basePixelRatio);
     this.renderer.setClearColor(COLORS.background);
     this.canvas = this.renderer.domElement;
     this.canvas.dataset.testid = 'viewport';
@@ -119,6 +196,17 @@ export class Viewer {
 
   onAfterRender(callback: (time: number) => void): void {
     this.afterRender.push(callback);
+  }
+
+  /**
+   * While a handle is dragged on a CPU rasteriser, draw at half resolution (a quarter of the
+   * pixels) so the frames keep up with the pointer; full resolution again on release.
+   */
+  setInteractive(on: boolean): void {
+    if (on === this.interactive || !this.software) return;
+    this.interactive = on;
+    this.renderer.setPixelRatio(on ? this.basePixelRatio * 0.5 : this.basePixelRatio);
+    this.resize();
   }
 
   private resize(): void {
@@ -222,13 +310,8 @@ export class Viewer {
     const cell = 100 / cmPerUnit; // one metre
     // Generous: edited paths usually reach past the original one.
     const span = Math.max(maxX - minX, maxZ - minZ) * 2 + this.legLength * 10;
-    const divisions = Math.min(400, Math.max(4, Math.ceil(span / cell)));
-    this.grid = new THREE.GridHelper(
-      divisions * cell,
-      divisions,
-      COLORS.gridMajor,
-      COLORS.gridMinor,
-    );
+    const divisions = Math.min(160, Math.max(4, Math.ceil(span / cell)));
+    this.grid = groundGrid(divisions, cell);
     this.grid.position.set(
       Math.round((minX + maxX) / 2 / cell) * cell,
       this.groundY - this.legLength * 0.002,
@@ -445,6 +528,32 @@ export class Viewer {
       { x: 0, y: 0 },
       new THREE.Vector3(p[index * 3], p[index * 3 + 1], p[index * 3 + 2]),
     );
+  }
+
+  /** Plain facts about the view for tests: grid placement and scale, camera. */
+  describe(): {
+    grid: number[] | null;
+    legLength: number;
+    groundY: number;
+    camera: number[];
+    target: number[];
+  } {
+    const g = this.grid;
+    return {
+      grid: g
+        ? [
+            g.position.x,
+            g.position.y,
+            g.position.z,
+            (g.geometry.boundingSphere ?? g.geometry.computeBoundingSphere(),
+            g.geometry.boundingSphere!.radius),
+          ]
+        : null,
+      legLength: this.legLength,
+      groundY: this.groundY,
+      camera: this.camera.position.toArray(),
+      target: this.controls.target.toArray(),
+    };
   }
 
   get ground(): number {

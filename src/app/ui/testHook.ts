@@ -15,6 +15,8 @@ export class LatencyProbe {
   private covered: number[] = [];
   readonly latencies: number[] = [];
   readonly recomputes: number[] = [];
+  /** Store-side request → result in the store (queueing + worker round trip + edit). */
+  readonly requestToResult: number[] = [];
 
   constructor(store: EditorStore, viewer: Viewer) {
     viewer.onAfterRender(() => {
@@ -31,8 +33,9 @@ export class LatencyProbe {
   }
 
   /** A new result is in the store; moves made before its edit started are in it. */
-  resultArrived(editMs: number): void {
+  resultArrived(editMs: number, requestToResultMs: number): void {
     if (this.pending.length === 0) return;
+    this.requestToResult.push(requestToResultMs);
     const cutoff = performance.now() - editMs;
     const keep: number[] = [];
     for (const t of this.pending) (t <= cutoff ? this.covered : keep).push(t);
@@ -45,6 +48,7 @@ export class LatencyProbe {
     this.covered = [];
     this.latencies.length = 0;
     this.recomputes.length = 0;
+    this.requestToResult.length = 0;
   }
 }
 
@@ -56,10 +60,11 @@ export interface EditorHook {
   countPixels(hex?: number, tolerance?: number): number;
   /** Page CSS px of a handle or a skeleton node (joints first, then End Sites). */
   project(kind: 'handle' | 'node', index: number): { x: number; y: number } | null;
-  perf(): { latencies: number[]; recomputes: number[] };
+  perf(): { latencies: number[]; recomputes: number[]; requestToResult: number[] };
   /** Camera position, and a reset of the view to the whole path. */
   camera(): [number, number, number];
   frameAll(): void;
+  debugScene(): ReturnType<Viewer['describe']>;
   resetPerf(): void;
   colors: typeof COLORS;
 }
@@ -119,10 +124,15 @@ export function installTestHook(store: EditorStore, viewer: Viewer, latency: Lat
       const rect = viewer.canvas.getBoundingClientRect();
       return { x: rect.left + p.x, y: rect.top + p.y };
     },
-    perf: () => ({ latencies: [...latency.latencies], recomputes: [...latency.recomputes] }),
+    perf: () => ({
+      latencies: [...latency.latencies],
+      recomputes: [...latency.recomputes],
+      requestToResult: [...latency.requestToResult],
+    }),
     resetPerf: () => latency.reset(),
     camera: () => viewer.camera.position.toArray() as [number, number, number],
     frameAll: () => viewer.frameAll(),
+    debugScene: () => viewer.describe(),
     colors: COLORS,
   };
   window.__editor = hook;
