@@ -571,6 +571,7 @@ const BLOCK = 16;
  * nearest segment gives a tight upper bound first; then only blocks of BLOCK segments (in
  * groups of BLOCK blocks) whose bounding box is nearer than that bound are scanned, so a
  * curve that loops back is handled and the cost stays near O(F·(M/BLOCK² + BLOCK)).
+ * @throws MetricsError `shapeMismatch` for a curve without points (M = 0).
  */
 export function distancesToPolyline(
   out: Float64Array,
@@ -579,6 +580,10 @@ export function distancesToPolyline(
 ): Float64Array {
   const F = xz.length >> 1;
   const M = curve.length >> 1;
+  if (M === 0) {
+    // No curve has no nearest point: a typed error rather than F distances of Infinity.
+    throw new MetricsError('shapeMismatch', -1, 'the curve has no points');
+  }
   if (M === 1) {
     for (let f = 0; f < F; f++) out[f] = len2(xz[f * 2] - curve[0], xz[f * 2 + 1] - curve[1]);
     return out;

@@ -424,6 +424,12 @@ describe('distancesToPolyline', () => {
     expect(d[0]).toBeCloseTo(1, 12);
     expect(d[1]).toBeCloseTo(2, 12);
   });
+
+  it('refuses an empty curve with a typed error (no Infinity distances)', () => {
+    expect(() =>
+      distancesToPolyline(new Float64Array(1), Float64Array.of(3, 4), new Float64Array(0)),
+    ).toThrow(MetricsError);
+  });
 });
 
 describe('poseDeltaPerFrame and poseMaxDeltaDeg', () => {
