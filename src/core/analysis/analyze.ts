@@ -19,6 +19,7 @@ import {
   type FootJoints,
   type GaitEvent,
 } from '../gait/types';
+import { headingOf } from '../math/angle';
 import { angleBetween } from '../math/quat';
 import { nodePositions } from '../motion/fk';
 import { poseFromMotion } from '../motion/pose';
@@ -118,7 +119,7 @@ export function analyzeMotion(
       // facing: up × (right hip − left hip), as a heading (sin h, cos h) = (x, z)
       const vx = world[base + 18] - world[base + 9];
       const vz = world[base + 20] - world[base + 11];
-      facing[f] = Math.atan2(vz, -vx);
+      facing[f] = headingOf(vz, -vx); // 0, not atan2(0, −0) = π, if the hips coincide
     }
   }
 

@@ -9,3 +9,11 @@ export function angleDifference(a: number, b: number): number {
   else if (d <= -Math.PI) d += TWO_PI;
   return d;
 }
+
+/**
+ * Heading of the ground direction (dx, dz): atan2(dx, dz), so +Z is 0 and +X is π/2 (paper
+ * §3.1: the slope of the path is the motion direction). 0 for the zero vector, never NaN.
+ */
+export function headingOf(dx: number, dz: number): number {
+  return dx === 0 && dz === 0 ? 0 : Math.atan2(dx, dz);
+}

@@ -20,6 +20,8 @@
  * U) is Newton inside the right piece, safeguarded by bisection: ~2 µs per query.
  */
 
+import { headingOf } from './angle';
+
 export type SplineErrorKind = 'noPoints' | 'badPoints' | 'badTension';
 
 export class SplineError extends Error {
@@ -211,7 +213,7 @@ export class CardinalSpline {
       dx = this.points[k * 2 + 2] - this.points[k * 2];
       dz = this.points[k * 2 + 3] - this.points[k * 2 + 1];
     }
-    return dx === 0 && dz === 0 ? 0 : Math.atan2(dx, dz);
+    return headingOf(dx, dz);
   }
 
   /** |p'(u)| of segment k. */

@@ -17,6 +17,7 @@
  *   (Cardinal, params.tension), and its segment lengths AB.
  */
 import type { AnalysisParams } from '../gait/types';
+import { headingOf } from '../math/angle';
 import { CardinalSpline } from '../math/spline';
 import { PathError } from './errors';
 import type { PathModel } from './types';
@@ -196,7 +197,7 @@ export function pathHeading(
     const dz = points[b * 2 + 1] - points[a * 2 + 1];
     const distance = Math.hypot(dx, dz);
     if (b > a && distance > 0 && distance >= minSpeed * (b - a) * frameTime) {
-      heading[f] = Math.atan2(dx, dz);
+      heading[f] = headingOf(dx, dz);
       travelling[f] = 1;
     }
   }

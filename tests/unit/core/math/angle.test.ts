@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { angleDifference } from '../../../../src/core/math/angle';
+import { angleDifference, headingOf } from '../../../../src/core/math/angle';
 
 describe('angleDifference', () => {
   it('measures turns across ±180° (signed, left turn positive)', () => {
@@ -21,5 +21,16 @@ describe('angleDifference', () => {
         expect(Math.sin(d)).toBeCloseTo(Math.sin(a - b), 12);
       }
     }
+  });
+});
+
+describe('headingOf', () => {
+  it('measures from +Z towards +X, and gives 0 for no direction', () => {
+    expect(headingOf(0, 1)).toBe(0);
+    expect(headingOf(1, 0)).toBeCloseTo(Math.PI / 2, 15);
+    expect(headingOf(-1, 0)).toBeCloseTo(-Math.PI / 2, 15);
+    expect(Math.abs(headingOf(0, -1))).toBeCloseTo(Math.PI, 15);
+    expect(headingOf(0, 0)).toBe(0);
+    expect(headingOf(-0, -0)).toBe(0);
   });
 });
