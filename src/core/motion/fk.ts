@@ -193,10 +193,10 @@ const _scratch: Scratch = {
 };
 function ensureScratch(J: number): Scratch {
   if (_scratch.grot.length < J * 4) {
-    _scratch.lrot = new Float64Array(J * 4);
-    _scratch.lpos = new Float64Array(J * 3);
-    _scratch.grot = new Float64Array(J * 4);
-    _scratch.gpos = new Float64Array(J * 3);
+    _scratch.lrot = new Float64Array(J * 4); // J×4, i = j*4, xyzw
+    _scratch.lpos = new Float64Array(J * 3); // J×3, i = j*3
+    _scratch.grot = new Float64Array(J * 4); // J×4, i = j*4, xyzw
+    _scratch.gpos = new Float64Array(J * 3); // J×3, i = j*3
   }
   return _scratch;
 }

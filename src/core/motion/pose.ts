@@ -46,11 +46,11 @@ export function channelLayout(skeleton: Skeleton): ChannelLayout {
   if (cached) return cached;
   const J = skeleton.joints.length;
   const parents = new Int32Array(J);
-  const posCol = new Int32Array(J * 3).fill(-1);
-  const rotCol = new Int32Array(J * 3).fill(-1);
+  const posCol = new Int32Array(J * 3).fill(-1); // J×3, i = j*3 + axis: data column or −1
+  const rotCol = new Int32Array(J * 3).fill(-1); // J×3, i = j*3 + k: k-th rotation channel's column
   const euler = new Uint8Array(J);
   const order: EulerOrder[] = [];
-  const offsets = new Float64Array(J * 3);
+  const offsets = new Float64Array(J * 3); // J×3, i = j*3
   for (let j = 0; j < J; j++) {
     const joint = skeleton.joints[j];
     parents[j] = joint.parent;

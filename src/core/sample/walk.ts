@@ -423,9 +423,9 @@ export function generateSampleWalk(options: Partial<SampleOptions> = {}): Sample
   // --- Foot state of every frame, hips before the height is known.
   const foot = [newFootState(), newFootState()];
   const ankle = new Float64Array(F * 2 * 3); // F×2×3, i = (f*2 + s)*3, world ankle targets
-  const footPitch = new Float64Array(F * 2); // F×2
-  const footYaw = new Float64Array(F * 2);
-  const toeBend = new Float64Array(F * 2);
+  const footPitch = new Float64Array(F * 2); // F×2, i = f*2 + s
+  const footYaw = new Float64Array(F * 2); // F×2, i = f*2 + s
+  const toeBend = new Float64Array(F * 2); // F×2, i = f*2 + s
   const inStance = new Uint8Array(F * 2); // F×2: 1 while the foot is on the ground
   const footAt = (side: SideIndex, t: number, out: FootState): boolean => {
     for (const st of stances[side]) {
@@ -511,7 +511,7 @@ export function generateSampleWalk(options: Partial<SampleOptions> = {}): Sample
   for (let f = 0; f < F; f++) rootY[f] = yTrack !== null && f >= tJoin ? yTrack.value(f) : yWalk(f);
 
   // Lower the root where a planted leg could not reach (Kovar 2002), then fix the height.
-  const hipWorld = new Float64Array(F * 2 * 3);
+  const hipWorld = new Float64Array(F * 2 * 3); // F×2×3, i = (f*2 + s)*3
   for (let f = 0; f < F; f++) {
     for (let k = 0; k < 6; k++) {
       const side = k < 3 ? 0 : 1;
