@@ -319,13 +319,13 @@ async function copyLink(): Promise<void> {
     s.doc.source.kind === 'file'
       ? ' It names a local file: whoever opens it is asked for the same file.'
       : '';
+  document.body.dataset.lastLink = link;
   s.setStatus(
     'info',
     copied
       ? `Link copied (${link.length} characters).${local}`
       : `Copy this link (${link.length} characters): ${link}${local}`,
   );
-  document.body.dataset.lastLink = link;
 }
 
 async function exportAction(kind: 'bvh' | 'report' | 'glb'): Promise<void> {

@@ -182,6 +182,34 @@ test.describe.serial('editor', () => {
     expect((await state(page)).playing).toBe(false);
   });
 
+  test('help overlay lists shortcuts and colours; the compare ghost draws a second method', async () => {
+    await page.keyboard.press('Shift+?');
+    await expect(page.getByTestId('help')).toBeVisible();
+    await expect(page.getByTestId('help')).toContainText('undo');
+    await expect(page.getByTestId('help')).toContainText('deleted cycle');
+    await page.keyboard.press('Escape');
+    await expect(page.getByTestId('help')).toBeHidden();
+    const ghost = await page.evaluate(() => window.__editor!.colors.ghost);
+    expect(await countColourInScreenshot(page, ghost, 6)).toBe(0);
+    await page.locator('.lil-gui select').nth(1).selectOption('paper');
+    await settle(page);
+    const s = await state(page);
+    expect(s.prefs.compare).toBe('paper');
+    expect(s.compare?.method).toBe('paper');
+    // Translucent ghost: count pixels near the blend of ghost and background.
+    await page.keyboard.press('f');
+    await settle(page);
+    const hook = await page.evaluate(() =>
+      window.__editor!.countPixels(window.__editor!.colors.ghost, 90),
+    );
+    expect(hook).toBeGreaterThan(20);
+    await page.locator('.lil-gui select').nth(1).selectOption('none');
+    await settle(page);
+    expect((await state(page)).compare).toBeNull();
+    await page.evaluate(() => window.__editor!.frameAll());
+    await settle(page);
+  });
+
   test('Copy link opens in a new page with the identical edited motion', async ({ browser }) => {
     const s = await state(page);
     await page.getByRole('button', { name: 'Copy link' }).click();
@@ -250,16 +278,48 @@ test.describe.serial('editor', () => {
     expect(s.result).not.toBeNull();
   });
 
+  test('a link to a local file asks for that file and applies the edit when it is opened', async ({
+    browser,
+  }) => {
+    test.skip(!hasMocap, `shared clips not found at ${MOCAP}`);
+    const h = await handleAt(page, 2);
+    await dragMouse(page, h, { x: h.x - 50, y: h.y + 40 });
+    await settle(page);
+    const s = await state(page);
+    expect(s.doc.source.kind).toBe('file');
+    expect(s.doc.moves).toHaveLength(1);
+    await page.getByRole('button', { name: 'Copy link' }).click();
+    const link = await page.evaluate(() => document.body.dataset.lastLink ?? '');
+    const other = await browser.newPage();
+    await openEditor(other, link);
+    await expect(other.getByTestId('message-text')).toContainText('cmu_16_11.bvh');
+    expect((await state(other)).pendingFile?.name).toBe('cmu_16_11.bvh');
+    await other.getByTestId('file-input').setInputFiles(path.join(MOCAP, 'cmu_16_11.bvh'));
+    await expect(other.getByTestId('clip-name')).toHaveText('cmu_16_11.bvh');
+    await settle(other);
+    const t = await state(other);
+    expect(t.doc).toEqual(s.doc);
+    expect(t.result!.checksum).toBe(s.result!.checksum);
+    await other.close();
+  });
+
   test('a bad file shows the parser message with its line, and the current clip stays', async () => {
     const before = await state(page);
     const bad =
       'HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 3 Xposition Yposition Zposition\n}\nMOTION\nFrames: 2\nFrame Time: 0.01\n1 2 3\n1 2\n';
     await page
       .getByTestId('file-input')
-      .setInputFiles({ name: 'broken.bvh', mimeType: 'text/plain', buffer: Buffer.from(bad) });
+      .setInputFiles({
+        name: '<img src=x>broken.bvh',
+        mimeType: 'text/plain',
+        buffer: Buffer.from(bad),
+      });
     await expect(page.getByTestId('message')).toBeVisible();
     await expect(page.getByTestId('message-text')).toContainText('line 11');
     expect(await messageText(page)).toContain('values');
+    // The file name is shown as text, never parsed as markup.
+    expect(await messageText(page)).toContain('<img src=x>broken.bvh');
+    expect(await page.getByTestId('message').locator('img').count()).toBe(0);
     await settle(page);
     const after = await state(page);
     expect(after.clip!.name).toBe(before.clip!.name);

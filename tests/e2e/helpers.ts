@@ -31,6 +31,9 @@ export type Snapshot = {
   playing: boolean;
   dragging: number | null;
   hover: number | null;
+  prefs: { compare: string | null };
+  compare: { method: string; framesOut: number } | null;
+  pendingFile: { name: string; sha256: string } | null;
   dragCount: number;
   busy: boolean;
   status: { kind: string; text: string } | null;
