@@ -110,6 +110,15 @@ function fkSubset(
   }
 }
 
+/** The caller's `out` when it has exactly `size` values, else a new buffer when none was given. */
+function outputBuffer(out: Float64Array | undefined, size: number): Float64Array {
+  if (out === undefined) return new Float64Array(size);
+  if (out.length !== size) {
+    throw new MotionError('shapeMismatch', `out has ${out.length} values, need ${size}`);
+  }
+  return out;
+}
+
 function checkPose(skeleton: Skeleton, pose: Pose, start: number, end: number): void {
   const J = skeleton.joints.length;
   if (pose.jointCount !== J) {
@@ -163,10 +172,7 @@ export function endSitePositions(
   const E = skeleton.endSites.length;
   const J = world.jointCount;
   const F = world.end - world.start;
-  const res = out ?? new Float64Array(F * E * 3); // F×E×3, i = (f*E + e)*3
-  if (res.length !== F * E * 3) {
-    throw new MotionError('shapeMismatch', `out has ${res.length} values, need ${F * E * 3}`);
-  }
+  const res = outputBuffer(out, F * E * 3); // F×E×3, i = (f*E + e)*3
   const { gpos, grot } = world;
   for (let f = 0; f < F; f++) {
     for (let e = 0; e < E; e++) {
@@ -283,10 +289,7 @@ export function jointChainPositions(
   checkPose(skeleton, pose, start, end);
   const N = joints.length;
   const F = end - start;
-  const res = out ?? new Float64Array(F * N * 3); // F×N×3, i = (f*N + n)*3
-  if (res.length !== F * N * 3) {
-    throw new MotionError('shapeMismatch', `out has ${res.length} values, need ${F * N * 3}`);
-  }
+  const res = outputBuffer(out, F * N * 3); // F×N×3, i = (f*N + n)*3
   if (outRot !== undefined && outRot.length !== F * N * 4) {
     throw new MotionError('shapeMismatch', `outRot has ${outRot.length} values, need ${F * N * 4}`);
   }
@@ -331,10 +334,7 @@ export function nodePositions(
   checkPose(skeleton, pose, start, end);
   const N = nodes.length;
   const F = end - start;
-  const res = out ?? new Float64Array(F * N * 3); // F×N×3, i = (f*N + n)*3
-  if (res.length !== F * N * 3) {
-    throw new MotionError('shapeMismatch', `out has ${res.length} values, need ${F * N * 3}`);
-  }
+  const res = outputBuffer(out, F * N * 3); // F×N×3, i = (f*N + n)*3
   const E = skeleton.endSites.length;
   const owner = new Int32Array(N);
   const isEnd = new Uint8Array(N);
