@@ -105,6 +105,28 @@ describe('forwardKinematics (paper eq. 1) on a hand-made chain', () => {
       close(nodes.subarray(f * 6, f * 6 + 3), ends.subarray(f * 3, f * 3 + 3));
       close(nodes.subarray(f * 6 + 3, f * 6 + 6), at(f, 1));
     }
+    // A caller's out buffer is filled in place when it fits, refused when it does not.
+    const into = new Float64Array(4 * 2 * 3);
+    const filled = nodePositions(
+      motion.skeleton,
+      pose,
+      [
+        { kind: 'joint', index: 1 },
+        { kind: 'joint', index: 2 },
+      ],
+      0,
+      4,
+      into,
+    );
+    expect(filled).toBe(into);
+    close(filled.subarray(3, 6), at(0, 2));
+    const wrong = new Float64Array(5);
+    const two = new Int32Array([2, 0]);
+    expect(() => jointChainPositions(motion.skeleton, pose, two, 0, 4, wrong)).toThrow(MotionError);
+    expect(() =>
+      nodePositions(motion.skeleton, pose, [{ kind: 'joint', index: 1 }], 0, 4, wrong),
+    ).toThrow(/out has 5 values, need 12/);
+    expect(() => endSitePositions(motion.skeleton, world, wrong)).toThrow(MotionError);
   });
 
   it('inputs are unchanged', () => {
