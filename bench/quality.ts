@@ -107,17 +107,33 @@ interface Row {
   checks?: Record<string, boolean>;
 }
 
+/** `--clip NAME` / `--edit NAME`: measure only the matching clips / edits (substring match). */
+function argValue(flag: string): string | null {
+  const i = process.argv.indexOf(flag);
+  return i >= 0 && i + 1 < process.argv.length ? process.argv[i + 1] : null;
+}
+const clipFilter = argValue('--clip');
+const editFilter = argValue('--edit');
+
 function loadClips(): { name: string; motion: Motion }[] {
-  const clips = [{ name: 'sample', motion: generateSampleWalk().motion }];
+  const all = [
+    { name: 'sample', file: '' },
+    ...WALKING_CLIPS.map((file) => ({ name: file.replace(/\.bvh$/, ''), file })),
+  ];
+  const wanted = all.filter((c) => clipFilter === null || c.name.includes(clipFilter));
+  const clips: { name: string; motion: Motion }[] = [];
+  if (wanted.some((c) => c.name === 'sample'))
+    clips.push({ name: 'sample', motion: generateSampleWalk().motion });
   if (!hasMocap) {
     process.stderr.write(`note: ${MOCAP} not found; only the generated sample is measured\n`);
     return clips;
   }
-  for (const file of WALKING_CLIPS)
-    clips.push({
-      name: file.replace(/\.bvh$/, ''),
-      motion: parseBvh(readFileSync(resolve(MOCAP, file), 'utf8')).motion,
-    });
+  for (const c of wanted)
+    if (c.file)
+      clips.push({
+        name: c.name,
+        motion: parseBvh(readFileSync(resolve(MOCAP, c.file), 'utf8')).motion,
+      });
   return clips;
 }
 
@@ -155,6 +171,7 @@ for (const { name, motion } of loadClips()) {
   }
 
   for (const edit of EDITS) {
+    if (editFilter !== null && !edit.name.includes(editFilter)) continue;
     const moves = edit.moves(analysis);
     const byMethod = new Map<Method, Row>();
     for (const method of METHODS) {

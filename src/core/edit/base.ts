@@ -65,6 +65,8 @@ export interface EditBase {
   readonly anklePos: Float64Array;
   /** F×2, i = f*2 + s: index of the source contact interval holding frame f, −1 in swing. */
   readonly contactId: Int32Array;
+  /** F×2, i = f*2 + s: 1 where the toe of side s is in contact (the metric's planted point is the toe). */
+  readonly toeContact: Uint8Array;
   /** Frames of the seam blend on each side of a splice (design §2.5: 10 in all at 60 fps). */
   readonly blendHalf: number;
   /** Frames kept clear of control frames by splices. */
@@ -159,12 +161,16 @@ function buildBase(analysis: Analysis): EditBase {
     jointChainPositions(skeleton, pose, ankles, 0, F, anklePos, ankleRot);
   }
   const contactId = new Int32Array(F * 2).fill(-1);
+  const toeContact = new Uint8Array(F * 2);
   if (analysis.contacts) {
-    const sides = [analysis.contacts.left.intervals, analysis.contacts.right.intervals];
+    const sides = [analysis.contacts.left, analysis.contacts.right];
     for (let s = 0; s < 2; s++) {
-      sides[s].forEach(([a, b], id) => {
+      sides[s].intervals.forEach(([a, b], id) => {
         for (let f = Math.max(0, a); f < Math.min(F, b); f++) contactId[f * 2 + s] = id;
       });
+      for (const [a, b] of sides[s].toe) {
+        for (let f = Math.max(0, a); f < Math.min(F, b); f++) toeContact[f * 2 + s] = 1;
+      }
     }
   }
 
@@ -197,6 +203,7 @@ function buildBase(analysis: Analysis): EditBase {
     ankleRot,
     anklePos,
     contactId,
+    toeContact,
     blendHalf,
     margin,
     candidates: [],

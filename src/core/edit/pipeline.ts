@@ -251,7 +251,9 @@ export function applyEdit(analysis: Analysis, doc: EditDocument): EditResult {
     placed = placeFootpath(base, edited, tl, moved, method === 'footpath');
     stage('place');
     if (method === 'footpath') {
-      plants = footpathPlants(base, tl, placed.pose, placed.xf, placed.flags);
+      let anyMoved = false;
+      for (let i = 0; i < moved.length; i++) if (moved[i] !== base.curve.points[i]) anyMoved = true;
+      plants = footpathPlants(base, tl, placed.pose, placed.xf, placed.flags, anyMoved);
     }
     stage('plants');
     for (let k = 0; k < S; k++) {

@@ -11,7 +11,8 @@
  * paper: in each landing run, the foot position of its first frame is held for all its frames
  * by per-frame IK (§3.6), nothing else.
  */
-import { fromYaw, multiply } from '../math/quat';
+import { fromYaw, multiply, transformPoint } from '../math/quat';
+import type { FootJoints } from '../gait/types';
 import { jointChainPositions } from '../motion/fk';
 import type { Pose } from '../motion/types';
 import { legChainLengths, solveLegIK, DEFAULT_MAX_STRETCH } from '../ik/twoBone';
@@ -38,6 +39,7 @@ const _D = new Float64Array(3);
 const _a = new Float64Array(3);
 const _b = new Float64Array(3);
 const _lengths = new Float64Array(2);
+const _v = new Float64Array(3);
 
 function smoothstep(t: number): number {
   return t <= 0 ? 0 : t >= 1 ? 1 : t * t * (3 - 2 * t);
@@ -103,6 +105,8 @@ let _fkRot = new Float64Array(0); // F'×4×4
 let _targets = new Float64Array(0); // F'×2×3
 let _hips = new Float64Array(0); // F'×2×3
 let _drop = new Float64Array(0); // F'
+let _toeFk = new Float64Array(0); // F'×2×3: placed toe point (joint or End Site) per side
+let _toeOwnerRot = new Float64Array(0); // F'×2×4
 
 function ensure(F: number): void {
   if (_has.length >= F) return;
@@ -114,11 +118,103 @@ function ensure(F: number): void {
   _targets = new Float64Array(F * 6);
   _hips = new Float64Array(F * 6);
   _drop = new Float64Array(F);
+  _toeFk = new Float64Array(F * 6);
+  _toeOwnerRot = new Float64Array(F * 8);
+}
+
+/**
+ * The metric's toe point (toe joint, else the toe End Site, else the ankle) of both legs at
+ * every output frame of the placed pose, into `_toeFk` (F'×2×3).
+ */
+function placedToes(
+  base: EditBase,
+  pose: Pose,
+  legs: readonly [FootJoints, FootJoints],
+  Fo: number,
+): Float64Array {
+  const { skeleton } = base;
+  const owners = new Int32Array(2);
+  const offsets: (readonly number[] | null)[] = [null, null];
+  for (let s = 0; s < 2; s++) {
+    const leg = legs[s];
+    if (leg.toe >= 0) owners[s] = leg.toe;
+    else if (leg.toeEnd >= 0) {
+      owners[s] = skeleton.endSites[leg.toeEnd].parent;
+      offsets[s] = skeleton.endSites[leg.toeEnd].offset;
+    } else owners[s] = leg.ankle;
+  }
+  const pos = _toeFk.subarray(0, Fo * 6);
+  const rot = _toeOwnerRot.subarray(0, Fo * 8);
+  jointChainPositions(skeleton, pose, owners, 0, Fo, pos, rot);
+  for (let s = 0; s < 2; s++) {
+    const off = offsets[s];
+    if (!off) continue;
+    for (let o = 0; o < Fo; o++) {
+      const i = (o * 2 + s) * 3;
+      _v[0] = pos[i];
+      _v[1] = pos[i + 1];
+      _v[2] = pos[i + 2];
+      transformPoint(pos, i, rot, (o * 2 + s) * 4, _v, 0, off, 0);
+    }
+  }
+  return pos;
+}
+
+/**
+ * Pins the metric's planted point of one output contact run horizontally (design §5 foot
+ * skate): in the heel phase the ankle's (x, z) stays at its anchor; in the toe phase the
+ * foot pivots about a fixed toe (ankle = toe anchor + the moved foot's ankle − toe). Each
+ * anchor is taken where the previous phase left the foot, so the correction is continuous.
+ * Height and the ankle's rotation (the roll) stay those of the rigid move in `corr`.
+ */
+function pinRun(
+  base: EditBase,
+  tl: Timeline,
+  s: number,
+  r0: number,
+  r1: number,
+  corr: Float64Array,
+  fkPos: Float64Array,
+  toes: Float64Array,
+): void {
+  let ax = 0,
+    az = 0,
+    tx = 0,
+    tz = 0;
+  let prevToe = false;
+  for (let o = r0; o < r1; o++) {
+    const i = (o * 2 + s) * 4;
+    const fi = (o * 4 + s * 2 + 1) * 3;
+    const ti = (o * 2 + s) * 3;
+    // Toe − ankle of the moved foot: the placed offset turned by the extra yaw.
+    const c = Math.cos(corr[i + 3]),
+      sn = Math.sin(corr[i + 3]);
+    const ox = toes[ti] - fkPos[fi],
+      oz = toes[ti + 2] - fkPos[fi + 2];
+    const vx = c * ox + sn * oz,
+      vz = -sn * ox + c * oz;
+    const toe = base.toeContact[tl.nearest[o] * 2 + s] === 1;
+    if (o === r0) {
+      ax = fkPos[fi] + corr[i];
+      az = fkPos[fi + 2] + corr[i + 2];
+    } else if (toe && prevToe) {
+      ax = tx - vx;
+      az = tz - vz;
+    }
+    if (toe && !(prevToe && o > r0)) {
+      tx = ax + vx;
+      tz = az + vz;
+    }
+    corr[i] = ax - fkPos[fi];
+    corr[i + 2] = az - fkPos[fi + 2];
+    prevToe = toe;
+  }
 }
 
 /**
  * footpath plants (design §2.6). `xf` is the placement transform of every output frame,
- * F'×3 (angle, tx, tz): output = Rot(angle)·source + t in the ground plane.
+ * F'×3 (angle, tx, tz): output = Rot(angle)·source + t in the ground plane. `pin` false (no
+ * handle moved) keeps the rigid move alone, so the output is the input exactly.
  */
 export function footpathPlants(
   base: EditBase,
@@ -126,6 +222,7 @@ export function footpathPlants(
   pose: Pose,
   xf: Float64Array,
   flags: OutputFlags,
+  pin = true,
 ): PlantResult {
   const legs = base.legs;
   const Fo = tl.count;
@@ -136,6 +233,7 @@ export function footpathPlants(
   const fkPos = _fkPos.subarray(0, Fo * 12);
   const fkRot = _fkRot.subarray(0, Fo * 16);
   jointChainPositions(skeleton, pose, chain, 0, Fo, fkPos, fkRot);
+  const toes = pin ? placedToes(base, pose, legs, Fo) : _toeFk;
   const eps = 1e-9 * Math.max(1e-9, base.analysis.legLength);
   const need = _need.subarray(0, Fo * 2);
   need.fill(0);
@@ -182,6 +280,7 @@ export function footpathPlants(
           _has[o] = 1;
         }
       }
+      if (pin) pinRun(base, tl, s, r0, r1, corr, fkPos, toes);
     }
     // Swing: interpolate the correction from the end of one contact to the start of the next.
     let lastEnd = -1;
