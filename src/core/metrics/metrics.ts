@@ -237,10 +237,14 @@ function checkedFrameMap(map: ArrayLike<number> | undefined, F: number, Fs: numb
   return out;
 }
 
+const _rootChain = new Int32Array(1); // the one joint rootPositionsXZ asks FK for
+
 /** Motion root (x, z) at every pose frame, FK of the root's chain only. */
 function rootPositionsXZ(out: Float64Array, skeleton: Skeleton, pose: Pose, root: number): void {
   const F = pose.frameCount;
-  const p = jointChainPositions(skeleton, pose, Int32Array.of(root), 0, F);
+  _rootChain[0] = root;
+  // F×1×3 into the grow-only scratch: this runs on every recompute of an edit.
+  const p = jointChainPositions(skeleton, pose, _rootChain, 0, F, scratchF64(S_GPOS, F * 3));
   for (let f = 0; f < F; f++) {
     out[f * 2] = p[f * 3];
     out[f * 2 + 1] = p[f * 3 + 2];
