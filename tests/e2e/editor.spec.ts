@@ -307,13 +307,11 @@ test.describe.serial('editor', () => {
     const before = await state(page);
     const bad =
       'HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 3 Xposition Yposition Zposition\n}\nMOTION\nFrames: 2\nFrame Time: 0.01\n1 2 3\n1 2\n';
-    await page
-      .getByTestId('file-input')
-      .setInputFiles({
-        name: '<img src=x>broken.bvh',
-        mimeType: 'text/plain',
-        buffer: Buffer.from(bad),
-      });
+    await page.getByTestId('file-input').setInputFiles({
+      name: '<img src=x>broken.bvh',
+      mimeType: 'text/plain',
+      buffer: Buffer.from(bad),
+    });
     await expect(page.getByTestId('message')).toBeVisible();
     await expect(page.getByTestId('message-text')).toContainText('line 11');
     expect(await messageText(page)).toContain('values');
