@@ -25,7 +25,7 @@ import type { NodeRef, Pose } from '../motion/types';
 import { fromYaw, multiply, conjugate, rotateVec3, slerp } from '../math/quat';
 import type { FootJoints } from '../gait/types';
 import { editBase, type EditBase } from './base';
-import { buildCurve, pointAtFraction, sameSegment, sampleCurve, type EditCurve } from './curve';
+import { buildCurve, pointAtFraction, sampleCurve, type EditCurve } from './curve';
 import { EditError } from './errors';
 import { buildOutputMotion, type OutputFlags } from './output';
 import {
@@ -43,11 +43,11 @@ import { footpathPlants, paperPlants, type PlantResult } from './plants';
 import { blendSeamJoints, seamWeight } from './seams';
 import {
   buildTimeline,
-  chooseCycleCount,
   keptTotals,
   pickSplices,
   spliceCycles,
   type SegmentPlan,
+  type Splice,
   type Timeline,
 } from './timeline';
 import type { ControlReport, EditReport, EditResult, SegmentReport, SpliceReport } from './types';
@@ -202,57 +202,37 @@ export function applyEdit(analysis: Analysis, doc: EditDocument): EditResult {
       }
     }
   } else {
+    const anyMoved = moved.some((v, i) => v !== base.curve.points[i]);
+    const global =
+      method === 'footpath' && anyMoved && S > 0
+        ? planGlobal(base, lengthsBefore, lengthsAfter, warnings)
+        : null;
     const plans: SegmentPlan[] = [];
     const counts: { deleted: number; inserted: number }[] = [];
     for (let k = 0; k < S; k++) {
       const n = base.segEnd[k] - base.segStart[k];
       const last = k === S - 1;
-      const L = lengthsBefore[k],
-        Ln = lengthsAfter[k];
-      if (method === 'naive' || sameSegment(base.curve.points, edited.points, edited.count, k)) {
+      if (global === null) {
+        // naive, or nothing moved: every frame kept in place (identity when nothing moved).
         plans.push({ splices: [], outFrames: n });
         counts.push({ deleted: 0, inserted: 0 });
         continue;
       }
-      const want = lambda !== null ? chooseCycleCount(L, Ln, lambda) : 0;
-      let chosen = pickSplices(base.candidates[k], want, 2 * base.blendHalf);
-      // Never delete so much that the segment loses its own root travel or its ends.
-      while (chosen.length > 0) {
-        const kt = keptTotals(base, k, chosen);
-        if (kt.frames >= 2 * base.margin + 2 && kt.travel > 0.1 * base.segTravel[k]) break;
-        chosen = chosen.slice(0, -1);
-      }
-      const tally = spliceCycles(chosen);
-      const got = tally.deleted + tally.inserted;
-      if (want !== 0 && got < Math.abs(want)) {
-        warnings.push(
-          `segment ${k}: ${Math.abs(want)} cycle(s) to ${want > 0 ? 'delete' : 'insert'}, ${got} usable general cycle(s)`,
-        );
-      }
+      const chosen = global.splices[k];
       const kept = keptTotals(base, k, chosen);
-      const Lkept = base.segTravel[k] > 0 ? (L * kept.travel) / base.segTravel[k] : L;
-      let r = Lkept > 0 ? Ln / Lkept : 1;
-      if (!(r > 0)) r = 1;
-      // Within ±TIME_WARP_DEAD_BAND the stride change is left to the foot plants: a warp that
-      // small is invisible but would turn every frame of the segment into a blend.
-      if (Math.abs(r - 1) < TIME_WARP_DEAD_BAND) r = 1;
-      if (r > MAX_TIME_SCALE || r < 1 / MAX_TIME_SCALE) {
-        warnings.push(`segment ${k}: time warp ×${r.toFixed(2)} clamped to ×${MAX_TIME_SCALE}`);
-        r = Math.min(MAX_TIME_SCALE, Math.max(1 / MAX_TIME_SCALE, r));
-      }
+      const r = global.timeScale;
       const outFrames = last
         ? Math.max(1, Math.round((kept.frames - 1) * r) + 1)
         : Math.max(1, Math.round(kept.frames * r));
       plans.push({ splices: chosen, outFrames });
-      counts.push(tally);
+      counts.push(spliceCycles(chosen));
     }
     const tl = S > 0 ? buildTimeline(base, plans) : identityTimeline(base.frames);
+    if (global !== null) mapGlobally(base, tl, lengthsBefore, lengthsAfter);
     stage('plan');
     placed = placeFootpath(base, edited, tl, moved, method === 'footpath');
     stage('place');
     if (method === 'footpath') {
-      let anyMoved = false;
-      for (let i = 0; i < moved.length; i++) if (moved[i] !== base.curve.points[i]) anyMoved = true;
       plants = footpathPlants(base, tl, placed.pose, placed.xf, placed.flags, anyMoved);
     }
     stage('plants');
@@ -276,6 +256,7 @@ export function applyEdit(analysis: Analysis, doc: EditDocument): EditResult {
           added,
           slopeFired[k],
           tl.segCount[k] / Math.max(1, tl.keptFrames[k]),
+          global !== null ? landedSpeedRatio(base, tl, k, lengthsBefore, lengthsAfter) : undefined,
         ),
       );
     }
@@ -361,6 +342,7 @@ function segmentReport(
   addedTravel: number,
   slope: boolean | undefined,
   timeScale = 1,
+  landedRatio?: number,
 ): SegmentReport {
   const T = base.segTravel[k];
   const keptTravel = T - removedTravel + addedTravel;
@@ -375,10 +357,196 @@ function segmentReport(
     lengthAfter: Ln,
     cyclesDeleted: deleted,
     cyclesInserted: inserted,
-    speedRatio: Lkept > 0 ? Ln / Lkept : 1,
+    speedRatio: landedRatio ?? (Lkept > 0 ? Ln / Lkept : 1),
     timeScale,
     detected,
   };
+}
+
+/** The whole-path plan of the footpath method (design §2.3–2.4, issue 4 speed ratio). */
+interface GlobalPlan {
+  /** Per source segment: the chosen splices. */
+  readonly splices: Splice[][];
+  /** Uniform stretch ΣL′ / ΣK of the kept source arc length onto the edited curve. */
+  readonly stretch: number;
+  /** Output frames per kept frame (1 inside the dead band, clamped). */
+  readonly timeScale: number;
+}
+
+/** Kept source curve length of segment k after its splices: L scaled by the kept fine travel. */
+function keptCurveLength(base: EditBase, k: number, L: number, splices: readonly Splice[]): number {
+  const T = base.segTravel[k];
+  return T > 0 ? (L * keptTotals(base, k, splices).travel) / T : L;
+}
+
+/**
+ * Chooses the deleted / inserted cycles over the WHOLE path: the total k (k > 0 deletes)
+ * minimising |ΣL′ − ΣK| (ΣK the kept source curve length), deletions placed in the segments
+ * that shrank most, insertions in those that grew most (then any other segment with usable
+ * general cycles), each segment's splices away from its control frames (base.candidates).
+ */
+function planGlobal(
+  base: EditBase,
+  before: Float64Array,
+  after: Float64Array,
+  warnings: string[],
+): GlobalPlan {
+  const S = base.segStart.length;
+  const lambda = base.analysis.lambda;
+  let sumL = 0,
+    sumLn = 0;
+  for (let k = 0; k < S; k++) {
+    sumL += before[k];
+    sumLn += after[k];
+  }
+  const none = (): Splice[][] => Array.from({ length: S }, () => []);
+  const evaluate = (total: number): { splices: Splice[][]; kept: number; got: number } => {
+    const splices = none();
+    const count = new Int32Array(S);
+    const sign = total > 0 ? 1 : -1;
+    let got = 0;
+    const full = new Uint8Array(S);
+    for (let n = 0; n < Math.abs(total); n++) {
+      // The segment that changed most in this direction and still has a usable cycle.
+      let best = -1,
+        bestNeed = -Infinity;
+      for (let k = 0; k < S; k++) {
+        if (full[k] || lambda === null) continue;
+        const need = sign * (before[k] - after[k]) - count[k] * lambda;
+        if (need > bestNeed) {
+          bestNeed = need;
+          best = k;
+        }
+      }
+      if (best < 0) break;
+      const want = sign * (count[best] + 1);
+      let chosen = pickSplices(base.candidates[best], want, 2 * base.blendHalf);
+      // Never delete so much that the segment loses its own root travel or its ends.
+      while (chosen.length > 0 && sign > 0) {
+        const kt = keptTotals(base, best, chosen);
+        if (kt.frames >= 2 * base.margin + 2 && kt.travel > 0.1 * base.segTravel[best]) break;
+        chosen = chosen.slice(0, -1);
+      }
+      const tally = spliceCycles(chosen);
+      const c = tally.deleted + tally.inserted;
+      if (c <= count[best]) {
+        full[best] = 1;
+        n--;
+        continue;
+      }
+      got += c - count[best];
+      count[best] = c;
+      splices[best] = chosen;
+    }
+    let kept = 0;
+    for (let k = 0; k < S; k++) kept += keptCurveLength(base, k, before[k], splices[k]);
+    return { splices, kept, got };
+  };
+  let plan = { splices: none(), kept: sumL, got: 0 };
+  if (lambda !== null && lambda > 0) {
+    const wanted = Math.round((sumL - sumLn) / lambda);
+    let bestErr = Math.abs(sumLn - sumL);
+    for (const total of [wanted - 1, wanted, wanted + 1]) {
+      if (total === 0) continue;
+      const p = evaluate(total);
+      const err = Math.abs(sumLn - p.kept);
+      if (err < bestErr - 1e-12) {
+        bestErr = err;
+        plan = p;
+      }
+    }
+    if (wanted !== 0 && plan.got < Math.abs(wanted)) {
+      warnings.push(
+        `${Math.abs(wanted)} cycle(s) to ${wanted > 0 ? 'delete' : 'insert'}, ${plan.got} usable general cycle(s)`,
+      );
+    }
+  }
+  const stretch = plan.kept > 0 ? sumLn / plan.kept : 1;
+  if (stretch < 0.9 || stretch > 1.1) {
+    warnings.push(
+      `stride stretched ×${stretch.toFixed(3)}: too few general cycles to delete or insert`,
+    );
+  }
+  let r = stretch > 0 ? stretch : 1;
+  // Within ±TIME_WARP_DEAD_BAND the stride change is left to the foot plants: a warp that
+  // small is invisible but would turn every frame into a blend.
+  if (Math.abs(r - 1) < TIME_WARP_DEAD_BAND) r = 1;
+  if (r > MAX_TIME_SCALE || r < 1 / MAX_TIME_SCALE) {
+    warnings.push(`time warp ×${r.toFixed(2)} clamped to ×${MAX_TIME_SCALE}`);
+    r = Math.min(MAX_TIME_SCALE, Math.max(1 / MAX_TIME_SCALE, r));
+  }
+  return { splices: plan.splices, stretch, timeScale: r };
+}
+
+let _cumBefore = new Float64Array(0);
+let _cumAfter = new Float64Array(0);
+
+/**
+ * ONE arc-length mapping for the whole path: every output frame's kept source arc length (its
+ * segment's kept curve length before it plus its fraction of its own) is stretched uniformly
+ * by ΣL′/ΣK onto the edited curve, and its (seg, phi) rewritten there. Frames slide along the
+ * curve across handle boundaries.
+ */
+function mapGlobally(
+  base: EditBase,
+  tl: Timeline,
+  before: Float64Array,
+  after: Float64Array,
+): void {
+  const S = base.segStart.length;
+  if (_cumBefore.length < S + 1) {
+    _cumBefore = new Float64Array(S + 1);
+    _cumAfter = new Float64Array(S + 1);
+  }
+  _cumBefore[0] = 0;
+  _cumAfter[0] = 0;
+  for (let k = 0; k < S; k++) {
+    const T = base.segTravel[k];
+    const K = T > 0 ? (before[k] * tl.keptTravel[k]) / T : before[k];
+    _cumBefore[k + 1] = _cumBefore[k] + K;
+    _cumAfter[k + 1] = _cumAfter[k] + after[k];
+  }
+  const totalK = _cumBefore[S],
+    totalL = _cumAfter[S];
+  const scale = totalK > 0 ? totalL / totalK : 0;
+  const seg = tl.seg as Int32Array,
+    phi = tl.phi as Float64Array;
+  let j = 0;
+  for (let o = 0; o < tl.count; o++) {
+    const k = seg[o];
+    const t = (_cumBefore[k] + phi[o] * (_cumBefore[k + 1] - _cumBefore[k])) * scale;
+    while (j > 0 && t < _cumAfter[j]) j--;
+    while (j < S - 1 && t >= _cumAfter[j + 1]) j++;
+    const Lj = after[j];
+    seg[o] = j;
+    phi[o] = Lj > 0 ? Math.min(1, Math.max(0, (t - _cumAfter[j]) / Lj)) : 0;
+  }
+}
+
+/**
+ * Speed ratio of edited segment k from the frames that land on it: edited arc length covered
+ * over the source curve length those frames cover (their own segments' curve per fine travel).
+ */
+function landedSpeedRatio(
+  base: EditBase,
+  tl: Timeline,
+  k: number,
+  before: Float64Array,
+  after: Float64Array,
+): number {
+  let srcLen = 0,
+    newLen = 0;
+  const arc = base.analysis.path.arcLength;
+  for (let o = 1; o < tl.count; o++) {
+    if (tl.seg[o] !== k || tl.seg[o - 1] !== k || tl.jump[o] === 1) continue;
+    const sa = arc[tl.fa[o - 1]] + tl.w[o - 1] * (arc[tl.fb[o - 1]] - arc[tl.fa[o - 1]]);
+    const sb = arc[tl.fa[o]] + tl.w[o] * (arc[tl.fb[o]] - arc[tl.fa[o]]);
+    const sk = base.segOf[tl.fa[o]];
+    const T = base.segTravel[sk];
+    srcLen += T > 0 ? (Math.abs(sb - sa) * before[sk]) / T : 0;
+    newLen += Math.abs(tl.phi[o] - tl.phi[o - 1]) * after[k];
+  }
+  return srcLen > 0 ? newLen / srcLen : 1;
 }
 
 function identityTimeline(F: number): Timeline {

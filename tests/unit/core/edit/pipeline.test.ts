@@ -169,8 +169,10 @@ describe('applyEdit — cycles, retiming, seams, plants (footpath)', () => {
     expect(seg.lengthAfter).toBeLessThan(seg.lengthBefore);
     expect(seg.detected).toContain('length');
     expect(seg.cyclesDeleted).toBe(0);
-    expect(seg.timeScale).toBeLessThan(1);
-    expect(res.report.framesOut).toBeLessThan(res.report.framesIn);
+    // the 0.2 λ is spread over the whole path (one global mapping): within the warp's dead band
+    expect(seg.timeScale).toBeLessThanOrEqual(1);
+    expect(res.report.framesOut).toBeLessThanOrEqual(res.report.framesIn);
+    expect(seg.speedRatio).toBeLessThan(1);
     expect(Math.abs(seg.speedRatio - 1)).toBeLessThan(0.25);
     // the paper deletes a whole cycle for the same edit (eq. 2's ceiling)
     const paper = applyEdit(analysis, editDoc(analysis, 'paper', pullEnd(-0.2 * lambda)));
