@@ -25,7 +25,7 @@ import type { NodeRef, Pose } from '../motion/types';
 import { fromYaw, multiply, conjugate, rotateVec3, slerp } from '../math/quat';
 import type { FootJoints } from '../gait/types';
 import { editBase, type EditBase } from './base';
-import { buildCurve, pointAtFraction, sampleCurve, type EditCurve } from './curve';
+import { buildCurve, pointAtFraction, type EditCurve } from './curve';
 import { EditError } from './errors';
 import { buildOutputMotion, type OutputFlags } from './output';
 import {
@@ -289,7 +289,7 @@ export function applyEdit(analysis: Analysis, doc: EditDocument): EditResult {
     rootPath[o * 2] = rootWorld[o * 3];
     rootPath[o * 2 + 1] = rootWorld[o * 3 + 2];
   }
-  const editedCurve = S > 0 ? sampleCurve(edited) : moved.slice();
+  const editedCurve = S > 0 ? carriedFinePath(base, edited) : moved.slice();
   const footPositions = base.legs ? outputFeet(base, pose, base.legs) : undefined;
   const frameMap = Array.from(tl.nearest);
   stage('feet');
@@ -547,6 +547,28 @@ function landedSpeedRatio(
     newLen += Math.abs(tl.phi[o] - tl.phi[o - 1]) * after[k];
   }
   return srcLen > 0 ? newLen / srcLen : 1;
+}
+
+/**
+ * The edited curve the animator sees (design §5 path fidelity): the source root's fine path
+ * carried through the edit — every source frame's root placed by the path transform at its
+ * own arc-length fraction on the edited spline, nothing deleted or inserted — F×2, i = f*2.
+ * With no handle moved it is the source fine path.
+ */
+function carriedFinePath(base: EditBase, edited: EditCurve): Float64Array {
+  const F = base.frames;
+  const out = new Float64Array(F * 2); // F×2, i = f*2
+  const { rel, segOf, phi } = base;
+  for (let f = 0; f < F; f++) {
+    pointAtFraction(_ref, 0, edited, segOf[f], phi[f]);
+    const c = Math.cos(_ref[2]),
+      s = Math.sin(_ref[2]);
+    const lat = rel[f * 3],
+      along = rel[f * 3 + 2];
+    out[f * 2] = _ref[0] + lat * c + along * s;
+    out[f * 2 + 1] = _ref[1] - lat * s + along * c;
+  }
+  return out;
 }
 
 function identityTimeline(F: number): Timeline {

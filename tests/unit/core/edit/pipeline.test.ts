@@ -1,6 +1,7 @@
 import { describe, expect, it } from 'vitest';
 import { applyEdit, editedControlPoints } from '../../../../src/core/edit/pipeline';
 import { EditError } from '../../../../src/core/edit/errors';
+import { buildCurve, sampleCurve } from '../../../../src/core/edit/curve';
 import { editBase } from '../../../../src/core/edit/base';
 import { parseBvh } from '../../../../src/core/bvh/parse';
 import { writeBvh } from '../../../../src/core/bvh/write';
@@ -304,8 +305,16 @@ describe('applyEdit — methods, report and edge cases', () => {
     expect(seg.detected).toContain('length');
     expect(seg.cyclesDeleted).toBe(1); // ⌈0.5⌉
     expect(res.report.framesOut).toBeLessThan(res.report.framesIn);
-    const curve = res.editedCurve;
-    // every root lies on (near) the dense edited curve
+    // every root lies on (near) the dense edited spline (editedCurve is the carried fine path)
+    const curve = sampleCurve(
+      buildCurve(
+        editedControlPoints(
+          analysis,
+          editDoc(analysis, 'paper', [{ index: N - 1, dx: ux * d, dz: uz * d }]),
+        ),
+        analysis.params.tension,
+      ),
+    );
     for (let o = 0; o < res.report.framesOut; o += 13) {
       const px = res.rootPath[o * 2],
         pz = res.rootPath[o * 2 + 1];
