@@ -479,14 +479,24 @@ export function cycleSpeedRatios(
 ): CycleSpeed[] {
   const F = frameMap.length;
   const out: CycleSpeed[] = [];
+  // Cycles by start frame, so one pass over the output finds every run start (a scan of the
+  // whole output per cycle was O(cycles × frames)).
+  const byStart = new Map<number, (typeof cycles)[number][]>();
   for (const cycle of cycles) {
-    const a = cycle.start,
-      d = cycle.end;
     if (!(cycle.lambda > minLambda) || !(cycle.lambda > 0)) continue;
-    for (let o = 0; o < F; o++) {
-      if (frameMap[o] !== a) continue;
-      // Skip repeats of a: the run starts at the last output frame showing a.
-      if (o + 1 < F && frameMap[o + 1] === a) continue;
+    const list = byStart.get(cycle.start);
+    if (list) list.push(cycle);
+    else byStart.set(cycle.start, [cycle]);
+  }
+  if (byStart.size === 0) return out;
+  for (let o = 0; o < F; o++) {
+    const a = frameMap[o];
+    const starting = byStart.get(a);
+    if (starting === undefined) continue;
+    // Skip repeats of a: the run starts at the last output frame showing a.
+    if (o + 1 < F && frameMap[o + 1] === a) continue;
+    for (const cycle of starting) {
+      const d = cycle.end;
       let p = o + 1;
       while (p < F && frameMap[p] >= frameMap[p - 1] && frameMap[p] < d) p++;
       if (p < F && frameMap[p] === d && frameMap[p] >= frameMap[p - 1]) {

@@ -3,6 +3,7 @@ import {
   MetricsError,
   computeMetrics,
   cycleAveragedPath,
+  cycleSpeedRatios,
   distancesToPolyline,
   poseDeltaPerFrame,
 } from '../../../../src/core/metrics/metrics';
@@ -320,6 +321,24 @@ describe('computeMetrics: speed ratio', () => {
       [5, 5, 26],
     ]);
     expect(m.speedRatio!.min).toBeCloseTo((21 * 1.5) / 20, 12);
+  });
+
+  it('finds each run that shows a cycle through its end frame, in output order', () => {
+    // Output: source 0..29, then 10..59 again. The first pass over 10..29 never shows frame 30
+    // (the output jumps back to 10), so only the second pass is a run of cycle 10–30.
+    const frameMap: number[] = [];
+    for (let g = 0; g < 30; g++) frameMap.push(g);
+    for (let g = 10; g < 60; g++) frameMap.push(g);
+    const F = frameMap.length;
+    const rootXZ = new Float64Array(F * 2); // F×2: x = output frame, so a run's travel is p − o
+    for (let o = 0; o < F; o++) rootXZ[o * 2] = o;
+    const runs = cycleSpeedRatios(rootXZ, frameMap, [cycle(30, 50, 10), cycle(10, 30, 20)], 1);
+    expect(runs.map((c) => [c.sourceStart, c.outputStart, c.outputEnd])).toEqual([
+      [10, 30, 50],
+      [30, 50, 70],
+    ]);
+    expect(runs.map((c) => c.ratio)).toEqual([1, 2]);
+    expect(cycleSpeedRatios(rootXZ, frameMap, [cycle(10, 30, 0.5)], 1)).toEqual([]);
   });
 
   it('is null without cycles and skips in-place cycles', () => {
