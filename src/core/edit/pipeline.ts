@@ -18,7 +18,7 @@
  */
 import type { Analysis } from '../analysis/types';
 import type { EditDocument } from '../doc/types';
-import { computeMetrics } from '../metrics/metrics';
+import { computeMetrics, cycleAveragedPath } from '../metrics/metrics';
 import type { MotionMetrics } from '../metrics/types';
 import { nodePositions } from '../motion/fk';
 import type { NodeRef, Pose } from '../motion/types';
@@ -40,7 +40,7 @@ import {
 } from './paper';
 import { angleDiff, placeDelta, referenceTransform } from './placement';
 import { footpathPlants, paperPlants, type PlantResult } from './plants';
-import { blendSeamJoints, seamWeight } from './seams';
+import { blendSeamJoints, limitRotationRate, seamWeight } from './seams';
 import {
   buildTimeline,
   keptTotals,
@@ -234,6 +234,7 @@ export function applyEdit(analysis: Analysis, doc: EditDocument): EditResult {
     stage('place');
     if (method === 'footpath') {
       plants = footpathPlants(base, tl, placed.pose, placed.xf, placed.flags, anyMoved);
+      if (anyMoved) limitRates(base, placed, inputMetrics(analysis).poseMaxDeltaDeg);
     }
     stage('plants');
     for (let k = 0; k < S; k++) {
@@ -299,7 +300,7 @@ export function applyEdit(analysis: Analysis, doc: EditDocument): EditResult {
     pose,
     analysis,
     frameMap,
-    targetCurve: editedCurve,
+    targetCurve: S > 0 ? swayFree(editedCurve, analysis) : editedCurve,
     footPositions,
     reach: { frames: plants.unreachable, maxMiss: plants.maxMiss },
   });
@@ -467,13 +468,16 @@ function planGlobal(
       `stride stretched ×${stretch.toFixed(3)}: too few general cycles to delete or insert`,
     );
   }
-  let r = stretch > 0 ? stretch : 1;
-  // Within ±TIME_WARP_DEAD_BAND the stride change is left to the foot plants: a warp that
+  // Time is only ever stretched: compressing it (r < 1) makes every per-frame rotation change
+  // 1/r times the input's, so the seams target could never hold; a shorter stride at the
+  // input's cadence absorbs a shrink instead.
+  let r = stretch > 1 ? stretch : 1;
+  // Within TIME_WARP_DEAD_BAND the stride change is left to the foot plants: a warp that
   // small is invisible but would turn every frame into a blend.
-  if (Math.abs(r - 1) < TIME_WARP_DEAD_BAND) r = 1;
-  if (r > MAX_TIME_SCALE || r < 1 / MAX_TIME_SCALE) {
+  if (r - 1 < TIME_WARP_DEAD_BAND) r = 1;
+  if (r > MAX_TIME_SCALE) {
     warnings.push(`time warp ×${r.toFixed(2)} clamped to ×${MAX_TIME_SCALE}`);
-    r = Math.min(MAX_TIME_SCALE, Math.max(1 / MAX_TIME_SCALE, r));
+    r = MAX_TIME_SCALE;
   }
   return { splices: plan.splices, stretch, timeScale: r };
 }
@@ -569,6 +573,25 @@ function carriedFinePath(base: EditBase, edited: EditCurve): Float64Array {
     out[f * 2 + 1] = _ref[1] - lat * s + along * c;
   }
   return out;
+}
+
+/**
+ * The edited curve with the sway removed the same way the metric removes it from the output
+ * root (a centred window of one mean cycle, metrics.cycleAveragedPath): path fidelity then
+ * compares like with like, and the naive method (whose root IS the carried path) scores 0.
+ */
+function swayFree(curve: Float64Array, analysis: Analysis): Float64Array {
+  const cycles = analysis.cycles;
+  let sum = 0;
+  for (const c of cycles) sum += c.end - c.start;
+  const window = cycles.length > 0 ? Math.max(1, Math.round(sum / cycles.length)) : 1;
+  // Leading frames before firstFrame (a synthetic T-pose) are not motion (as in the metric).
+  const first = Math.min(
+    (analysis as { readonly firstFrame?: number }).firstFrame ?? 0,
+    (curve.length >> 1) - 1,
+  );
+  const motionPart = curve.subarray(Math.max(0, first) * 2);
+  return cycleAveragedPath(new Float64Array(motionPart.length), motionPart, window);
 }
 
 function identityTimeline(F: number): Timeline {
@@ -674,6 +697,35 @@ function assemblePose(base: EditBase, tl: Timeline): { pose: Pose; raw: Uint8Arr
       lpos[po + i] = srcPos[pa + i] + w * (srcPos[pb + i] - srcPos[pa + i]);
   }
   return { pose: { frameCount: Fo, jointCount: J, lrot, lpos }, raw };
+}
+
+let _active = new Uint8Array(0);
+
+/**
+ * Keeps every rewritten frame's joint steps within the input's own largest per-frame rotation
+ * change (issue 4 seams target): leg joints where IK ran, every blended joint at seams.
+ */
+function limitRates(base: EditBase, placed: Placed, inputMaxDeg: number): void {
+  const { pose, flags } = placed;
+  const Fo = pose.frameCount;
+  const J = base.joints;
+  const cap = (inputMaxDeg * Math.PI) / 180;
+  if (!(cap > 0) || Fo < 2) return;
+  if (_active.length < Fo) _active = new Uint8Array(Fo);
+  const active = _active.subarray(0, Fo);
+  if (base.legs) {
+    for (let s = 0; s < 2; s++) {
+      const leg = base.legs[s];
+      for (let o = 0; o < Fo; o++) active[o] = flags.legChanged[o * 2 + s] | flags.blended[o];
+      const touched = new Uint8Array(Fo);
+      const joints = Int32Array.of(leg.hip, leg.knee, leg.ankle);
+      if (limitRotationRate(pose.lrot, Fo, J, joints, cap, active, touched) > 0) {
+        for (let o = 0; o < Fo; o++) if (touched[o]) flags.legChanged[o * 2 + s] = 1;
+      }
+    }
+  }
+  const touched = new Uint8Array(Fo);
+  limitRotationRate(pose.lrot, Fo, J, seamJoints(base), cap, flags.blended, touched);
 }
 
 /** Joints blended at seams: every joint except the motion root and its ancestors. */

@@ -72,3 +72,43 @@ export function blendSeamJoints(
     }
   }
 }
+
+/**
+ * Rate limit (issue 4 seams target): walking forward through the output, wherever a listed
+ * joint turns by more than `cap` radians between frames o−1 and o, its rotation at o is slerped
+ * back towards o−1 so the step is exactly `cap`. Only frames with `active[o]` (frames already
+ * rewritten: IK, seam blend) are touched; returns the number of (frame, joint) steps clamped
+ * and sets `touched[o]` for each clamped frame.
+ */
+export function limitRotationRate(
+  lrot: Float64Array,
+  outFrames: number,
+  J: number,
+  joints: Int32Array,
+  cap: number,
+  active: Uint8Array,
+  touched: Uint8Array,
+): number {
+  if (!(cap > 0)) return 0;
+  const cosHalf = Math.cos(cap / 2);
+  let clamped = 0;
+  for (let o = 1; o < outFrames; o++) {
+    if (active[o] !== 1) continue;
+    for (let n = 0; n < joints.length; n++) {
+      const i0 = ((o - 1) * J + joints[n]) * 4,
+        i1 = (o * J + joints[n]) * 4;
+      const d = Math.abs(
+        lrot[i0] * lrot[i1] +
+          lrot[i0 + 1] * lrot[i1 + 1] +
+          lrot[i0 + 2] * lrot[i1 + 2] +
+          lrot[i0 + 3] * lrot[i1 + 3],
+      );
+      if (d >= cosHalf) continue;
+      const angle = 2 * Math.acos(Math.min(1, d));
+      slerp(lrot, i1, lrot, i0, lrot, i1, cap / angle);
+      touched[o] = 1;
+      clamped++;
+    }
+  }
+  return clamped;
+}

@@ -384,7 +384,10 @@ describe('applyEdit — methods, report and edge cases', () => {
     );
     expect(res.report.splices).toHaveLength(0);
     expect(res.report.warnings.some((w) => w.includes('λ unknown'))).toBe(true);
-    expect(res.report.framesOut).toBeLessThan(res.report.framesIn);
+    // time is never compressed (it would raise every per-frame rotation change): the stride
+    // shortens instead, so the frames stay and the speed ratio drops below 1
+    expect(res.report.framesOut).toBe(res.report.framesIn);
+    expect(res.report.segments.some((s) => s.speedRatio < 1)).toBe(true);
     const paper = applyEdit(
       noCycles,
       editDoc(noCycles, 'paper', [{ index: N - 1, dx: -ux * 60, dz: -uz * 60 }]),
