@@ -155,6 +155,7 @@ export function applyEdit(analysis: Analysis, doc: EditDocument): EditResult {
   const segments: SegmentReport[] = [];
   const splices: SpliceReport[] = [];
   let placed: Placed;
+  let carried: Float64Array | null = null;
   let plants: PlantResult = { unreachable: 0, maxMiss: 0, maxDrop: 0 };
 
   if (method === 'paper') {
@@ -203,10 +204,10 @@ export function applyEdit(analysis: Analysis, doc: EditDocument): EditResult {
     }
   } else {
     const anyMoved = moved.some((v, i) => v !== base.curve.points[i]);
+    carried = S > 0 ? carriedFinePath(base, edited) : null;
+    const carriedArc = carried !== null && anyMoved ? cumulativeArc(carried) : null;
     const global =
-      method === 'footpath' && anyMoved && S > 0
-        ? planGlobal(base, lengthsBefore, lengthsAfter, warnings)
-        : null;
+      method === 'footpath' && carriedArc !== null ? planGlobal(base, carriedArc, warnings) : null;
     const plans: SegmentPlan[] = [];
     const counts: { deleted: number; inserted: number }[] = [];
     for (let k = 0; k < S; k++) {
@@ -228,7 +229,7 @@ export function applyEdit(analysis: Analysis, doc: EditDocument): EditResult {
       counts.push(spliceCycles(chosen));
     }
     const tl = S > 0 ? buildTimeline(base, plans) : identityTimeline(base.frames);
-    if (global !== null) mapGlobally(base, tl, lengthsBefore, lengthsAfter);
+    if (global !== null && carriedArc !== null) mapGlobally(base, tl, carriedArc);
     stage('plan');
     placed = placeFootpath(base, edited, tl, moved, method === 'footpath');
     stage('place');
@@ -290,7 +291,7 @@ export function applyEdit(analysis: Analysis, doc: EditDocument): EditResult {
     rootPath[o * 2] = rootWorld[o * 3];
     rootPath[o * 2 + 1] = rootWorld[o * 3 + 2];
   }
-  const editedCurve = S > 0 ? carriedFinePath(base, edited) : moved.slice();
+  const editedCurve = S > 0 ? (carried ?? carriedFinePath(base, edited)) : moved.slice();
   const footPositions = base.legs ? outputFeet(base, pose, base.legs) : undefined;
   const frameMap = Array.from(tl.nearest);
   stage('feet');
@@ -374,32 +375,26 @@ interface GlobalPlan {
   readonly timeScale: number;
 }
 
-/** Kept source curve length of segment k after its splices: L scaled by the kept fine travel. */
-function keptCurveLength(base: EditBase, k: number, L: number, splices: readonly Splice[]): number {
-  const T = base.segTravel[k];
-  return T > 0 ? (L * keptTotals(base, k, splices).travel) / T : L;
-}
-
 /**
  * Chooses the deleted / inserted cycles over the WHOLE path: the total k (k > 0 deletes)
- * minimising |ΣL′ − ΣK| (ΣK the kept source curve length), deletions placed in the segments
- * that shrank most, insertions in those that grew most (then any other segment with usable
- * general cycles), each segment's splices away from its control frames (base.candidates).
+ * minimising |C′ − K| — C′ the length of the fine path carried through the edit, K the kept
+ * source fine-path travel — deletions placed in the segments whose carried length shrank
+ * most, insertions where it grew most (then any other segment with usable general cycles),
+ * each segment's splices away from its control frames (base.candidates).
  */
-function planGlobal(
-  base: EditBase,
-  before: Float64Array,
-  after: Float64Array,
-  warnings: string[],
-): GlobalPlan {
+function planGlobal(base: EditBase, carriedArc: Float64Array, warnings: string[]): GlobalPlan {
   const S = base.segStart.length;
+  const F = base.frames;
   const lambda = base.analysis.lambda;
-  let sumL = 0,
-    sumLn = 0;
+  const before = base.segTravel;
+  const after = new Float64Array(S);
+  let sumL = 0;
   for (let k = 0; k < S; k++) {
+    const end = k === S - 1 ? F - 1 : base.segEnd[k];
+    after[k] = carriedArc[end] - carriedArc[base.segStart[k]];
     sumL += before[k];
-    sumLn += after[k];
   }
+  const sumLn = carriedArc[F - 1];
   const none = (): Splice[][] => Array.from({ length: S }, () => []);
   const evaluate = (total: number): { splices: Splice[][]; kept: number; got: number } => {
     const splices = none();
@@ -440,7 +435,7 @@ function planGlobal(
       splices[best] = chosen;
     }
     let kept = 0;
-    for (let k = 0; k < S; k++) kept += keptCurveLength(base, k, before[k], splices[k]);
+    for (let k = 0; k < S; k++) kept += keptTotals(base, k, splices[k]).travel;
     return { splices, kept, got };
   };
   let plan = { splices: none(), kept: sumL, got: 0 };
@@ -482,48 +477,49 @@ function planGlobal(
   return { splices: plan.splices, stretch, timeScale: r };
 }
 
-let _cumBefore = new Float64Array(0);
-let _cumAfter = new Float64Array(0);
+let _cumKept = new Float64Array(0);
+
+/** Cumulative arc length of an F×2 polyline, F values ([0] = 0). */
+function cumulativeArc(xz: Float64Array): Float64Array {
+  const F = xz.length >> 1;
+  const out = new Float64Array(F);
+  for (let f = 1; f < F; f++)
+    out[f] = out[f - 1] + Math.hypot(xz[f * 2] - xz[f * 2 - 2], xz[f * 2 + 1] - xz[f * 2 - 1]);
+  return out;
+}
 
 /**
- * ONE arc-length mapping for the whole path: every output frame's kept source arc length (its
- * segment's kept curve length before it plus its fraction of its own) is stretched uniformly
- * by ΣL′/ΣK onto the edited curve, and its (seg, phi) rewritten there. Frames slide along the
- * curve across handle boundaries.
+ * ONE arc-length mapping for the whole path: every output frame's kept source travel (the
+ * kept travel of the segments before it plus its share of its own) is stretched uniformly by
+ * C′/K onto the carried fine path, and the output frame takes the (seg, phi) on the edited
+ * spline of the point of the carried path at that arc length. Frames slide along the curve
+ * across handle boundaries; the root then covers the same carried-path length per cycle
+ * everywhere, so every cycle gets the same speed ratio.
  */
-function mapGlobally(
-  base: EditBase,
-  tl: Timeline,
-  before: Float64Array,
-  after: Float64Array,
-): void {
+function mapGlobally(base: EditBase, tl: Timeline, carriedArc: Float64Array): void {
   const S = base.segStart.length;
-  if (_cumBefore.length < S + 1) {
-    _cumBefore = new Float64Array(S + 1);
-    _cumAfter = new Float64Array(S + 1);
-  }
-  _cumBefore[0] = 0;
-  _cumAfter[0] = 0;
-  for (let k = 0; k < S; k++) {
-    const T = base.segTravel[k];
-    const K = T > 0 ? (before[k] * tl.keptTravel[k]) / T : before[k];
-    _cumBefore[k + 1] = _cumBefore[k] + K;
-    _cumAfter[k + 1] = _cumAfter[k] + after[k];
-  }
-  const totalK = _cumBefore[S],
-    totalL = _cumAfter[S];
-  const scale = totalK > 0 ? totalL / totalK : 0;
+  const F = base.frames;
+  if (_cumKept.length < S + 1) _cumKept = new Float64Array(S + 1);
+  _cumKept[0] = 0;
+  for (let k = 0; k < S; k++) _cumKept[k + 1] = _cumKept[k] + tl.keptTravel[k];
+  const totalK = _cumKept[S],
+    totalC = carriedArc[F - 1];
+  const scale = totalK > 0 ? totalC / totalK : 0;
   const seg = tl.seg as Int32Array,
     phi = tl.phi as Float64Array;
-  let j = 0;
+  const { segOf } = base;
+  let f = 0;
   for (let o = 0; o < tl.count; o++) {
     const k = seg[o];
-    const t = (_cumBefore[k] + phi[o] * (_cumBefore[k + 1] - _cumBefore[k])) * scale;
-    while (j > 0 && t < _cumAfter[j]) j--;
-    while (j < S - 1 && t >= _cumAfter[j + 1]) j++;
-    const Lj = after[j];
-    seg[o] = j;
-    phi[o] = Lj > 0 ? Math.min(1, Math.max(0, (t - _cumAfter[j]) / Lj)) : 0;
+    const t = (_cumKept[k] + phi[o] * tl.keptTravel[k]) * scale;
+    while (f > 0 && t < carriedArc[f]) f--;
+    while (f < F - 2 && t >= carriedArc[f + 1]) f++;
+    const span = carriedArc[f + 1] - carriedArc[f];
+    const u = span > 0 ? Math.min(1, Math.max(0, (t - carriedArc[f]) / span)) : 0;
+    const s0 = segOf[f];
+    const p1 = segOf[f + 1] === s0 ? base.phi[f + 1] : 1;
+    seg[o] = s0;
+    phi[o] = base.phi[f] + u * (p1 - base.phi[f]);
   }
 }
 
