@@ -39,7 +39,6 @@ const _D = new Float64Array(3);
 const _a = new Float64Array(3);
 const _b = new Float64Array(3);
 const _lengths = new Float64Array(2);
-const _v = new Float64Array(3);
 
 function smoothstep(t: number): number {
   return t <= 0 ? 0 : t >= 1 ? 1 : t * t * (3 - 2 * t);
@@ -131,30 +130,57 @@ function placedToes(
   pose: Pose,
   legs: readonly [FootJoints, FootJoints],
   Fo: number,
+  fkPos: Float64Array,
+  fkRot: Float64Array,
 ): Float64Array {
   const { skeleton } = base;
-  const owners = new Int32Array(2);
-  const offsets: (readonly number[] | null)[] = [null, null];
+  const J = pose.jointCount;
+  const pos = _toeFk.subarray(0, Fo * 6);
   for (let s = 0; s < 2; s++) {
     const leg = legs[s];
-    if (leg.toe >= 0) owners[s] = leg.toe;
-    else if (leg.toeEnd >= 0) {
-      owners[s] = skeleton.endSites[leg.toeEnd].parent;
-      offsets[s] = skeleton.endSites[leg.toeEnd].offset;
-    } else owners[s] = leg.ankle;
-  }
-  const pos = _toeFk.subarray(0, Fo * 6);
-  const rot = _toeOwnerRot.subarray(0, Fo * 8);
-  jointChainPositions(skeleton, pose, owners, 0, Fo, pos, rot);
-  for (let s = 0; s < 2; s++) {
-    const off = offsets[s];
-    if (!off) continue;
+    const site = leg.toe < 0 && leg.toeEnd >= 0 ? skeleton.endSites[leg.toeEnd] : null;
+    const owner = leg.toe >= 0 ? leg.toe : site ? site.parent : leg.ankle;
+    const ownerParent = leg.toe >= 0 ? skeleton.joints[leg.toe].parent : owner;
+    if (leg.toe < 0 && !site) {
+      // No toe point: the ankle stands for it (as in the metric).
+      for (let o = 0; o < Fo; o++) {
+        const fi = (o * 4 + s * 2 + 1) * 3;
+        pos[(o * 2 + s) * 3] = fkPos[fi];
+        pos[(o * 2 + s) * 3 + 1] = fkPos[fi + 1];
+        pos[(o * 2 + s) * 3 + 2] = fkPos[fi + 2];
+      }
+      continue;
+    }
+    if (ownerParent === leg.ankle) {
+      // The toe hangs straight off the ankle: ankle + ankleRot·offset, no extra FK.
+      for (let o = 0; o < Fo; o++) {
+        const fi = (o * 4 + s * 2 + 1) * 3;
+        const ri = (o * 4 + s * 2 + 1) * 4;
+        const off = site ? site.offset : null;
+        const src = off ?? pose.lpos;
+        const so = off ? 0 : (o * J + leg.toe) * 3;
+        transformPoint(pos, (o * 2 + s) * 3, fkRot, ri, fkPos, fi, src, so);
+      }
+      continue;
+    }
+    // A joint between the ankle and the toe: FK of the toe's owner.
+    const one = jointChainPositions(
+      skeleton,
+      pose,
+      Int32Array.of(owner),
+      0,
+      Fo,
+      undefined,
+      _toeOwnerRot.subarray(0, Fo * 4),
+    );
     for (let o = 0; o < Fo; o++) {
-      const i = (o * 2 + s) * 3;
-      _v[0] = pos[i];
-      _v[1] = pos[i + 1];
-      _v[2] = pos[i + 2];
-      transformPoint(pos, i, rot, (o * 2 + s) * 4, _v, 0, off, 0);
+      if (site)
+        transformPoint(pos, (o * 2 + s) * 3, _toeOwnerRot, o * 4, one, o * 3, site.offset, 0);
+      else {
+        pos[(o * 2 + s) * 3] = one[o * 3];
+        pos[(o * 2 + s) * 3 + 1] = one[o * 3 + 1];
+        pos[(o * 2 + s) * 3 + 2] = one[o * 3 + 2];
+      }
     }
   }
   return pos;
@@ -233,7 +259,7 @@ export function footpathPlants(
   const fkPos = _fkPos.subarray(0, Fo * 12);
   const fkRot = _fkRot.subarray(0, Fo * 16);
   jointChainPositions(skeleton, pose, chain, 0, Fo, fkPos, fkRot);
-  const toes = pin ? placedToes(base, pose, legs, Fo) : _toeFk;
+  const toes = pin ? placedToes(base, pose, legs, Fo, fkPos, fkRot) : _toeFk;
   const eps = 1e-9 * Math.max(1e-9, base.analysis.legLength);
   const need = _need.subarray(0, Fo * 2);
   need.fill(0);
