@@ -52,6 +52,8 @@ export interface EditBase {
   readonly rootRot: Float64Array;
   /** F×3, i = f*3: root offset in the reference's tangent frame (lateral, y, along). */
   readonly rel: Float64Array;
+  /** F×2, i = f*2: `rel` (lateral, along) averaged over a centred window of one mean cycle. */
+  readonly relSlow: Float64Array;
   /** F×4: root world rotation with the reference heading removed, Yaw(−θ)·q. */
   readonly relRot: Float64Array;
   /** F×3 / F×4: world transform of the motion root's parent (only when rootParent ≥ 0). */
@@ -152,6 +154,8 @@ function buildBase(analysis: Analysis): EditBase {
     multiply(relRot, f * 4, _yaw, 0, rootRot, f * 4);
   }
 
+  const relSlow = slowOffsets(rel, F, analysis.cycles);
+
   const feet = analysis.feet;
   const legs: readonly [FootJoints, FootJoints] | null = feet ? [feet.left, feet.right] : null;
   const ankleRot = new Float64Array(legs && F > 0 ? F * 8 : 0);
@@ -196,6 +200,7 @@ function buildBase(analysis: Analysis): EditBase {
     rootPos,
     rootRot,
     rel,
+    relSlow,
     relRot,
     parentPos,
     parentRot,
@@ -209,6 +214,26 @@ function buildBase(analysis: Analysis): EditBase {
     candidates: [],
   };
   return { ...base, candidates: findCandidates(base) };
+}
+
+/** rel's lateral and along parts averaged over a centred window of one mean cycle (F×2). */
+function slowOffsets(rel: Float64Array, F: number, cycles: readonly Cycle[]): Float64Array {
+  const out = new Float64Array(F * 2);
+  let sum = 0;
+  for (const c of cycles) sum += c.end - c.start;
+  const half = cycles.length > 0 ? Math.floor(Math.round(sum / cycles.length) / 2) : 0;
+  const pre = new Float64Array((F + 1) * 2); // (F+1)×2 prefix sums
+  for (let f = 0; f < F; f++) {
+    pre[(f + 1) * 2] = pre[f * 2] + rel[f * 3];
+    pre[(f + 1) * 2 + 1] = pre[f * 2 + 1] + rel[f * 3 + 2];
+  }
+  for (let f = 0; f < F; f++) {
+    const h = Math.min(half, f, F - 1 - f);
+    const n = 2 * h + 1;
+    out[f * 2] = (pre[(f + h + 1) * 2] - pre[(f - h) * 2]) / n;
+    out[f * 2 + 1] = (pre[(f + h + 1) * 2 + 1] - pre[(f - h) * 2 + 1]) / n;
+  }
+  return out;
 }
 
 /**

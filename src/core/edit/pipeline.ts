@@ -229,9 +229,9 @@ export function applyEdit(analysis: Analysis, doc: EditDocument): EditResult {
       counts.push(spliceCycles(chosen));
     }
     const tl = S > 0 ? buildTimeline(base, plans) : identityTimeline(base.frames);
-    if (global !== null && carriedArc !== null) mapGlobally(base, tl, carriedArc);
+    const shift = global !== null && carriedArc !== null ? mapGlobally(base, tl, carriedArc) : null;
     stage('plan');
-    placed = placeFootpath(base, edited, tl, moved, method === 'footpath');
+    placed = placeFootpath(base, edited, tl, moved, method === 'footpath', shift);
     stage('place');
     if (method === 'footpath') {
       plants = footpathPlants(base, tl, placed.pose, placed.xf, placed.flags, anyMoved);
@@ -494,9 +494,12 @@ function cumulativeArc(xz: Float64Array): Float64Array {
  * C′/K onto the carried fine path, and the output frame takes the (seg, phi) on the edited
  * spline of the point of the carried path at that arc length. Frames slide along the curve
  * across handle boundaries; the root then covers the same carried-path length per cycle
- * everywhere, so every cycle gets the same speed ratio.
+ * everywhere, so every cycle gets the same speed ratio. Returns each output frame's shift of
+ * the slow root offset (F'×2, lateral and along the edited tangent) for placeFootpath.
  */
-function mapGlobally(base: EditBase, tl: Timeline, carriedArc: Float64Array): void {
+function mapGlobally(base: EditBase, tl: Timeline, carriedArc: Float64Array): Float64Array {
+  const shift = new Float64Array(tl.count * 2); // F'×2, i = o*2: lateral, along
+  const slow = base.relSlow;
   const S = base.segStart.length;
   const F = base.frames;
   if (_cumKept.length < S + 1) _cumKept = new Float64Array(S + 1);
@@ -520,7 +523,19 @@ function mapGlobally(base: EditBase, tl: Timeline, carriedArc: Float64Array): vo
     const p1 = segOf[f + 1] === s0 ? base.phi[f + 1] : 1;
     seg[o] = s0;
     phi[o] = base.phi[f] + u * (p1 - base.phi[f]);
+    // The frame shows source pose fa..fb but stands where source frame f+u stood on the
+    // carried path: swap the slow (cycle-averaged) part of its root offset for f+u's, so the
+    // averaged root follows the carried path and only the sway comes from its own pose.
+    const a = tl.fa[o],
+      b = tl.fb[o],
+      w = tl.w[o];
+    for (let c = 0; c < 2; c++) {
+      const here = slow[a * 2 + c] + w * (slow[b * 2 + c] - slow[a * 2 + c]);
+      const there = slow[f * 2 + c] + u * (slow[(f + 1) * 2 + c] - slow[f * 2 + c]);
+      shift[o * 2 + c] = there - here;
+    }
   }
+  return shift;
 }
 
 /**
@@ -777,6 +792,7 @@ function placeFootpath(
   tl: Timeline,
   moved: Float64Array,
   blend: boolean,
+  shift: Float64Array | null = null,
 ): Placed {
   const Fo = tl.count;
   const J = base.joints;
@@ -803,8 +819,18 @@ function placeFootpath(
     const a = tl.fa[o],
       b = tl.fb[o],
       w = tl.w[o];
-    if (S > 0) pointAtFraction(refNew, o * 3, edited, tl.seg[o], tl.phi[o]);
-    else {
+    if (S > 0) {
+      pointAtFraction(refNew, o * 3, edited, tl.seg[o], tl.phi[o]);
+      if (shift !== null) {
+        // The slow part of the root's offset from the carried path's frame (see mapGlobally).
+        const c = Math.cos(refNew[o * 3 + 2]),
+          sn = Math.sin(refNew[o * 3 + 2]);
+        const lat = shift[o * 2],
+          along = shift[o * 2 + 1];
+        refNew[o * 3] += lat * c + along * sn;
+        refNew[o * 3 + 1] += -lat * sn + along * c;
+      }
+    } else {
       refNew[o * 3] = ref[a * 3] + shiftX;
       refNew[o * 3 + 1] = ref[a * 3 + 1] + shiftZ;
       refNew[o * 3 + 2] = ref[a * 3 + 2];
