@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { blendSeamJoints, seamWeight } from '../../../../src/core/edit/seams';
+import { blendSeamJoints, limitRotationRate, seamWeight } from '../../../../src/core/edit/seams';
 import { angleBetween, fromAxisAngle } from '../../../../src/core/math/quat';
 
 describe('seam blend (design §2.5)', () => {
@@ -36,5 +36,38 @@ describe('seam blend (design §2.5)', () => {
     expect(Array.from(out.subarray(39 * 4, 40 * 4))).toEqual(
       Array.from(src.subarray(59 * 4, 60 * 4)),
     );
+  });
+});
+
+describe('rotation rate limit (issue 4 seams target)', () => {
+  it('clamps only active frames whose step exceeds the cap, to exactly the cap', () => {
+    // Two joints; joint 0 turns 1° per frame about X except a 10° jump at frame 5, joint 1
+    // jumps 10° at frame 7 where the frame is not active.
+    const F = 12,
+      J = 2;
+    const rot = new Float64Array(F * J * 4);
+    for (let f = 0; f < F; f++) {
+      const a0 = f + (f >= 5 ? 9 : 0);
+      const a1 = f >= 7 ? 10 : 0;
+      fromAxisAngle(rot, f * J * 4, 1, 0, 0, (a0 * Math.PI) / 180);
+      fromAxisAngle(rot, (f * J + 1) * 4, 0, 1, 0, (a1 * Math.PI) / 180);
+    }
+    const active = new Uint8Array(F).fill(1);
+    active[7] = 0;
+    const touched = new Uint8Array(F);
+    const cap = (3 * Math.PI) / 180;
+    const n = limitRotationRate(rot, F, J, Int32Array.of(0, 1), cap, active, touched);
+    const step = (f: number, j: number) =>
+      (angleBetween(rot, ((f - 1) * J + j) * 4, rot, (f * J + j) * 4) * 180) / Math.PI;
+    // joint 0: the 10° jump is spread 3° per frame until it catches up with the source
+    expect(step(5, 0)).toBeCloseTo(3, 9);
+    for (let f = 1; f < F; f++) if (f !== 7) expect(step(f, 0)).toBeLessThanOrEqual(3 + 1e-9);
+    // the inactive frame 7 keeps its own pose, so it takes up the lag there
+    expect(step(7, 0)).toBeGreaterThan(3);
+    expect(touched[5]).toBe(1);
+    expect(touched[1]).toBe(0);
+    // joint 1 at the inactive frame 7 is left alone
+    expect(step(7, 1)).toBeCloseTo(10, 9);
+    expect(n).toBe(2); // frames 5 and 6 of joint 0
   });
 });
