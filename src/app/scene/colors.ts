@@ -41,7 +41,7 @@ export const LEGEND: readonly (readonly [ColorName, string])[] = [
   ['ghost', 'compare ghost (second method)'],
   ['originalPath', 'original root path and footprints'],
   ['editedPath', 'edited root path and footprints'],
-  ['editedCurve', 'edited spline through the handles'],
+  ['editedCurve', 'target path: the original path carried through the edit'],
   ['handle', 'path handle (drag it; white when under the cursor)'],
   ['deleted', 'deleted cycle (on the original path) / seam'],
   ['inserted', 'inserted cycle (on the edited path)'],
