@@ -361,15 +361,23 @@ export function boneLengthError(
   const J = pose.jointCount;
   const F = pose.frameCount;
   const floor = boneFloor(legLength);
-  let worst = 0;
+  // Per joint: its rest length and 1 / max(rest, floor); scale 0 marks a skipped joint.
+  const rest = new Float64Array(J);
+  const scale = new Float64Array(J);
   for (let j = 0; j < J; j++) {
     if (skeleton.joints[j].parent < 0 || isTranslationJoint(skeleton, j, motionRoot)) continue;
     const off = skeleton.joints[j].offset;
-    const rest = len3(off[0], off[1], off[2]);
-    const scale = 1 / Math.max(rest, floor);
-    for (let f = 0; f < F; f++) {
-      const i = (f * J + j) * 3;
-      const e = Math.abs(len3(pose.lpos[i], pose.lpos[i + 1], pose.lpos[i + 2]) - rest) * scale;
+    rest[j] = len3(off[0], off[1], off[2]);
+    scale[j] = 1 / Math.max(rest[j], floor);
+  }
+  // Frame-major: one sequential pass over lpos (F×J×3) instead of J strided ones.
+  const lpos = pose.lpos;
+  let worst = 0;
+  for (let f = 0; f < F; f++) {
+    for (let j = 0, i = f * J * 3; j < J; j++, i += 3) {
+      const k = scale[j];
+      if (k === 0) continue;
+      const e = Math.abs(len3(lpos[i], lpos[i + 1], lpos[i + 2]) - rest[j]) * k;
       if (e > worst) worst = e;
     }
   }
