@@ -109,6 +109,59 @@ export interface OutputTiming {
   readonly w: Float64Array;
 }
 
+const farStepCache = new WeakMap<Float64Array, Uint8Array>();
+
+/**
+ * Per source frame f and joint j (F×J, i = f*J + j): 1 when a time-warped frame between f
+ * and f + 1 must convert the joint from its slerped quaternion rather than lerp its raw
+ * channels (not a 3-axis Euler joint, a channel step above EULER_LERP_MAX_DEG, or near
+ * gimbal lock). Depends on the source data alone: cached per data array.
+ */
+function farSteps(template: Motion, layout: ChannelLayout): Uint8Array {
+  const src = template.data;
+  const cached = farStepCache.get(src);
+  if (cached) return cached;
+  const F = template.frameCount;
+  const J = layout.jointCount;
+  const C = layout.channelCount;
+  const { euler, rotCol } = layout;
+  const out = new Uint8Array(F * J); // F×J, i = f*J + j
+  for (let f = 0; f < F; f++) {
+    const arow = f * C,
+      brow = Math.min(F - 1, f + 1) * C;
+    for (let j = 0; j < J; j++) {
+      let close = euler[j] === 1;
+      if (close) {
+        const c0 = rotCol[j * 3],
+          c1 = rotCol[j * 3 + 1],
+          c2 = rotCol[j * 3 + 2];
+        close =
+          Math.abs(src[brow + c0] - src[arow + c0]) <= EULER_LERP_MAX_DEG &&
+          Math.abs(src[brow + c1] - src[arow + c1]) <= EULER_LERP_MAX_DEG &&
+          Math.abs(src[brow + c2] - src[arow + c2]) <= EULER_LERP_MAX_DEG &&
+          Math.abs(src[arow + c1]) <= EULER_LERP_GIMBAL_DEG;
+      }
+      out[f * J + j] = close ? 0 : 1;
+    }
+  }
+  farStepCache.set(src, out);
+  return out;
+}
+
+/**
+ * True when every channel of every joint is rewritten by writeJoint: each joint has three
+ * distinct rotation channels and no repeated position channel.
+ */
+function everyChannelWritten(skeleton: Skeleton, layout: ChannelLayout): boolean {
+  for (let j = 0; j < layout.jointCount; j++) {
+    if (layout.euler[j] !== 1) return false;
+    let pos = 0;
+    for (let a = 0; a < 3; a++) if (layout.posCol[j * 3 + a] >= 0) pos++;
+    if (skeleton.joints[j].channels.length !== 3 + pos) return false;
+  }
+  return true;
+}
+
 /**
  * Builds the output Motion. `source[o]` is the source frame whose raw row a raw frame copies
  * and whose angles seed the Euler branch choice; after the first written frame of a joint the
@@ -133,7 +186,6 @@ export function buildOutputMotion(
   const data = new Float64Array(Fo * C); // F'×C, i = o*C + c, degrees for rotations
   const angles = new Float64Array(J * 3); // J×3: last written angles (radians)
   const written = new Int32Array(J).fill(-2); // output frame each joint was last written at
-  const { euler, rotCol } = layout;
   const chStart = new Int32Array(J),
     chEnd = new Int32Array(J);
   for (let j = 0; j < J; j++) {
@@ -142,6 +194,8 @@ export function buildOutputMotion(
   }
   const legSide = new Uint8Array(J); // 1 left leg joint, 2 right
   legJoints.forEach((list, s) => list.forEach((j) => (legSide[j] = s + 1)));
+  const farStep = farSteps(template, layout);
+  const rowWritable = everyChannelWritten(skeleton, layout);
   const writeOne = (o: number, j: number, row: number): void => {
     if (written[j] === o - 1) {
       _near[0] = angles[j * 3];
@@ -174,33 +228,32 @@ export function buildOutputMotion(
       // A time-warped frame between adjacent source frames: unchanged joints whose channels
       // move little get the lerp of their raw channels (equal to the slerped pose to second
       // order: < 0.02° at 3° per frame), the others the Euler conversion of the slerped pose.
-      const arow = timing.fa[o] * C,
+      const a = timing.fa[o];
+      const arow = a * C,
         brow = timing.fb[o] * C;
       const w = timing.w[o];
       const rootOut = flags.rootChanged[o] === 1;
       const legL = flags.legChanged[o * 2] === 1,
         legR = flags.legChanged[o * 2 + 1] === 1;
+      if (rowWritable) {
+        // Every channel belongs to exactly one Euler joint's write: lerp the whole row, then
+        // overwrite the joints that need the conversion.
+        for (let c = 0; c < C; c++)
+          data[row + c] = src[arow + c] + w * (src[brow + c] - src[arow + c]);
+      }
+      const fr = a * J;
       for (let j = 0; j < J; j++) {
         const leg = legSide[j];
-        if ((j === motionRoot && rootOut) || (leg === 1 && legL) || (leg === 2 && legR)) {
+        if (
+          farStep[fr + j] === 1 ||
+          (j === motionRoot && rootOut) ||
+          (leg === 1 && legL) ||
+          (leg === 2 && legR)
+        ) {
           writeOne(o, j, row);
           continue;
         }
-        let close = euler[j] === 1;
-        if (close) {
-          const c0 = rotCol[j * 3],
-            c1 = rotCol[j * 3 + 1],
-            c2 = rotCol[j * 3 + 2];
-          close =
-            Math.abs(src[brow + c0] - src[arow + c0]) <= EULER_LERP_MAX_DEG &&
-            Math.abs(src[brow + c1] - src[arow + c1]) <= EULER_LERP_MAX_DEG &&
-            Math.abs(src[brow + c2] - src[arow + c2]) <= EULER_LERP_MAX_DEG &&
-            Math.abs(src[arow + c1]) <= EULER_LERP_GIMBAL_DEG;
-        }
-        if (!close) {
-          writeOne(o, j, row);
-          continue;
-        }
+        if (rowWritable) continue;
         for (let c = chStart[j], e = chEnd[j]; c < e; c++) {
           data[row + c] = src[arow + c] + w * (src[brow + c] - src[arow + c]);
         }
