@@ -781,6 +781,61 @@ function setRootLocal(
   rotateVec3(pose.lpos, p, _q, 0, _v, 0);
 }
 
+interface PlaceScratch {
+  readonly xf: Float64Array;
+  readonly refNew: Float64Array;
+  readonly rootWorld: Float64Array;
+  readonly rootRotW: Float64Array;
+  readonly rel: Float64Array;
+  readonly relRot: Float64Array;
+  readonly composite: Uint8Array;
+  readonly blended: Uint8Array;
+  readonly rootChanged: Uint8Array;
+  readonly legChanged: Uint8Array;
+}
+
+// Grow-only buffers of placeFootpath (capacity in output frames).
+let _placeCap = 0;
+let _place: PlaceScratch | null = null;
+
+/** placeFootpath's per-frame buffers for Fo frames: views of module scratch, flags zeroed. */
+function placeScratch(Fo: number): PlaceScratch {
+  if (_place === null || _placeCap < Fo) {
+    const n = Math.max(Fo, 1) + (Fo >> 2);
+    _placeCap = n;
+    _place = {
+      xf: new Float64Array(n * 3),
+      refNew: new Float64Array(n * 3),
+      rootWorld: new Float64Array(n * 3),
+      rootRotW: new Float64Array(n * 4),
+      rel: new Float64Array(n * 3),
+      relRot: new Float64Array(n * 4),
+      composite: new Uint8Array(n),
+      blended: new Uint8Array(n),
+      rootChanged: new Uint8Array(n),
+      legChanged: new Uint8Array(n * 2),
+    };
+  }
+  const p = _place;
+  const view = {
+    xf: p.xf.subarray(0, Fo * 3),
+    refNew: p.refNew.subarray(0, Fo * 3),
+    rootWorld: p.rootWorld.subarray(0, Fo * 3),
+    rootRotW: p.rootRotW.subarray(0, Fo * 4),
+    rel: p.rel.subarray(0, Fo * 3),
+    relRot: p.relRot.subarray(0, Fo * 4),
+    composite: p.composite.subarray(0, Fo),
+    blended: p.blended.subarray(0, Fo),
+    rootChanged: p.rootChanged.subarray(0, Fo),
+    legChanged: p.legChanged.subarray(0, Fo * 2),
+  };
+  view.composite.fill(0);
+  view.blended.fill(0);
+  view.rootChanged.fill(0);
+  view.legChanged.fill(0);
+  return view;
+}
+
 /**
  * Footpath / naive placement (design §2.1–2.2, 2.5): each output frame's root from its source
  * frame's path-relative coordinates on the edited spline (delta form when the output frame is
@@ -797,18 +852,20 @@ function placeFootpath(
   const Fo = tl.count;
   const J = base.joints;
   const { pose, raw } = assemblePose(base, tl);
-  const xf = new Float64Array(Fo * 3); // F'×3: angle, tx, tz
-  const refNew = new Float64Array(Fo * 3); // F'×3: x, z, heading on the edited curve
-  const rootWorld = new Float64Array(Fo * 3);
-  const rootRotW = new Float64Array(Fo * 4);
-  const composite = new Uint8Array(Fo);
-  const rel = new Float64Array(Fo * 3);
-  const relRot = new Float64Array(Fo * 4);
+  // Module scratch: none of these leaves applyEdit (rootPath is copied out of rootWorld).
+  const sc = placeScratch(Fo);
+  const xf = sc.xf; // F'×3: angle, tx, tz
+  const refNew = sc.refNew; // F'×3: x, z, heading on the edited curve
+  const rootWorld = sc.rootWorld; // F'×3
+  const rootRotW = sc.rootRotW; // F'×4, xyzw
+  const composite = sc.composite; // F'
+  const rel = sc.rel; // F'×3
+  const relRot = sc.relRot; // F'×4
   const flags: OutputFlags = {
     raw,
-    blended: new Uint8Array(Fo),
-    rootChanged: new Uint8Array(Fo),
-    legChanged: new Uint8Array(Fo * 2),
+    blended: sc.blended,
+    rootChanged: sc.rootChanged,
+    legChanged: sc.legChanged,
   };
   const S = base.segStart.length;
   const { ref } = base;
@@ -1041,8 +1098,13 @@ function outputFeet(
     nodes.push({ kind: 'joint', index: foot.ankle }, toeNode(foot));
   }
   if (pose.frameCount === 0) return new Float64Array(0);
-  return nodePositions(base.skeleton, pose, nodes, 0, pose.frameCount);
+  // Module scratch: the feet feed the output metrics only and never leave applyEdit.
+  const n = pose.frameCount * nodes.length * 3;
+  if (_feet.length < n) _feet = new Float64Array(n + (n >> 2));
+  return nodePositions(base.skeleton, pose, nodes, 0, pose.frameCount, _feet.subarray(0, n));
 }
+
+let _feet = new Float64Array(0); // F'×4×3, i = (o*4 + k)*3
 
 function toeNode(foot: FootJoints): NodeRef {
   if (foot.toe >= 0) return { kind: 'joint', index: foot.toe };
