@@ -102,24 +102,49 @@ export function rootLoweringForReach(
   return out;
 }
 
-/** out[f] = max of src over [f−r, f+r] ∩ [0, F). O(F·r); r is a handful of frames. */
+let _deque = new Int32Array(0); // indices of a decreasing run of src values (sliding max)
+let _nonZero = new Int32Array(0); // F + 1: count of non-zero src values before each index
+
+/**
+ * out[f] = max(0, max of src over [f−r, f+r] ∩ [0, F)). Sliding-window maximum with a deque
+ * of candidate indices: O(F) whatever r, and exact (a max does not round).
+ */
 function dilate(out: Float64Array, src: Float64Array, F: number, r: number): void {
+  if (_deque.length < F) _deque = new Int32Array(F);
+  const dq = _deque;
+  let head = 0,
+    tail = 0; // dq[head, tail): indices with decreasing src values
+  let next = 0; // next index to enter the window
   for (let f = 0; f < F; f++) {
-    let m = 0;
-    const lo = f - r < 0 ? 0 : f - r;
     const hi = f + r >= F ? F - 1 : f + r;
-    for (let g = lo; g <= hi; g++) if (src[g] > m) m = src[g];
-    out[f] = m;
+    for (; next <= hi; next++) {
+      while (tail > head && src[dq[tail - 1]] <= src[next]) tail--;
+      dq[tail++] = next;
+    }
+    while (dq[head] < f - r) head++;
+    const m = src[dq[head]];
+    out[f] = m > 0 ? m : 0;
   }
 }
 
 /**
  * out[f] = mean of src over [f−r, f+r], indices clamped to [0, F−1] (edges repeat). Summed
- * afresh per frame (no running sum) so zeros stay exactly zero.
+ * afresh per frame (no running sum) so zeros stay exactly zero; a window without a non-zero
+ * value (counted by prefix sums) is 0 without summing.
  */
 function boxAverage(out: Float64Array, src: Float64Array, F: number, r: number): void {
   const n = 2 * r + 1;
+  if (_nonZero.length < F + 1) _nonZero = new Int32Array(F + 1);
+  const nz = _nonZero;
+  nz[0] = 0;
+  for (let f = 0; f < F; f++) nz[f + 1] = nz[f] + (src[f] !== 0 ? 1 : 0);
   for (let f = 0; f < F; f++) {
+    const lo = f - r < 0 ? 0 : f - r;
+    const hi = f + r >= F ? F - 1 : f + r;
+    if (nz[hi + 1] === nz[lo]) {
+      out[f] = 0;
+      continue;
+    }
     let sum = 0;
     for (let g = f - r; g <= f + r; g++) sum += src[g < 0 ? 0 : g >= F ? F - 1 : g];
     out[f] = sum / n;
