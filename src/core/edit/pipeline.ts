@@ -635,6 +635,32 @@ const NLERP_DOT = 0.9992;
 let _poseRot = new Float64Array(0);
 let _posePos = new Float64Array(0);
 
+const movingCache = new WeakMap<EditBase, Int32Array>();
+
+/**
+ * The lpos components (j*3 + axis) of the source pose that are not the same at every frame,
+ * cached per EditBase: the time warp lerps only these (a lerp of equal values is that value).
+ */
+function movingTranslations(base: EditBase): Int32Array {
+  const cached = movingCache.get(base);
+  if (cached) return cached;
+  const lpos = base.analysis.pose.lpos;
+  const F = base.analysis.pose.frameCount;
+  const J3 = base.joints * 3;
+  const list: number[] = [];
+  for (let i = 0; i < J3; i++) {
+    for (let f = 1; f < F; f++) {
+      if (lpos[f * J3 + i] !== lpos[i]) {
+        list.push(i);
+        break;
+      }
+    }
+  }
+  const moving = Int32Array.from(list);
+  movingCache.set(base, moving);
+  return moving;
+}
+
 /** Output pose buffers with every frame copied (w = 0) or slerped from its source frames. */
 function assemblePose(base: EditBase, tl: Timeline): { pose: Pose; raw: Uint8Array } {
   const J = base.joints;
@@ -650,6 +676,7 @@ function assemblePose(base: EditBase, tl: Timeline): { pose: Pose; raw: Uint8Arr
   const lrot = _poseRot.subarray(0, Fo * J * 4); // F'×J×4, i = (o*J + j)*4, xyzw
   const lpos = _posePos.subarray(0, Fo * J * 3); // F'×J×3, i = (o*J + j)*3
   const raw = new Uint8Array(Fo);
+  const moving = movingTranslations(base);
   const { fa, fb, w: weights } = tl;
   const J4 = J * 4,
     J3 = J * 3;
@@ -704,8 +731,12 @@ function assemblePose(base: EditBase, tl: Timeline): { pose: Pose; raw: Uint8Arr
     }
     const pa = a * J3,
       pb = b * J3;
-    for (let i = 0; i < J3; i++)
+    // Translations constant over the clip (the bones' offsets) are copied, the rest lerped.
+    lpos.set(srcPos.subarray(pa, pa + J3), po);
+    for (let k = 0; k < moving.length; k++) {
+      const i = moving[k];
       lpos[po + i] = srcPos[pa + i] + w * (srcPos[pb + i] - srcPos[pa + i]);
+    }
   }
   return { pose: { frameCount: Fo, jointCount: J, lrot, lpos }, raw };
 }
