@@ -122,6 +122,7 @@ function sync(s: EditorState): void {
       originalHandlePositions(s),
       session.hover ?? -1,
       session.drag ? session.drag.index : -1,
+      doc.params.tension,
     );
     panel.measuredLambda = analysis?.lambda ?? null;
     seen.doc = doc;
@@ -308,6 +309,8 @@ async function copyLink(): Promise<void> {
   const s = actions();
   if (!s.session.clip) return;
   const link = shareUrl(s.doc, location.href);
+  // Set before the clipboard's await so the e2e hook never reads the previous link.
+  document.body.dataset.lastLink = link;
   let copied = false;
   try {
     await navigator.clipboard.writeText(link);
@@ -319,7 +322,6 @@ async function copyLink(): Promise<void> {
     s.doc.source.kind === 'file'
       ? ' It names a local file: whoever opens it is asked for the same file.'
       : '';
-  document.body.dataset.lastLink = link;
   s.setStatus(
     'info',
     copied

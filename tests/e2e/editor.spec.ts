@@ -289,6 +289,7 @@ test.describe.serial('editor', () => {
     expect(s.doc.source.kind).toBe('file');
     expect(s.doc.moves).toHaveLength(1);
     await page.getByRole('button', { name: 'Copy link' }).click();
+    await expect(page.getByTestId('message-text')).toContainText('local file');
     const link = await page.evaluate(() => document.body.dataset.lastLink ?? '');
     const other = await browser.newPage();
     await openEditor(other, link);

@@ -42,7 +42,10 @@ export const LEGEND: readonly (readonly [ColorName, string])[] = [
   ['originalPath', 'original root path and footprints'],
   ['editedPath', 'edited root path and footprints'],
   ['editedCurve', 'target path: the original path carried through the edit'],
-  ['handle', 'path handle (drag it; white when under the cursor)'],
+  [
+    'handle',
+    'path handle (drag it; white when under the cursor); thin line: the editing spline through the handles',
+  ],
   ['deleted', 'deleted cycle (on the original path) / seam'],
   ['inserted', 'inserted cycle (on the edited path)'],
   ['cycleGeneral', 'general cycle (timeline)'],

@@ -3,6 +3,7 @@
  * footprints (original and edited), and deleted / inserted cycles.
  */
 import * as THREE from 'three';
+import { CardinalSpline } from '../../core/math/spline';
 import { COLORS } from './colors';
 import { Ribbon } from './ribbon';
 
@@ -12,6 +13,7 @@ const _quat = new THREE.Quaternion();
 const _scale = new THREE.Vector3();
 const _color = new THREE.Color();
 const _yAxis = new THREE.Vector3(0, 1, 0);
+const _splinePoint = new Float64Array(2);
 
 /** One footprint: centre (x, z) on the ground, heading angle about +Y, length. */
 export interface FootprintPlacement {
@@ -82,6 +84,9 @@ export class PathView {
   private readonly originalPath = new Ribbon(COLORS.originalPath, 0.9, 1);
   private readonly editedPath = new Ribbon(COLORS.editedPath, 1, 3);
   private readonly editedCurve = new Ribbon(COLORS.editedCurve, 0.45, 2);
+  /** The editing spline through the handles (paper eq. 3/4), thin, in the handles' colour. */
+  private readonly handleSpline = new Ribbon(COLORS.handle, 0.55, 4);
+  private handleSplineSamples = new Float64Array(0); // M×2, i = m*2
   private readonly compareCurve = new Ribbon(COLORS.ghost, 0.8, 3);
   private readonly deleted: Ribbon[] = [];
   private readonly inserted: Ribbon[] = [];
@@ -111,6 +116,7 @@ export class PathView {
     this.group.add(
       this.originalPath.mesh,
       this.editedCurve.mesh,
+      this.handleSpline.mesh,
       this.editedPath.mesh,
       this.compareCurve.mesh,
       this.originalPrints.mesh,
@@ -157,6 +163,25 @@ export class PathView {
     else this.editedPath.set([], 0, 0, y, 0);
     if (curve) this.editedCurve.set(curve, 0, curveCount, y + this.width * 0.2, this.width * 2.2);
     else this.editedCurve.set([], 0, 0, y, 0);
+  }
+
+  /** Samples the Cardinal spline through the handles (what the drag reshapes). */
+  private setHandleSpline(handles: ArrayLike<number> | null, n: number, tension: number): void {
+    if (handles === null || n < 2) {
+      this.handleSpline.set([], 0, 0, 0, 0);
+      return;
+    }
+    const perSegment = 24;
+    const M = (n - 1) * perSegment + 1;
+    if (this.handleSplineSamples.length < M * 2) this.handleSplineSamples = new Float64Array(M * 2);
+    const spline = new CardinalSpline(handles, tension);
+    const out = this.handleSplineSamples;
+    for (let m = 0; m < M; m++) {
+      spline.evaluate(_splinePoint, m / perSegment);
+      out[m * 2] = _splinePoint[0];
+      out[m * 2 + 1] = _splinePoint[1];
+    }
+    this.handleSpline.set(out, 0, M, this.style.groundY + this.width * 0.25, this.width * 0.35);
   }
 
   setComparePath(points: ArrayLike<number> | null, count: number): void {
@@ -234,8 +259,10 @@ export class PathView {
     original: ArrayLike<number> | null,
     hover: number,
     dragged: number,
+    tension = 0,
   ): void {
     const n = handles ? handles.length / 2 : 0;
+    this.setHandleSpline(handles, n, tension);
     if (n > this.handles.instanceMatrix.count) {
       this.group.remove(this.handles);
       this.handles.dispose();

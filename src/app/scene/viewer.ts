@@ -386,8 +386,9 @@ export class Viewer {
     original: ArrayLike<number> | null,
     hover: number,
     dragged: number,
+    tension = 0,
   ): void {
-    this.path.setHandles(handles, original, hover, dragged);
+    this.path.setHandles(handles, original, hover, dragged, tension);
   }
 
   /** Shows output frame `frame` (and the ghost at the same fraction of its own clip). */
