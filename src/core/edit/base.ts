@@ -75,6 +75,10 @@ export interface EditBase {
   readonly margin: number;
   /** General, plausible cycles per segment with their best splice, cheapest first. */
   readonly candidates: readonly (readonly SpliceCandidate[])[];
+  /** The same over the whole clip, ignoring segment boundaries (footpath), cheapest first. */
+  readonly globalCandidates: readonly SpliceCandidate[];
+  /** How far the clip's ends may be trimmed (footpath): output frames within [headTo, tailFrom). */
+  readonly trim: { readonly headTo: number; readonly tailFrom: number };
 }
 
 const cache = new WeakMap<Analysis, EditBase>();
@@ -212,8 +216,16 @@ function buildBase(analysis: Analysis): EditBase {
     blendHalf,
     margin,
     candidates: [],
+    globalCandidates: [],
+    trim: { headTo: 0, tailFrom: F },
   };
-  return { ...base, candidates: findCandidates(base) };
+  const found = findCandidates(base);
+  return {
+    ...base,
+    candidates: found.perSegment,
+    globalCandidates: found.global,
+    trim: trimLimits(analysis, F, margin),
+  };
 }
 
 /** rel's lateral and along parts averaged over a centred window of one mean cycle (F×2). */
@@ -280,20 +292,26 @@ export const MAX_SPAN_CYCLES = 4;
 /**
  * Splice candidates (design §2.3–4): runs of 1 … MAX_SPAN_CYCLES consecutive general cycles
  * whose λ and duration are within a factor of the clip's typical ones (so a hop or a stumble
- * is never cut), lying inside one segment and at least `margin` frames away from its control
- * frames. Each gets the splice [E, F): E = the first cycle's left lift-off, F searched near the
- * last cycle's end (the next left lift-off comes just after the right landing) for the best
- * pose match of the join E−1 → F.
+ * is never cut). Each gets the splice [E, F): E = the first cycle's left lift-off, F searched
+ * near the last cycle's end (the next left lift-off comes just after the right landing) for
+ * the best pose match of the join E−1 → F. Per segment (`candidates`, the paper's per-segment
+ * timeline): inside one segment and at least `margin` frames away from its control frames.
+ * Whole clip (`globalCandidates`, the footpath method's one timeline): anywhere `margin` frames
+ * inside the clip, `segment` = the segment holding the splice's middle frame.
  */
-function findCandidates(base: EditBase): SpliceCandidate[][] {
+function findCandidates(base: EditBase): {
+  perSegment: SpliceCandidate[][];
+  global: SpliceCandidate[];
+} {
   const { analysis, segStart, segEnd, margin, blendHalf } = base;
   const S = segStart.length;
-  const out: SpliceCandidate[][] = [];
-  for (let k = 0; k < S; k++) out.push([]);
+  const perSegment: SpliceCandidate[][] = [];
+  for (let k = 0; k < S; k++) perSegment.push([]);
+  const global: SpliceCandidate[] = [];
   const lambda = analysis.lambda;
-  if (lambda === null || !(lambda > 0)) return out;
+  if (lambda === null || !(lambda > 0)) return { perSegment, global };
   const general = analysis.cycles.filter((c) => c.general);
-  if (general.length === 0) return out;
+  if (general.length === 0) return { perSegment, global };
   const durations = general.map((c) => c.end - c.start).sort((a, b) => a - b);
   const typical = durations[durations.length >> 1];
   const fps = 1 / analysis.motion.frameTime;
@@ -307,14 +325,10 @@ function findCandidates(base: EditBase): SpliceCandidate[][] {
     c.lambda <= 1.6 * lambda &&
     c.end - c.start >= 0.5 * typical &&
     c.end - c.start <= 1.6 * typical;
-  for (let i = 0; i < cycles.length; i++) {
-    const first = cycles[i];
-    if (!usable(first)) continue;
-    const k = base.segOf[first.start];
-    const lo = segStart[k] + margin;
-    const hi = segEnd[k] - 1 - margin; // last frame a splice may touch
-    const E = first.start;
-    if (E - 1 < lo) continue;
+  // Splices starting at cycle i inside frames [lo, hi] (hi = last frame a splice may touch).
+  const collect = (i: number, lo: number, hi: number, into: SpliceCandidate[], seg: number) => {
+    const E = cycles[i].start;
+    if (E - 1 < lo) return;
     for (let n = 1; n <= MAX_SPAN_CYCLES && i + n - 1 < cycles.length; n++) {
       const lastCycle = cycles[i + n - 1];
       if (!usable(lastCycle)) break;
@@ -331,8 +345,8 @@ function findCandidates(base: EditBase): SpliceCandidate[][] {
         }
       }
       if (bestF < 0) continue;
-      out[k].push({
-        segment: k,
+      into.push({
+        segment: seg >= 0 ? seg : base.segOf[(E + bestF) >> 1],
         cycle: i,
         cycles: n,
         start: E,
@@ -341,7 +355,82 @@ function findCandidates(base: EditBase): SpliceCandidate[][] {
         travel: arc[bestF] - arc[E],
       });
     }
+  };
+  const F = base.frames;
+  for (let i = 0; i < cycles.length; i++) {
+    if (!usable(cycles[i])) continue;
+    const k = base.segOf[cycles[i].start];
+    collect(i, segStart[k] + margin, segEnd[k] - 1 - margin, perSegment[k], k);
+    collect(i, margin, F - 1 - margin, global, -1);
   }
-  for (const list of out) list.sort((a, b) => a.cost - b.cost);
-  return out;
+  for (const list of perSegment) list.sort((a, b) => a.cost - b.cost);
+  global.sort((a, b) => a.cost - b.cost);
+  return { perSegment, global };
+}
+
+/**
+ * How far the footpath method may trim the clip's ends (frames removed with no seam) when
+ * whole cycles cannot absorb a length change: only through steady locomotion — usable
+ * general cycles, plus an uncovered end shorter than one typical cycle whose root keeps at
+ * least 60 % of the cycles' speed (a stop, a hop or a final step is never trimmed).
+ * `headTo`: first frame the output may start at (0 = no head trim); `tailFrom`: the output
+ * may end at frame tailFrom − 1 (F = no tail trim). At most a third of the clip each.
+ */
+function trimLimits(
+  analysis: Analysis,
+  F: number,
+  margin: number,
+): {
+  headTo: number;
+  tailFrom: number;
+} {
+  const none = { headTo: 0, tailFrom: F };
+  const cycles = analysis.cycles;
+  const lambda = analysis.lambda;
+  if (lambda === null || !(lambda > 0) || cycles.length < 2 || F < 4) return none;
+  const general = cycles.filter((c) => c.general);
+  if (general.length === 0) return none;
+  const durations = general.map((c) => c.end - c.start).sort((a, b) => a - b);
+  const typical = durations[durations.length >> 1];
+  const speeds = general.map((c) => c.lambda / Math.max(1, c.end - c.start)).sort((a, b) => a - b);
+  const speed = speeds[speeds.length >> 1];
+  const arc = analysis.path.arcLength;
+  const steady = (c: Cycle): boolean =>
+    c.general && c.lambda >= 0.5 * lambda && c.lambda <= 1.6 * lambda;
+  const maxTrim = Math.floor(F / 3);
+  let tailFrom = F;
+  const lastEnd = Math.max(...cycles.map((c) => c.end));
+  const tailGap = F - 1 - lastEnd;
+  if (tailGap < typical && (tailGap <= 0 || (arc[F - 1] - arc[lastEnd]) / tailGap >= 0.6 * speed)) {
+    // Walk back through the cycles from the end while they are steady.
+    let from = Math.min(F - 1, lastEnd + 1);
+    for (let i = cycles.length - 1; i >= 0; i--) {
+      const c = cycles[i];
+      if (!steady(c)) {
+        from = Math.max(from, c.end + 1);
+        break;
+      }
+      // Never across a stretch no cycle covers (a hop, a stumble).
+      if (i < cycles.length - 1 && cycles[i + 1].start - c.end > typical / 4) break;
+      from = Math.min(from, c.start + 1);
+    }
+    tailFrom = Math.max(from, F - maxTrim, margin + 2);
+  }
+  let headTo = 0;
+  const firstStart = Math.min(...cycles.map((c) => c.start));
+  if (firstStart < typical && (firstStart <= 0 || arc[firstStart] / firstStart >= 0.6 * speed)) {
+    let to = Math.max(0, firstStart - 1);
+    for (let i = 0; i < cycles.length; i++) {
+      const c = cycles[i];
+      if (!steady(c)) {
+        to = Math.min(to, c.start - 1);
+        break;
+      }
+      if (i > 0 && c.start - cycles[i - 1].end > typical / 4) break;
+      to = Math.max(to, c.end - 1);
+    }
+    headTo = Math.max(0, Math.min(to, maxTrim, F - 1 - margin - 2));
+  }
+  if (headTo >= tailFrom - 2) return none;
+  return { headTo, tailFrom };
 }

@@ -46,6 +46,7 @@ import {
   keptTotals,
   pickSplices,
   spliceCycles,
+  wholeClipSpan,
   type SegmentPlan,
   type Splice,
   type Timeline,
@@ -208,27 +209,20 @@ export function applyEdit(analysis: Analysis, doc: EditDocument): EditResult {
     const carriedArc = carried !== null && anyMoved ? cumulativeArc(carried) : null;
     const global =
       method === 'footpath' && carriedArc !== null ? planGlobal(base, carriedArc, warnings) : null;
-    const plans: SegmentPlan[] = [];
-    const counts: { deleted: number; inserted: number }[] = [];
-    for (let k = 0; k < S; k++) {
-      const n = base.segEnd[k] - base.segStart[k];
-      const last = k === S - 1;
-      if (global === null) {
-        // naive, or nothing moved: every frame kept in place (identity when nothing moved).
-        plans.push({ splices: [], outFrames: n });
-        counts.push({ deleted: 0, inserted: 0 });
-        continue;
-      }
-      const chosen = global.splices[k];
-      const kept = keptTotals(base, k, chosen);
-      const r = global.timeScale;
-      const outFrames = last
-        ? Math.max(1, Math.round((kept.frames - 1) * r) + 1)
-        : Math.max(1, Math.round(kept.frames * r));
-      plans.push({ splices: chosen, outFrames });
-      counts.push(spliceCycles(chosen));
+    let tl: Timeline;
+    if (global === null) {
+      // naive, or nothing moved: every frame kept in place (identity when nothing moved).
+      const plans: SegmentPlan[] = [];
+      for (let k = 0; k < S; k++)
+        plans.push({ splices: [], outFrames: base.segEnd[k] - base.segStart[k] });
+      tl = S > 0 ? buildTimeline(base, plans) : identityTimeline(base.frames);
+    } else {
+      // One timeline over the whole clip; mapGlobally then puts each frame on the edited curve.
+      const spans = wholeClipSpan(base);
+      const kept = keptTotals(base, 0, global.splices, spans);
+      const outFrames = Math.max(1, Math.round((kept.frames - 1) * global.timeScale) + 1);
+      tl = buildTimeline(base, [{ splices: global.splices, outFrames }], spans);
     }
-    const tl = S > 0 ? buildTimeline(base, plans) : identityTimeline(base.frames);
     const shift = global !== null && carriedArc !== null ? mapGlobally(base, tl, carriedArc) : null;
     stage('plan');
     placed = placeFootpath(base, edited, tl, moved, method === 'footpath', shift);
@@ -238,38 +232,60 @@ export function applyEdit(analysis: Analysis, doc: EditDocument): EditResult {
       if (anyMoved) limitRates(base, placed, inputMetrics(analysis).poseMaxDeltaDeg);
     }
     stage('plants');
-    for (let k = 0; k < S; k++) {
-      const plan = plans[k];
-      let removed = 0,
-        added = 0;
-      for (const s of plan.splices) {
-        if (s.kind === 'deleted') removed += s.travel;
-        else added += s.travel * s.copies;
+    // Each splice belongs to the edited segment its seam lands on; trims to the end they cut.
+    const deleted = new Int32Array(S),
+      inserted = new Int32Array(S);
+    const removed = new Float64Array(S),
+      added = new Float64Array(S);
+    for (const seam of tl.seams) {
+      const k = S > 0 ? tl.seg[Math.min(seam.output, tl.count - 1)] : 0;
+      const sp = seam.splice;
+      if (sp.kind === 'deleted') {
+        deleted[k] += sp.cycles;
+        removed[k] += sp.travel;
+      } else {
+        inserted[k] += sp.cycles;
+        added[k] += sp.travel;
       }
+      splices.push({
+        kind: sp.kind === 'inserted' ? 'inserted' : 'deleted',
+        segment: k,
+        sourceStart: sp.start,
+        sourceEnd: sp.end,
+        outputFrame: seam.output,
+      });
+    }
+    for (const sp of global?.splices ?? []) {
+      if (sp.kind !== 'trimmed') continue;
+      const head = sp.start === 0;
+      const k = head ? 0 : S - 1;
+      removed[k] += sp.travel;
+      splices.push({
+        kind: 'deleted',
+        trim: head ? 'head' : 'tail',
+        segment: k,
+        sourceStart: sp.start,
+        sourceEnd: sp.end,
+        outputFrame: head ? 0 : tl.count,
+      });
+    }
+    splices.sort((x, y) => x.outputFrame - y.outputFrame || x.sourceStart - y.sourceStart);
+    for (let k = 0; k < S; k++) {
       segments.push(
         segmentReport(
           base,
           k,
           lengthsBefore[k],
           lengthsAfter[k],
-          counts[k].deleted,
-          counts[k].inserted,
-          removed,
-          added,
+          deleted[k],
+          inserted[k],
+          removed[k],
+          added[k],
           slopeFired[k],
-          tl.segCount[k] / Math.max(1, tl.keptFrames[k]),
+          global !== null ? global.timeScale : 1,
           global !== null ? landedSpeedRatio(base, tl, k, lengthsBefore, lengthsAfter) : undefined,
         ),
       );
-    }
-    for (const seam of tl.seams) {
-      splices.push({
-        kind: seam.splice.kind,
-        segment: seam.segment,
-        sourceStart: seam.splice.start,
-        sourceEnd: seam.splice.end,
-        outputFrame: seam.output,
-      });
     }
   }
 
@@ -367,97 +383,107 @@ function segmentReport(
 
 /** The whole-path plan of the footpath method (design §2.3–2.4, issue 4 speed ratio). */
 interface GlobalPlan {
-  /** Per source segment: the chosen splices. */
-  readonly splices: Splice[][];
-  /** Uniform stretch ΣL′ / ΣK of the kept source arc length onto the edited curve. */
+  /** Whole-clip splices (wholeClipSpan), sorted, trims included. */
+  readonly splices: readonly Splice[];
+  /** Uniform stretch C′ / K of the kept source arc length onto the carried path. */
   readonly stretch: number;
   /** Output frames per kept frame (1 inside the dead band, clamped). */
   readonly timeScale: number;
 }
 
+/** Residual stride change (|ln C′/K|) whole cycles may leave before the clip's ends are trimmed. */
+export const TRIM_BAND = Math.log(1.08);
+/** Added to the pose cost of a splice in a segment that changed the other way (rad²). */
+const WRONG_SEGMENT_COST = 4;
+
 /**
  * Chooses the deleted / inserted cycles over the WHOLE path: the total k (k > 0 deletes)
  * minimising |C′ − K| — C′ the length of the fine path carried through the edit, K the kept
- * source fine-path travel — deletions placed in the segments whose carried length shrank
- * most, insertions where it grew most (then any other segment with usable general cycles),
- * each segment's splices away from its control frames (base.candidates).
+ * source fine-path travel — from the whole-clip candidates (base.globalCandidates), those in
+ * segments whose carried length changed the same way preferred (deletions where the path
+ * shrank, insertions where it grew). When whole cycles leave the stride more than TRIM_BAND
+ * off, the clip's steady ends are trimmed (base.trim) so K meets C′: a path 20 % shorter
+ * walked with the clip's own stride, rather than a stride 20 % shorter.
  */
 function planGlobal(base: EditBase, carriedArc: Float64Array, warnings: string[]): GlobalPlan {
   const S = base.segStart.length;
   const F = base.frames;
   const lambda = base.analysis.lambda;
-  const before = base.segTravel;
-  const after = new Float64Array(S);
-  let sumL = 0;
+  const arc = base.analysis.path.arcLength;
+  const need = new Float64Array(S); // > 0: the segment's carried length shrank
   for (let k = 0; k < S; k++) {
     const end = k === S - 1 ? F - 1 : base.segEnd[k];
-    after[k] = carriedArc[end] - carriedArc[base.segStart[k]];
-    sumL += before[k];
+    need[k] = base.segTravel[k] - (carriedArc[end] - carriedArc[base.segStart[k]]);
   }
+  const sumL = arc[F - 1] - arc[0];
   const sumLn = carriedArc[F - 1];
-  const none = (): Splice[][] => Array.from({ length: S }, () => []);
-  const evaluate = (total: number): { splices: Splice[][]; kept: number; got: number } => {
-    const splices = none();
-    const count = new Int32Array(S);
-    const sign = total > 0 ? 1 : -1;
-    let got = 0;
-    const full = new Uint8Array(S);
-    for (let n = 0; n < Math.abs(total); n++) {
-      // The segment that changed most in this direction and still has a usable cycle.
-      let best = -1,
-        bestNeed = -Infinity;
-      for (let k = 0; k < S; k++) {
-        if (full[k] || lambda === null) continue;
-        const need = sign * (before[k] - after[k]) - count[k] * lambda;
-        if (need > bestNeed) {
-          bestNeed = need;
-          best = k;
-        }
-      }
-      if (best < 0) break;
-      const want = sign * (count[best] + 1);
-      let chosen = pickSplices(base.candidates[best], want, 2 * base.blendHalf);
-      // Never delete so much that the segment loses its own root travel or its ends.
-      while (chosen.length > 0 && sign > 0) {
-        const kt = keptTotals(base, best, chosen);
-        if (kt.frames >= 2 * base.margin + 2 && kt.travel > 0.1 * base.segTravel[best]) break;
-        chosen = chosen.slice(0, -1);
-      }
-      const tally = spliceCycles(chosen);
-      const c = tally.deleted + tally.inserted;
-      if (c <= count[best]) {
-        full[best] = 1;
-        n--;
-        continue;
-      }
-      got += c - count[best];
-      count[best] = c;
-      splices[best] = chosen;
-    }
-    let kept = 0;
-    for (let k = 0; k < S; k++) kept += keptTotals(base, k, splices[k]).travel;
-    return { splices, kept, got };
+  const gap = 2 * base.blendHalf;
+  const ranked = (sign: number) =>
+    base.globalCandidates
+      .map((c) => (sign * need[c.segment] > 0 ? c : { ...c, cost: c.cost + WRONG_SEGMENT_COST }))
+      .sort((x, y) => x.cost - y.cost);
+  const byDirection = [ranked(-1), ranked(1)];
+  const keptTravel = (splices: readonly Splice[]): number => {
+    let kept = sumL;
+    for (const sp of splices) kept += sp.kind === 'inserted' ? sp.travel * sp.copies : -sp.travel;
+    return kept;
   };
-  let plan = { splices: none(), kept: sumL, got: 0 };
+  const choose = (total: number): Splice[] => {
+    if (total === 0 || lambda === null) return [];
+    let chosen = pickSplices(byDirection[total > 0 ? 1 : 0], total, gap);
+    // Never delete so much that the clip loses most of its travel or its ends.
+    while (chosen.length > 0 && total > 0) {
+      const kt = keptTotals(base, 0, chosen, wholeClipSpan(base));
+      if (kt.frames >= 2 * base.margin + 2 && kt.travel > 0.1 * sumL) break;
+      chosen = chosen.slice(0, -1);
+    }
+    return chosen;
+  };
+  // The residual of a plan, |ln C′/K| (∞ when nothing is kept).
+  const residual = (kept: number): number =>
+    kept > 0 ? Math.abs(Math.log(sumLn / kept)) : Infinity;
+
+  let best: readonly Splice[] = [];
+  let bestErr = residual(sumL);
+  let wanted = 0;
+  const options: (readonly Splice[])[] = [[]];
   if (lambda !== null && lambda > 0) {
-    const wanted = Math.round((sumL - sumLn) / lambda);
-    let bestErr = Math.abs(sumLn - sumL);
+    wanted = Math.round((sumL - sumLn) / lambda);
     for (const total of [wanted - 1, wanted, wanted + 1]) {
       if (total === 0) continue;
-      const p = evaluate(total);
-      const err = Math.abs(sumLn - p.kept);
+      const p = choose(total);
+      options.push(p);
+      const err = residual(keptTravel(p));
       if (err < bestErr - 1e-12) {
         bestErr = err;
-        plan = p;
+        best = p;
       }
     }
-    if (wanted !== 0 && plan.got < Math.abs(wanted)) {
-      warnings.push(
-        `${Math.abs(wanted)} cycle(s) to ${wanted > 0 ? 'delete' : 'insert'}, ${plan.got} usable general cycle(s)`,
-      );
+    // One more inserted cycle than needed leaves travel the trims can take away.
+    if (sumLn > sumL) options.push(choose(wanted - 2));
+  }
+  if (bestErr > TRIM_BAND) {
+    // Trim the steady ends: the option whose trimmed residual is smallest, fewest changes first.
+    let bestScore = bestErr;
+    for (const p of options) {
+      const trimmed = withTrims(base, p, keptTravel(p) - sumLn, need);
+      if (trimmed === p) continue;
+      const cycles = spliceCycles(trimmed);
+      const score = residual(keptTravel(trimmed)) + 0.002 * (cycles.deleted + cycles.inserted);
+      if (score < bestScore - 1e-9) {
+        bestScore = score;
+        best = trimmed;
+      }
     }
   }
-  const stretch = plan.kept > 0 ? sumLn / plan.kept : 1;
+  const K = keptTravel(best);
+  const got = spliceCycles(best);
+  if (wanted !== 0 && got.deleted + got.inserted < Math.abs(wanted) && residual(K) > TRIM_BAND) {
+    warnings.push(
+      `${Math.abs(wanted)} cycle(s) to ${wanted > 0 ? 'delete' : 'insert'}, ${got.deleted + got.inserted} usable general cycle(s)`,
+    );
+  }
+  const stretch = K > 0 ? sumLn / K : 1;
   if (stretch < 0.9 || stretch > 1.1) {
     warnings.push(
       `stride stretched ×${stretch.toFixed(3)}: too few general cycles to delete or insert`,
@@ -474,7 +500,96 @@ function planGlobal(base: EditBase, carriedArc: Float64Array, warnings: string[]
     warnings.push(`time warp ×${r.toFixed(2)} clamped to ×${MAX_TIME_SCALE}`);
     r = MAX_TIME_SCALE;
   }
-  return { splices: plan.splices, stretch, timeScale: r };
+  return { splices: best, stretch, timeScale: r };
+}
+
+/**
+ * `splices` plus head / tail trims removing `excess` of kept travel (none when excess ≤ 0 or
+ * the ends may not be trimmed; returns `splices` itself then). The end whose segment shrank
+ * more goes first; trims keep a seam blend's width from every splice.
+ */
+function withTrims(
+  base: EditBase,
+  splices: readonly Splice[],
+  excess: number,
+  need: Float64Array,
+): readonly Splice[] {
+  const F = base.frames;
+  const S = need.length;
+  if (!(excess > 0) || S === 0) return splices;
+  const arc = base.analysis.path.arcLength;
+  const gap = 2 * base.blendHalf;
+  let headTo = base.trim.headTo,
+    tailFrom = base.trim.tailFrom;
+  for (const sp of splices) {
+    headTo = Math.min(headTo, sp.start - gap);
+    tailFrom = Math.max(tailFrom, sp.end + gap);
+  }
+  headTo = Math.max(0, headTo);
+  tailFrom = Math.min(F, tailFrom);
+  const headMax = headTo > 0 ? arc[headTo] - arc[0] : 0;
+  const tailMax = tailFrom < F ? arc[F - 1] - arc[tailFrom - 1] : 0;
+  if (headMax <= 0 && tailMax <= 0) return splices;
+  const tailFirst = need[S - 1] >= need[0];
+  let left = excess;
+  let head = 0,
+    tail = F;
+  const takeTail = () => {
+    if (left <= 0 || tailMax <= 0) return;
+    // Smallest trim reaching `left`, or all there is; the nearer of the two bracketing frames.
+    let T = F;
+    while (T > tailFrom && arc[F - 1] - arc[T - 1] < left) T--;
+    if (T < F && T + 1 <= F) {
+      const over = arc[F - 1] - arc[T - 1] - left;
+      const under = left - (T + 1 < F ? arc[F - 1] - arc[T] : 0);
+      if (under < over && T + 1 <= F) T++;
+    }
+    tail = T;
+    left -= T < F ? arc[F - 1] - arc[T - 1] : 0;
+  };
+  const takeHead = () => {
+    if (left <= 0 || headMax <= 0) return;
+    let H = 0;
+    while (H < headTo && arc[H] - arc[0] < left) H++;
+    if (H > 0) {
+      const over = arc[H] - arc[0] - left;
+      const under = left - (arc[H - 1] - arc[0]);
+      if (under < over) H--;
+    }
+    head = H;
+    left -= arc[H] - arc[0];
+  };
+  if (tailFirst) {
+    takeTail();
+    takeHead();
+  } else {
+    takeHead();
+    takeTail();
+  }
+  if (head === 0 && tail === F) return splices;
+  const out: Splice[] = [];
+  if (head > 0) {
+    out.push({
+      kind: 'trimmed',
+      start: 0,
+      end: head,
+      copies: 1,
+      travel: arc[head] - arc[0],
+      cycles: 0,
+    });
+  }
+  out.push(...splices);
+  if (tail < F) {
+    out.push({
+      kind: 'trimmed',
+      start: tail,
+      end: F,
+      copies: 1,
+      travel: arc[F - 1] - arc[tail - 1],
+      cycles: 0,
+    });
+  }
+  return out;
 }
 
 let _cumKept = new Float64Array(0);
@@ -500,7 +615,7 @@ function cumulativeArc(xz: Float64Array): Float64Array {
 function mapGlobally(base: EditBase, tl: Timeline, carriedArc: Float64Array): Float64Array {
   const shift = new Float64Array(tl.count * 2); // F'×2, i = o*2: lateral, along
   const slow = base.relSlow;
-  const S = base.segStart.length;
+  const S = tl.keptTravel.length;
   const F = base.frames;
   if (_cumKept.length < S + 1) _cumKept = new Float64Array(S + 1);
   _cumKept[0] = 0;

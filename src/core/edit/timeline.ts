@@ -10,9 +10,12 @@
 import type { EditBase, SpliceCandidate } from './base';
 import { frameFraction } from './base';
 
-/** A run of source frames deleted once or repeated `copies` times. */
+/**
+ * A run of source frames deleted once or repeated `copies` times; 'trimmed' removes the
+ * clip's head [0, H) or tail [T, F) with no seam (travel: arc[H] − arc[0], arc[F−1] − arc[T−1]).
+ */
 export interface Splice {
-  readonly kind: 'deleted' | 'inserted';
+  readonly kind: 'deleted' | 'inserted' | 'trimmed';
   readonly start: number;
   readonly end: number;
   readonly copies: number;
@@ -60,17 +63,53 @@ export interface Timeline {
   readonly keptTravel: Float64Array;
 }
 
-/** Virtual frames and kept travel of a segment after its splices. */
+/**
+ * The source frame ranges a timeline is built over: the segments between control frames
+ * (paper: each segment has its own splices and warp), or one span over the whole clip
+ * (footpath: mapGlobally then places every frame on the edited curve).
+ */
+export interface Spans {
+  readonly start: Int32Array;
+  /** Exclusive; the last span ends at F. */
+  readonly end: Int32Array;
+  /** Fine-path travel from start to the next span's start (the last: to frame F−1). */
+  readonly travel: Float64Array;
+}
+
+export function segmentSpans(base: EditBase): Spans {
+  return { start: base.segStart, end: base.segEnd, travel: base.segTravel };
+}
+
+const wholeSpans = new WeakMap<EditBase, Spans>();
+
+/** One span [0, F) (cached per EditBase). */
+export function wholeClipSpan(base: EditBase): Spans {
+  let s = wholeSpans.get(base);
+  if (!s) {
+    const arc = base.analysis.path.arcLength;
+    const F = base.frames;
+    s = {
+      start: Int32Array.of(0),
+      end: Int32Array.of(F),
+      travel: Float64Array.of(F > 0 ? arc[F - 1] - arc[0] : 0),
+    };
+    wholeSpans.set(base, s);
+  }
+  return s;
+}
+
+/** Virtual frames and kept travel of a span after its splices. */
 export function keptTotals(
   base: EditBase,
   k: number,
   splices: readonly Splice[],
+  spans: Spans = segmentSpans(base),
 ): { frames: number; travel: number } {
-  let frames = base.segEnd[k] - base.segStart[k];
-  let travel = base.segTravel[k];
+  let frames = spans.end[k] - spans.start[k];
+  let travel = spans.travel[k];
   for (const s of splices) {
     const n = s.end - s.start;
-    if (s.kind === 'deleted') {
+    if (s.kind !== 'inserted') {
       frames -= n;
       travel -= s.travel;
     } else {
@@ -195,7 +234,11 @@ function ensureVirtual(n: number): void {
  * Builds the timeline from one plan per segment. With no splices and outFrames equal to the
  * segment's frame count every output frame is exactly its source frame (w = 0): identity.
  */
-export function buildTimeline(base: EditBase, plans: readonly SegmentPlan[]): Timeline {
+export function buildTimeline(
+  base: EditBase,
+  plans: readonly SegmentPlan[],
+  spans: Spans = segmentSpans(base),
+): Timeline {
   const S = plans.length;
   const arc = base.analysis.path.arcLength;
   let total = 0;
@@ -223,10 +266,10 @@ export function buildTimeline(base: EditBase, plans: readonly SegmentPlan[]): Ti
   let o = 0;
   for (let k = 0; k < S; k++) {
     const plan = plans[k];
-    const a = base.segStart[k];
-    const b = base.segEnd[k];
+    const a = spans.start[k];
+    const b = spans.end[k];
     const last = k === S - 1;
-    const kept = keptTotals(base, k, plan.splices);
+    const kept = keptTotals(base, k, plan.splices, spans);
     keptFrames[k] = kept.frames;
     keptTravel[k] = kept.travel;
     ensureVirtual(kept.frames + 2);
@@ -238,9 +281,9 @@ export function buildTimeline(base: EditBase, plans: readonly SegmentPlan[]): Ti
     const splices = plan.splices;
     for (let f = a; f < b; f++) {
       const s = si < splices.length ? splices[si] : null;
-      if (s !== null && s.kind === 'deleted' && f === s.start) {
+      if (s !== null && s.kind !== 'inserted' && f === s.start) {
         offset -= s.travel;
-        spliceAt.push({ index: v, splice: s, x: s.start - 1, y: s.end });
+        if (s.kind === 'deleted') spliceAt.push({ index: v, splice: s, x: s.start - 1, y: s.end });
         f = s.end - 1;
         si++;
         continue;

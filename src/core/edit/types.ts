@@ -33,6 +33,8 @@ export interface ControlReport {
 /** A deleted or inserted run of source frames [start, end), and where it lands in the output. */
 export interface SpliceReport {
   readonly kind: 'deleted' | 'inserted';
+  /** Set when the run is the clip's head or tail trimmed away (no seam) rather than a cycle. */
+  readonly trim?: 'head' | 'tail';
   readonly segment: number;
   readonly sourceStart: number;
   readonly sourceEnd: number;

@@ -1,0 +1,129 @@
+import { describe, expect, it } from 'vitest';
+import { analyzeMotion } from '../../../../src/core/analysis/analyze';
+import type { Analysis } from '../../../../src/core/analysis/types';
+import { editBase } from '../../../../src/core/edit/base';
+import { applyEdit, TRIM_BAND } from '../../../../src/core/edit/pipeline';
+import { buildTimeline, wholeClipSpan } from '../../../../src/core/edit/timeline';
+import { generateSampleWalk } from '../../../../src/core/sample/walk';
+import { editDoc, sampleAnalysis } from './fixtures';
+
+/** A straight walk of `frames` frames with no hop (two or three whole cycles). */
+function shortWalk(frames: number): Analysis {
+  return analyzeMotion(generateSampleWalk({ frames, hop: false, turnDeg: 0 }).motion);
+}
+
+/** The last handle moved along the last chord by `fraction` of the path length. */
+function endPull(analysis: Analysis, fraction: number) {
+  const p = analysis.path.controlPoints;
+  const N = p.length >> 1;
+  const dx = p[(N - 1) * 2] - p[(N - 2) * 2];
+  const dz = p[(N - 1) * 2 + 1] - p[(N - 2) * 2 + 1];
+  const n = Math.hypot(dx, dz);
+  const d = fraction * analysis.path.segmentLengths.reduce((a, b) => a + b, 0);
+  return [{ index: N - 1, dx: (dx / n) * d, dz: (dz / n) * d }];
+}
+
+describe('trim limits (steady locomotion only)', () => {
+  it('never trims the sample’s hop and final step', () => {
+    const analysis = sampleAnalysis();
+    expect(editBase(analysis).trim.tailFrom).toBe(analysis.motion.frameCount);
+  });
+
+  it('a steady walk may lose at most a third at each end', () => {
+    const analysis = shortWalk(150);
+    const F = analysis.motion.frameCount;
+    const { headTo, tailFrom } = editBase(analysis).trim;
+    expect(headTo).toBeGreaterThan(0);
+    expect(headTo).toBeLessThanOrEqual(Math.floor(F / 3));
+    expect(tailFrom).toBeLessThan(F);
+    expect(tailFrom).toBeGreaterThanOrEqual(F - Math.floor(F / 3));
+  });
+});
+
+describe('buildTimeline with trims', () => {
+  it('a head and a tail trim leave no seam and keep the travel between them', () => {
+    const analysis = shortWalk(150);
+    const base = editBase(analysis);
+    const arc = analysis.path.arcLength;
+    const F = base.frames;
+    const H = 10,
+      T = F - 12;
+    const splices = [
+      { kind: 'trimmed' as const, start: 0, end: H, copies: 1, travel: arc[H] - arc[0], cycles: 0 },
+      {
+        kind: 'trimmed' as const,
+        start: T,
+        end: F,
+        copies: 1,
+        travel: arc[F - 1] - arc[T - 1],
+        cycles: 0,
+      },
+    ];
+    const tl = buildTimeline(base, [{ splices, outFrames: T - H }], wholeClipSpan(base));
+    expect(tl.count).toBe(T - H);
+    expect(tl.seams).toHaveLength(0);
+    for (let o = 0; o < tl.count; o++) {
+      expect(tl.fa[o]).toBe(H + o);
+      expect(tl.w[o]).toBe(0);
+      expect(tl.jump[o]).toBe(0);
+    }
+    expect(tl.keptTravel[0]).toBeCloseTo(arc[T - 1] - arc[H], 9);
+    expect(tl.phi[0]).toBeCloseTo(0, 12);
+    expect(tl.phi[tl.count - 1]).toBeCloseTo(1, 12);
+  });
+});
+
+describe('footpath: trimming the ends when whole cycles cannot absorb the change', () => {
+  it('a 20 % shorter path on a two-cycle walk trims the tail and keeps the stride', () => {
+    const analysis = shortWalk(150);
+    const F = analysis.motion.frameCount;
+    const r = applyEdit(analysis, editDoc(analysis, 'footpath', endPull(analysis, -0.2)));
+    const trims = r.report.splices.filter((s) => s.trim !== undefined);
+    expect(trims).toHaveLength(1);
+    expect(trims[0].trim).toBe('tail');
+    expect(trims[0].sourceEnd).toBe(F);
+    expect(r.report.framesOut).toBe(trims[0].sourceStart);
+    // The kept frames are the source frames, unwarped.
+    for (let o = 0; o < r.report.framesOut; o++) expect(r.report.frameMap[o]).toBe(o);
+    const speeds = r.report.metrics.output.cycleSpeeds ?? [];
+    expect(speeds.length).toBeGreaterThan(0);
+    for (const c of speeds) expect(Math.abs(c.ratio - 1)).toBeLessThan(0.03);
+    // Without trimming the stride would be 20 % short: the cut is what keeps it.
+    expect(r.report.warnings.join(' ')).not.toMatch(/stride stretched/);
+    // The walk still ends at the moved end handle (within a couple of cm).
+    const o = r.report.framesOut - 1;
+    const c = r.editedCurve;
+    const end = c.length - 2;
+    expect(Math.hypot(r.rootPath[o * 2] - c[end], r.rootPath[o * 2 + 1] - c[end + 1])).toBeLessThan(
+      5,
+    );
+  });
+
+  it('a 20 % longer path inserts a cycle and trims back the excess', () => {
+    const analysis = shortWalk(150);
+    const r = applyEdit(analysis, editDoc(analysis, 'footpath', endPull(analysis, 0.2)));
+    const inserted = r.report.splices.find((s) => s.kind === 'inserted');
+    expect(inserted).toBeDefined();
+    // The whole-clip timeline splices across a handle's control frame (per-segment could not).
+    const cf = analysis.path.controlFrames;
+    expect(cf.some((f) => f > inserted!.sourceStart && f < inserted!.sourceEnd)).toBe(true);
+    expect(r.report.splices.some((s) => s.trim !== undefined)).toBe(true);
+    for (const c of r.report.metrics.output.cycleSpeeds ?? [])
+      expect(Math.abs(c.ratio - 1)).toBeLessThan(0.03);
+  });
+
+  it('no trim where whole cycles already leave the stride within the band', () => {
+    const analysis = shortWalk(260);
+    const r = applyEdit(analysis, editDoc(analysis, 'footpath', endPull(analysis, -0.2)));
+    expect(r.report.splices.some((s) => s.trim !== undefined)).toBe(false);
+    const speeds = r.report.metrics.output.cycleSpeeds ?? [];
+    for (const c of speeds) expect(Math.abs(Math.log(c.ratio))).toBeLessThan(TRIM_BAND + 0.01);
+  });
+
+  it('with no handle moved nothing is trimmed (identity)', () => {
+    const analysis = shortWalk(150);
+    const r = applyEdit(analysis, editDoc(analysis, 'footpath', []));
+    expect(r.report.framesOut).toBe(analysis.motion.frameCount);
+    expect(r.report.splices).toHaveLength(0);
+  });
+});
