@@ -54,6 +54,8 @@ export interface EditBase {
   readonly rel: Float64Array;
   /** F×2, i = f*2: `rel` (lateral, along) averaged over a centred window of one mean cycle. */
   readonly relSlow: Float64Array;
+  /** Largest |relSlow| (how far the cycle-averaged root strays from the spline), clip units. */
+  readonly maxSlowOffset: number;
   /** F×4: root world rotation with the reference heading removed, Yaw(−θ)·q. */
   readonly relRot: Float64Array;
   /** F×3 / F×4: world transform of the motion root's parent (only when rootParent ≥ 0). */
@@ -159,6 +161,9 @@ function buildBase(analysis: Analysis): EditBase {
   }
 
   const relSlow = slowOffsets(rel, F, analysis.cycles);
+  let maxSlowOffset = 0;
+  for (let f = analysis.firstFrame ?? 0; f < F; f++)
+    maxSlowOffset = Math.max(maxSlowOffset, Math.hypot(relSlow[f * 2], relSlow[f * 2 + 1]));
 
   const feet = analysis.feet;
   const legs: readonly [FootJoints, FootJoints] | null = feet ? [feet.left, feet.right] : null;
@@ -205,6 +210,7 @@ function buildBase(analysis: Analysis): EditBase {
     rootRot,
     rel,
     relSlow,
+    maxSlowOffset,
     relRot,
     parentPos,
     parentRot,

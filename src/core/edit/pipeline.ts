@@ -55,6 +55,8 @@ import type { ControlReport, EditReport, EditResult, SegmentReport, SpliceReport
 
 /** Largest time-warp factor per segment; beyond it the stride changes instead. */
 export const MAX_TIME_SCALE = 1.25;
+/** Root this many leg lengths from the spline (cycle-averaged) → the poor-fit warning. */
+export const POOR_FIT_LEGS = 0.3;
 /** Residual stride ratios closer to 1 than this are not time-warped. */
 export const TIME_WARP_DEAD_BAND = 0.02;
 
@@ -140,6 +142,14 @@ export function applyEdit(analysis: Analysis, doc: EditDocument): EditResult {
   const S = base.segStart.length;
   const lambda = analysis.lambda;
 
+  if (S > 0 && analysis.legLength > 0 && base.maxSlowOffset > POOR_FIT_LEGS * analysis.legLength) {
+    // Path-relative placement carries that offset through the edit; far from the curve it
+    // swings with every change of the curve's heading (design §2.1 assumes a root near it).
+    warnings.push(
+      `the ${base.curve.count}-handle spline passes up to ${(base.maxSlowOffset * analysis.cmPerUnit).toFixed(0)} cm ` +
+        `from the walk's cycle-averaged path: more handles fit it closer and edit it more predictably`,
+    );
+  }
   if (method !== 'naive') {
     if (!base.legs) warnings.push('no feet found: foot plants skipped');
     if (lambda === null || analysis.cycles.length === 0) {

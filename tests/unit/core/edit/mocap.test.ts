@@ -61,3 +61,20 @@ describe.skipIf(!existsSync(MOCAP))('applyEdit on real clips (../shared/mocap)',
     },
   );
 });
+
+describe.skipIf(!existsSync(MOCAP))('spline fit warning (../shared/mocap)', () => {
+  it('warns where the root strays far from the 4-handle spline, not where it follows it', () => {
+    const circle = load('mixamo_Walk-In-Circle.bvh');
+    const near = load('cmu_16_11.bvh');
+    const fit = /handle spline passes up to (\d+) cm/;
+    const far = applyEdit(circle, editDoc(circle, 'footpath', [])).report.warnings.find((w) =>
+      fit.test(w),
+    );
+    expect(far).toBeDefined();
+    // The circle's root is about a leg length (≈ 90 cm) from a 4-point spline.
+    expect(Number(fit.exec(far!)![1])).toBeGreaterThan(0.3 * circle.legLength * circle.cmPerUnit);
+    expect(
+      applyEdit(near, editDoc(near, 'footpath', [])).report.warnings.some((w) => fit.test(w)),
+    ).toBe(false);
+  });
+});

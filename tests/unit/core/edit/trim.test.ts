@@ -127,3 +127,12 @@ describe('footpath: trimming the ends when whole cycles cannot absorb the change
     expect(r.report.splices).toHaveLength(0);
   });
 });
+
+describe('spline fit warning', () => {
+  it('the sample walks along its spline: no warning', () => {
+    const analysis = sampleAnalysis();
+    const r = applyEdit(analysis, editDoc(analysis, 'footpath', []));
+    expect(r.report.warnings.some((w) => w.includes('handle spline passes'))).toBe(false);
+    expect(editBase(analysis).maxSlowOffset).toBeLessThan(0.3 * analysis.legLength);
+  });
+});
