@@ -549,10 +549,10 @@ function withTrims(
     // Smallest trim reaching `left`, or all there is; the nearer of the two bracketing frames.
     let T = F;
     while (T > tailFrom && arc[F - 1] - arc[T - 1] < left) T--;
-    if (T < F && T + 1 <= F) {
+    if (T < F) {
       const over = arc[F - 1] - arc[T - 1] - left;
       const under = left - (T + 1 < F ? arc[F - 1] - arc[T] : 0);
-      if (under < over && T + 1 <= F) T++;
+      if (under < over) T++;
     }
     tail = T;
     left -= T < F ? arc[F - 1] - arc[T - 1] : 0;
@@ -578,6 +578,8 @@ function withTrims(
   }
   if (head === 0 && tail === F) return splices;
   const out: Splice[] = [];
+  const keptFrames = keptTotals(base, 0, splices, wholeClipSpan(base)).frames - head - (F - tail);
+  if (keptFrames < 2 * base.margin + 2) return splices;
   if (head > 0) {
     out.push({
       kind: 'trimmed',
