@@ -139,6 +139,8 @@ function loadClips(): { name: string; motion: Motion }[] {
 
 const rows: Row[] = [];
 const identity: { clip: string; maxAbsDiff: number; reparsedMaxAbsDiff: number }[] = [];
+/** Per clip, the edit report's warning that the root strays far from the handle spline. */
+const poorFit: { clip: string; warning: string }[] = [];
 
 for (const { name, motion } of loadClips()) {
   const analysis = analyzeMotion(motion);
@@ -168,6 +170,12 @@ for (const { name, motion } of loadClips()) {
         Math.abs(reparsed.data[i] - motion.data[i]),
       );
     identity.push({ clip: name, maxAbsDiff, reparsedMaxAbsDiff });
+    const fit = applyEdit(analysis, {
+      ...base,
+      method: 'footpath',
+      moves: [],
+    }).report.warnings.find((w) => w.includes('handle spline passes'));
+    if (fit) poorFit.push({ clip: name, warning: fit });
   }
 
   for (const edit of EDITS) {
@@ -217,7 +225,7 @@ for (const { name, motion } of loadClips()) {
 }
 
 if (process.argv.includes('--json')) {
-  process.stdout.write(JSON.stringify({ rows, identity }) + '\n');
+  process.stdout.write(JSON.stringify({ rows, identity, poorFit }) + '\n');
 } else {
   const header = [
     'clip',
@@ -266,6 +274,8 @@ if (process.argv.includes('--json')) {
       ...identity.map((i) => [i.clip, i.maxAbsDiff, i.reparsedMaxAbsDiff]),
     ]) + '\n',
   );
+  for (const p of poorFit) process.stdout.write(`\nnote: ${p.clip}: ${p.warning}`);
+  if (poorFit.length > 0) process.stdout.write('\n');
   const fails = rows.filter((r) => r.checks && !Object.values(r.checks).every(Boolean)).length;
   process.stdout.write(
     `\nfootpath rows meeting every target: ${rows.filter((r) => r.checks).length - fails} of ${rows.filter((r) => r.checks).length}\n`,
