@@ -14,6 +14,7 @@ import type { AnalysisParams } from '../../core/gait/types';
 import type { Motion } from '../../core/motion/types';
 import { defaultCoreFns } from './core-fns';
 import type { CoreFns, SampleClip } from './core-fns';
+import { reachableBuffers } from './transfer';
 
 export interface ParsedClip {
   readonly clipId: number;
@@ -52,6 +53,8 @@ export function paramsKey(params: AnalysisParams): string {
     params.slopeWindow,
   ].join('|');
 }
+
+const heldByAnalysis = new WeakMap<Analysis, Set<ArrayBufferLike>>();
 
 /** How many analyses to keep per clip (current + the one undo goes back to). */
 const ANALYSES_PER_CLIP = 3;
@@ -123,6 +126,24 @@ export class ClipHolder {
 
   release(clipId: number): void {
     this.clips.delete(clipId);
+  }
+
+  /**
+   * Every ArrayBuffer the holder keeps for a clip (its motion and cached analyses): what
+   * must never be transferred out. Cached per analysis object.
+   */
+  heldBuffers(clipId: number): Set<ArrayBufferLike> {
+    const clip = this.get(clipId);
+    const held = reachableBuffers(clip.motion);
+    for (const analysis of clip.analyses.values()) {
+      let buffers = heldByAnalysis.get(analysis);
+      if (buffers === undefined) {
+        buffers = reachableBuffers(analysis);
+        heldByAnalysis.set(analysis, buffers);
+      }
+      for (const b of buffers) held.add(b);
+    }
+    return held;
   }
 
   private get(clipId: number): HeldClip {

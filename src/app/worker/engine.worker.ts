@@ -7,7 +7,8 @@ import type { WorkerRequest, WorkerResponse } from './protocol';
 
 const scope = self as unknown as DedicatedWorkerGlobalScope;
 const handle = createWorkerHandler(
-  (message: WorkerResponse) => scope.postMessage(message),
+  (message: WorkerResponse, transfer?: ArrayBuffer[]) =>
+    scope.postMessage(message, transfer === undefined ? [] : transfer),
   defaultCoreFns,
   () => performance.now(),
 );

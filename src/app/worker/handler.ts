@@ -8,12 +8,17 @@ import type { CoreFns, SampleClip } from './core-fns';
 import { ClipHolder } from './engine';
 import { toWireError } from './protocol';
 import type { WorkerRequest, WorkerResponse } from './protocol';
+import { resultTransferables } from './transfer';
 
 /** Least time between two progress messages, ms (keeps the channel quiet on huge files). */
 const PROGRESS_INTERVAL_MS = 50;
 
+/**
+ * `post(message, transfer)`: transfer lists only the fresh buffers of an edit result (see
+ * transfer.ts); everything else is structured-cloned.
+ */
 export function createWorkerHandler(
-  post: (message: WorkerResponse) => void,
+  post: (message: WorkerResponse, transfer?: ArrayBuffer[]) => void,
   fns: CoreFns,
   now: () => number,
   sample: () => SampleClip = defaultSample,
@@ -54,7 +59,8 @@ export function createWorkerHandler(
         }
         case 'edit': {
           const { value, ms } = holder.edit(request.clipId, request.doc);
-          post({ id: request.id, type: 'result', value, ms });
+          const transfer = resultTransferables(value, holder.heldBuffers(request.clipId));
+          post({ id: request.id, type: 'result', value, ms }, transfer);
           return;
         }
         case 'sample': {
