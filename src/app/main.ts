@@ -57,7 +57,7 @@ const timeline = new Timeline($<HTMLCanvasElement>('.timeline-canvas'), (f) => {
   actions().setPlaying(false);
   actions().setPlayhead(f);
 });
-const latency = new LatencyProbe(store, viewer);
+const latency = new LatencyProbe(viewer);
 
 const clipName = $('.clip-name');
 const clipMeta = $('.clip-meta');
@@ -88,6 +88,13 @@ let seen: Partial<{
   follow: boolean;
   handleAnalysis: EditorState['session']['analysis'];
 }> = {};
+
+/** During a drag, the metrics panel, timeline and frame label update at most this often (ms). */
+const DRAG_PANELS_MS = 250;
+let panelsResult: EditorState['session']['result'] | undefined;
+let panelsAnalysis: EditorState['session']['analysis'] | undefined;
+let panelsShownAt = -Infinity;
+let panelsTimer = 0;
 
 function sync(s: EditorState): void {
   const { session, prefs, doc } = s;
@@ -141,18 +148,39 @@ function sync(s: EditorState): void {
   }
   const frames = session.result ? session.result.report.framesOut : (clip?.frameCount ?? 0);
   const source = sourceFrameAt(s);
-  timeline.setData(session.analysis, session.result, clip?.frameCount ?? 0);
+  // The result-driven DOM (metrics tables, timeline strip, frame label) follows every result,
+  // except during a drag: then at most every DRAG_PANELS_MS, so each drag frame only redraws
+  // the 3D view (a DOM change costs a relayout + raster on a software compositor). The last
+  // result of the drag shows at once when the drag ends.
+  if (session.result !== panelsResult || session.analysis !== panelsAnalysis) {
+    const now = performance.now();
+    const wait = session.drag === null ? 0 : panelsShownAt + DRAG_PANELS_MS - now;
+    if (wait <= 0) {
+      panelsResult = session.result;
+      panelsAnalysis = session.analysis;
+      panelsShownAt = now;
+      timeline.setData(session.analysis, session.result, clip?.frameCount ?? 0);
+      metrics.show(session.result, session.analysis?.cmPerUnit ?? 1, session.timing.recomputeMs);
+    } else if (panelsTimer === 0) {
+      panelsTimer = window.setTimeout(() => {
+        panelsTimer = 0;
+        viewer.invalidate();
+      }, wait);
+    }
+  }
   timeline.draw(session.playhead, source);
+  const shownFrames = panelsResult ? panelsResult.report.framesOut : (clip?.frameCount ?? 0);
   setText(
     frameLabel,
-    frames > 0 ? `frame ${session.playhead + 1} / ${frames} · source ${source + 1}` : 'no frames',
+    frames > 0
+      ? `frame ${session.playhead + 1} / ${shownFrames} · source ${source + 1}`
+      : 'no frames',
   );
   setText(playButton, session.playing ? 'Pause' : 'Play');
   undoButton.disabled = !canUndo(s);
   redoButton.disabled = !canRedo(s);
   if (speedSelect.value !== String(prefs.speed)) speedSelect.value = String(prefs.speed);
   loopBox.checked = prefs.loop;
-  metrics.show(session.result, session.analysis?.cmPerUnit ?? 1, session.timing.recomputeMs);
   panel.sync(doc, prefs, clip !== null && clip.frameCount >= 2 && session.drag === null);
   messages.show(session.status);
   progress.show(session.loading);
@@ -169,7 +197,7 @@ store.subscribe(
   (s) => s.session.result,
   () => {
     const t = actions().session.timing;
-    latency.resultArrived(t.editMs, t.recomputeMs);
+    latency.resultArrived(t.docAt, t.editMs, t.recomputeMs);
   },
 );
 
@@ -403,4 +431,9 @@ async function start(): Promise<void> {
 }
 
 installTestHook(store, viewer, latency);
+Object.assign(window, {
+  __viewer: viewer,
+  __metrics: metrics,
+  __timeline: timeline,
+  __panel: panel,
 void start();

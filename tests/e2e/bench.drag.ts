@@ -1,10 +1,20 @@
 /**
  * Browser benchmark (not a test assertion): drag a handle continuously on cmu_01_01
- * (2752 frames) and print the recompute time, the pointer-move → rendered-frame latency
- * (median, p95) and the main-thread long tasks (> 50 ms) seen meanwhile.
+ * (2752 frames) and print, as median / p95:
+ *   recompute        — applyEdit in the worker (engine-side time);
+ *   requestToResult  — first dragTo after the last send → result in the store (queue, round
+ *                      trip, edit, transfer);
+ *   applyMain        — main-thread time of the frames that applied a result (view update +
+ *                      draw calls);
+ *   moveToFrame      — the pointer event's timeStamp → the animation frame after the render
+ *                      that drew the first result computed from a document containing that
+ *                      move (see LatencyProbe);
+ * the main-thread long tasks (PerformanceObserver 'longtask': count, max) during the drag,
+ * and a floor: pointer move → the same two frames for a trivial DOM change on an idle page
+ * (what the headless compositor alone costs on this machine).
  * Run: npm run bench:browser
  */
-import { test } from '@playwright/test';
+import { test, type Page } from '@playwright/test';
 import os from 'node:os';
 import path from 'node:path';
 import { MOCAP, handleAt, hasMocap, openEditor, settle, state } from './helpers';
@@ -13,6 +23,31 @@ function quantile(values: number[], q: number): number {
   if (values.length === 0) return NaN;
   const sorted = [...values].sort((a, b) => a - b);
   return sorted[Math.min(sorted.length - 1, Math.floor(q * (sorted.length - 1) + 0.5))];
+}
+
+/** Pointer move → rAF → rAF (the frame after the one that drew it) for a 1-char DOM change. */
+async function frameFloor(page: Page, moves: number): Promise<number[]> {
+  await page.evaluate(() => {
+    const w = window as unknown as { __floor: number[] };
+    w.__floor = [];
+    const label = document.querySelector('.brand')!;
+    window.addEventListener('pointermove', (e) => {
+      if (!(e.target as Element).closest('header')) return;
+      const at = e.timeStamp;
+      label.setAttribute('data-n', String(at));
+      (label as HTMLElement).style.letterSpacing = `${(w.__floor.length % 2) * 0.01}em`;
+      requestAnimationFrame(() =>
+        requestAnimationFrame(() => w.__floor.push(performance.now() - at)),
+      );
+    });
+  });
+  const box = (await page.getByTestId('header').boundingBox())!;
+  for (let i = 0; i < moves; i++) {
+    await page.mouse.move(box.x + 200 + (i % 40) * 5, box.y + box.height / 2);
+    await page.waitForTimeout(16);
+  }
+  await page.waitForTimeout(300);
+  return page.evaluate(() => (window as unknown as { __floor: number[] }).__floor);
 }
 
 test('drag a handle on cmu_01_01: recompute and move→frame latency', async ({ page }) => {
@@ -24,6 +59,8 @@ test('drag a handle on cmu_01_01: recompute and move→frame latency', async ({ 
     null,
     { timeout: 60_000 },
   );
+  await settle(page);
+  const floor = await frameFloor(page, 60);
   await settle(page);
   const loaded = await state(page);
   const timing = await page.evaluate(() => window.__editor!.getState().timing);
@@ -56,6 +93,12 @@ test('drag a handle on cmu_01_01: recompute and move→frame latency', async ({ 
   );
   const end = await state(page);
   const round = (x: number) => Math.round(x * 10) / 10;
+  const stats = (values: number[]) => ({
+    n: values.length,
+    median: round(quantile(values, 0.5)),
+    p95: round(quantile(values, 0.95)),
+    max: round(Math.max(0, ...values)),
+  });
   const report = {
     clip: loaded.clip!.name,
     frames: loaded.clip!.frameCount,
@@ -66,30 +109,38 @@ test('drag a handle on cmu_01_01: recompute and move→frame latency', async ({ 
     },
     moves,
     wallMs: wall,
-    recomputes: perf.recomputes.length,
-    recomputeMs: {
-      median: round(quantile(perf.recomputes, 0.5)),
-      p95: round(quantile(perf.recomputes, 0.95)),
-    },
-    requestToResultMs: {
-      median: round(quantile(perf.requestToResult, 0.5)),
-      p95: round(quantile(perf.requestToResult, 0.95)),
-    },
-    moveToFrameMs: {
-      samples: perf.latencies.length,
-      median: round(quantile(perf.latencies, 0.5)),
-      p95: round(quantile(perf.latencies, 0.95)),
-      max: round(Math.max(...perf.latencies)),
-    },
+    recomputeMs: stats(perf.recomputes),
+    requestToResultMs: stats(perf.requestToResult),
+    applyMainMs: stats(perf.applyMs),
+    moveToFrameMs: stats(perf.latencies),
+    /** Per move: where the move→frame time went (see LatencyStages). */
+    stagesMs: Object.fromEntries(
+      Object.entries(perf.stages).map(([k, v]) => [k, stats(v)]),
+    ) as Record<keyof typeof perf.stages, ReturnType<typeof stats>>,
     longTasks: {
       count: longTasks.length,
       over50ms: longTasks.filter((d) => d > 50).length,
       maxMs: round(Math.max(0, ...longTasks)),
     },
+    floorMoveToFrameMs: stats(floor),
     framesOut: end.result?.framesOut ?? null,
     renderedFrames: end.renderCount - loaded.renderCount,
     loadAverage: os.loadavg().map((x) => Math.round(x * 100) / 100),
-    dragCount: end.dragCount,
   };
+  const line = (name: string, v: { median: number; p95: number }) => `${name} ${v.median}/${v.p95}`;
+  console.log(
+    `BENCH summary (median/p95 ms): ${[
+      line('recompute', report.recomputeMs),
+      line('request→result', report.requestToResultMs),
+      line('applyMain', report.applyMainMs),
+      line('move→frame', report.moveToFrameMs),
+      `(${Object.entries(report.stagesMs)
+        .map(([k, v]) => line(k, v))
+        .join(', ')})`,
+      line('floor', report.floorMoveToFrameMs),
+    ].join(
+      ' · ',
+    )} · long tasks ${report.longTasks.count} (max ${report.longTasks.maxMs} ms) · load ${report.loadAverage[0]}`,
+  );
   console.log(`BENCH drag ${JSON.stringify(report, null, 1)}`);
 });

@@ -140,6 +140,8 @@ export class Viewer {
   private interactive = false;
   /** Frames rendered since start (tests and the benchmark read it). */
   renderCount = 0;
+  /** Main-thread ms of the last frame: before-render callbacks (state → view) + draw calls. */
+  lastFrameMs = 0;
 
   /** antialias: force MSAA on or off; default on, except on a CPU rasteriser. */
   constructor(container: HTMLElement, options: { antialias?: boolean } = {}) {
@@ -183,8 +185,10 @@ export class Viewer {
 
   /** Renders now (also used by the test hook before reading pixels). */
   render(time = performance.now()): void {
+    const t0 = performance.now();
     for (const callback of this.beforeRender) callback();
     this.renderer.render(this.scene, this.camera);
+    this.lastFrameMs = performance.now() - t0;
     this.renderCount++;
     for (const callback of this.afterRender) callback(time);
   }

@@ -70,12 +70,14 @@ const RESULT_CACHE = 8;
 
 const PLACEHOLDER_SOURCE: SourceRef = { kind: 'sample', id: 'none' };
 
+/**
+ * Default: start once the current task's store calls are done (a microtask). Recomputes never
+ * pile up anyway — at most one is in flight and the newest document goes when it returns —
+ * and pointer moves already arrive once per animation frame, so waiting for a frame would
+ * only add latency.
+ */
 function defaultScheduler(): Scheduler {
-  if (typeof requestAnimationFrame === 'function') {
-    return (callback) => {
-      requestAnimationFrame(() => callback());
-    };
-  }
+  if (typeof queueMicrotask === 'function') return (callback) => queueMicrotask(callback);
   return (callback) => {
     setTimeout(callback, 0);
   };
@@ -126,7 +128,7 @@ function emptySession(): Session {
     loading: null,
     busy: false,
     pendingFile: null,
-    timing: { parseMs: 0, analyzeMs: 0, editMs: 0, recomputeMs: 0, recomputes: 0 },
+    timing: { parseMs: 0, analyzeMs: 0, editMs: 0, recomputeMs: 0, recomputes: 0, docAt: 0 },
     dragCount: 0,
   };
 }
@@ -182,10 +184,14 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
         }
       };
 
-      /** Queue a recompute of analysis/result for the current document, one per frame. */
+      /**
+       * Queue a recompute of analysis/result for the current document. Latest wins: at most
+       * one is in flight; requests meanwhile only mark the document dirty, and the newest
+       * document is sent the moment the running one returns (recompute's finally).
+       */
       const requestRecompute = (): void => {
         if (get().session.clip === null) return;
-        if (!scheduled) requestedAt = now();
+        if (!dirty) requestedAt = now();
         dirty = true;
         if (scheduled || running) return;
         scheduled = true;
@@ -214,6 +220,7 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
         running = true;
         dirty = false;
         const started = requestedAt;
+        const docAt = now();
         const { doc, session, prefs } = get();
         const clip = session.clip;
         try {
@@ -254,6 +261,7 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
               editMs: main.ms,
               recomputeMs: now() - started,
               recomputes: s.timing.recomputes + 1,
+              docAt,
             },
             status:
               s.status !== null &&
@@ -268,12 +276,9 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
           }
         } finally {
           running = false;
-          if (dirty) {
-            dirty = false;
-            requestRecompute();
-          } else {
-            setSession({ busy: false });
-          }
+          // The newest document goes at once (no wait for a frame); busy stays on.
+          if (dirty) void recompute();
+          else setSession({ busy: false });
           settleIdle();
         }
       };
@@ -412,6 +417,7 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
                 editMs,
                 recomputeMs: 0,
                 recomputes: prevSession.timing.recomputes,
+                docAt: now(),
               },
             },
           });

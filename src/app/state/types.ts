@@ -77,6 +77,11 @@ export interface Timing {
   readonly editMs: number;
   /** From the request (dragTo, setParams…) to the result being in the store. */
   readonly recomputeMs: number;
+  /**
+   * When (performance.now) the recompute that produced the current result read the
+   * document: every store action before it is in the result (the latency probe uses it).
+   */
+  readonly docAt: number;
   readonly recomputes: number;
 }
 

@@ -7,40 +7,94 @@ import type { EditorSnapshot } from '../state/types';
 import type { Viewer } from '../scene/viewer';
 import { COLORS } from '../scene/colors';
 
-/** Pointer move → first rendered frame showing its result (the benchmark's latency). */
+interface Move {
+  /** The pointer event's timeStamp (performance.now clock): when the hand moved. */
+  readonly at: number;
+  /** When its dragTo had updated the document. */
+  readonly handled: number;
+  /** When the recompute containing it read the document, and when its result was stored. */
+  docAt: number;
+  resultAt: number;
+}
+
+/** Where a move's latency goes, ms per move (all on the performance.now clock). */
+export interface LatencyStages {
+  /** Event timeStamp → its handler ran (input queueing on a busy main thread). */
+  readonly input: number[];
+  /** Handled → the recompute read the document (waiting for the one in flight). */
+  readonly queue: number[];
+  /** Document read → result in the store (worker round trip + edit + transfer). */
+  readonly compute: number[];
+  /** Result stored → drawn (waiting for the next animation frame + the frame's work). */
+  readonly draw: number[];
+  /** Drawn → the next animation frame (the compositor taking the frame). */
+  readonly present: number[];
+}
+
+/**
+ * Pointer move → the frame showing its result (the benchmark's latency). A move is covered
+ * by the first result whose recompute read the document after the move was handled
+ * (timing.docAt); its latency ends at the animation frame after the render that drew that
+ * result, i.e. once the drawn frame went to the compositor.
+ */
 export class LatencyProbe {
-  /** Timestamps of applied moves not yet covered by a rendered result. */
-  private pending: number[] = [];
-  /** Moves covered by the result that is waiting to be rendered. */
-  private covered: number[] = [];
+  /** Handled moves not yet in a result. */
+  private pending: Move[] = [];
+  /** Moves in the result that waits to be rendered. */
+  private covered: Move[] = [];
+  /** Pointer move → frame, ms. */
   readonly latencies: number[] = [];
+  /** Engine-side applyEdit time per result, ms. */
   readonly recomputes: number[] = [];
   /** Store-side request → result in the store (queueing + worker round trip + edit). */
   readonly requestToResult: number[] = [];
+  /** Main-thread time of the frames that applied a result: view update + draw calls, ms. */
+  readonly applyMs: number[] = [];
+  readonly stages: LatencyStages = { input: [], queue: [], compute: [], draw: [], present: [] };
 
-  constructor(store: EditorStore, viewer: Viewer) {
+  constructor(viewer: Viewer) {
     viewer.onAfterRender(() => {
       if (this.covered.length === 0) return;
-      const now = performance.now();
-      for (const t of this.covered) this.latencies.push(now - t);
+      const moves = this.covered;
       this.covered = [];
+      this.applyMs.push(viewer.lastFrameMs);
+      const drawnAt = performance.now();
+      requestAnimationFrame(() => {
+        const now = performance.now();
+        const st = this.stages;
+        for (const m of moves) {
+          this.latencies.push(now - m.at);
+          st.input.push(m.handled - m.at);
+          st.queue.push(m.docAt - m.handled);
+          st.compute.push(m.resultAt - m.docAt);
+          st.draw.push(drawnAt - m.resultAt);
+          st.present.push(now - drawnAt);
+        }
+      });
     });
-    void store;
   }
 
   moved(timeStamp: number): void {
-    this.pending.push(timeStamp);
+    this.pending.push({ at: timeStamp, handled: performance.now(), docAt: 0, resultAt: 0 });
   }
 
-  /** A new result is in the store; moves made before its edit started are in it. */
-  resultArrived(editMs: number, requestToResultMs: number): void {
+  /** A new result is in the store, computed from the document as it was at `docAt`. */
+  resultArrived(docAt: number, editMs: number, requestToResultMs: number): void {
     if (this.pending.length === 0) return;
-    this.requestToResult.push(requestToResultMs);
-    const cutoff = performance.now() - editMs;
-    const keep: number[] = [];
-    for (const t of this.pending) (t <= cutoff ? this.covered : keep).push(t);
+    const keep: Move[] = [];
+    const now = performance.now();
+    for (const m of this.pending) {
+      if (m.handled > docAt) {
+        keep.push(m);
+        continue;
+      }
+      m.docAt = docAt;
+      m.resultAt = now;
+      this.covered.push(m);
+    }
     this.pending = keep;
     this.recomputes.push(editMs);
+    this.requestToResult.push(requestToResultMs);
   }
 
   reset(): void {
@@ -49,6 +103,8 @@ export class LatencyProbe {
     this.latencies.length = 0;
     this.recomputes.length = 0;
     this.requestToResult.length = 0;
+    this.applyMs.length = 0;
+    for (const list of Object.values(this.stages) as number[][]) list.length = 0;
   }
 }
 
@@ -60,7 +116,13 @@ export interface EditorHook {
   countPixels(hex?: number, tolerance?: number): number;
   /** Page CSS px of a handle or a skeleton node (joints first, then End Sites). */
   project(kind: 'handle' | 'node', index: number): { x: number; y: number } | null;
-  perf(): { latencies: number[]; recomputes: number[]; requestToResult: number[] };
+  perf(): {
+    latencies: number[];
+    recomputes: number[];
+    requestToResult: number[];
+    applyMs: number[];
+    stages: LatencyStages;
+  };
   /** Camera position, and a reset of the view to the whole path. */
   camera(): [number, number, number];
   frameAll(): void;
@@ -128,6 +190,8 @@ export function installTestHook(store: EditorStore, viewer: Viewer, latency: Lat
       latencies: [...latency.latencies],
       recomputes: [...latency.recomputes],
       requestToResult: [...latency.requestToResult],
+      applyMs: [...latency.applyMs],
+      stages: structuredClone(latency.stages),
     }),
     resetPerf: () => latency.reset(),
     camera: () => viewer.camera.position.toArray() as [number, number, number],

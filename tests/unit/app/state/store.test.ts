@@ -245,6 +245,57 @@ describe('editor store: drag and history', () => {
     store.getState().endDrag();
   });
 
+  it('latest wins: one edit in flight, the newest document goes the moment it returns', async () => {
+    const core = fakeCore();
+    const inner = createMainThreadEngine(core);
+    const sent: number[] = [];
+    const releases: (() => void)[] = [];
+    let hold = false;
+    let clock = 0;
+    const scheduler = manualScheduler();
+    const store = createEditorStore({
+      engine: {
+        ...inner,
+        edit: async (clipId, doc) => {
+          sent.push(doc.moves[0]?.dz ?? 0);
+          if (hold) await new Promise<void>((resolve) => releases.push(resolve));
+          return inner.edit(clipId, doc);
+        },
+      },
+      scheduler,
+      prefsStorage: null,
+      sample: () => ({ text: fakeClipText(100), id: 'fake-walk', name: 'Sample walk' }),
+      now: () => ++clock,
+    });
+    await store.getState().loadSample();
+    sent.length = 0;
+    hold = true;
+    const x = handlePositions(store.getState())![2]!;
+    store.getState().beginDrag(1);
+    store.getState().dragTo(x, 1);
+    scheduler.flush();
+    await Promise.resolve();
+    expect(sent).toEqual([1]);
+    for (const z of [2, 3, 4]) store.getState().dragTo(x, z);
+    const lastMoveAt = clock;
+    // Nothing more is sent or even scheduled while one edit is in flight.
+    expect(scheduler.pending).toBe(0);
+    expect(sent).toEqual([1]);
+    releases.shift()!();
+    for (let i = 0; i < 5 && sent.length < 2; i++) await Promise.resolve();
+    // The superseded documents (z = 2, 3) are never computed; z = 4 goes at once.
+    expect(sent).toEqual([1, 4]);
+    expect(scheduler.pending).toBe(0);
+    expect(store.getState().session.busy).toBe(true);
+    releases.shift()!();
+    await store.getState().idle();
+    const s = store.getState().session;
+    expect(s.result!.rootPath[1]).toBe(4);
+    expect(s.timing.docAt).toBeGreaterThan(lastMoveAt);
+    expect(s.busy).toBe(false);
+    store.getState().endDrag();
+  });
+
   it('Escape (cancelDrag) restores the mark and leaves no history', async () => {
     const { store, settle } = await loaded();
     await drag(store, settle, 1, [[50, 5]]);
