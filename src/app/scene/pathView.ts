@@ -148,8 +148,20 @@ export class PathView {
     return this.style.legLength * 0.05;
   }
 
+  /** Least distance between drawn path points (see Ribbon): 4 % of a leg, ~3.5 cm. */
+  private get spacing(): number {
+    return this.style.legLength * 0.04;
+  }
+
   setOriginalPath(points: ArrayLike<number>, count: number): void {
-    this.originalPath.set(points, 0, count, this.style.groundY + this.width * 0.1, this.width);
+    this.originalPath.set(
+      points,
+      0,
+      count,
+      this.style.groundY + this.width * 0.1,
+      this.width,
+      this.spacing,
+    );
   }
 
   setEditedPath(
@@ -159,9 +171,18 @@ export class PathView {
     curveCount: number,
   ): void {
     const y = this.style.groundY;
-    if (points) this.editedPath.set(points, 0, count, y + this.width * 0.3, this.width * 0.8);
+    if (points)
+      this.editedPath.set(points, 0, count, y + this.width * 0.3, this.width * 0.8, this.spacing);
     else this.editedPath.set([], 0, 0, y, 0);
-    if (curve) this.editedCurve.set(curve, 0, curveCount, y + this.width * 0.2, this.width * 2.2);
+    if (curve)
+      this.editedCurve.set(
+        curve,
+        0,
+        curveCount,
+        y + this.width * 0.2,
+        this.width * 2.2,
+        this.spacing,
+      );
     else this.editedCurve.set([], 0, 0, y, 0);
   }
 
@@ -192,6 +213,7 @@ export class PathView {
         count,
         this.style.groundY + this.width * 0.35,
         this.width * 0.6,
+        this.spacing,
       );
     else this.compareCurve.set([], 0, 0, 0, 0);
   }
@@ -234,7 +256,7 @@ export class PathView {
       if (k < ranges.length) {
         const start = Math.max(0, Math.min(count, ranges[k][0]));
         const end = Math.max(start, Math.min(count, ranges[k][1] + 1));
-        pool[k].set(points, start, end, y, this.width * 2.6);
+        pool[k].set(points, start, end, y, this.width * 2.6, this.spacing);
       } else pool[k].set([], 0, 0, y, 0);
     }
   }

@@ -2,8 +2,16 @@
  * A flat strip on the ground plane along a polyline of (x, z) points: reads better than a
  * 1-px WebGL line. The buffers grow when needed and are reused otherwise, so a recompute
  * during a drag does not allocate.
+ *
+ * Points closer than `minSpacing` to the last kept one are skipped: a 120 fps root path has a
+ * point every ~1 cm, far denser than a strip a few cm wide needs, and on a CPU rasteriser
+ * (SwiftShader) the cost of a frame grows with the triangle count — the five path strips of
+ * cmu_01_01 were ~20 of ~35 ms per frame before thinning.
  */
 import * as THREE from 'three';
+
+/** Indices of the kept points, reused across calls. */
+let _kept = new Int32Array(0);
 
 export class Ribbon {
   readonly mesh: THREE.Mesh;
@@ -28,8 +36,15 @@ export class Ribbon {
    * points: (x, z) pairs, i = k*2, over [start, end) of the pairs; y: height of the strip;
    * width in clip units.
    */
-  set(points: ArrayLike<number>, start: number, end: number, y: number, width: number): void {
-    const n = Math.max(0, end - start);
+  set(
+    points: ArrayLike<number>,
+    start: number,
+    end: number,
+    y: number,
+    width: number,
+    minSpacing = 0,
+  ): void {
+    const n = this.thin(points, start, end, minSpacing);
     if (n < 2) {
       this.geometry.setDrawRange(0, 0);
       this.mesh.visible = false;
@@ -39,10 +54,11 @@ export class Ribbon {
     if (n > this.capacity) this.grow(n);
     const pos = this.position;
     const half = width / 2;
+    const kept = _kept;
     for (let k = 0; k < n; k++) {
-      const i = (start + k) * 2;
-      const prev = (start + Math.max(k - 1, 0)) * 2;
-      const next = (start + Math.min(k + 1, n - 1)) * 2;
+      const i = kept[k] * 2;
+      const prev = kept[Math.max(k - 1, 0)] * 2;
+      const next = kept[Math.min(k + 1, n - 1)] * 2;
       let tx = points[next] - points[prev];
       let tz = points[next + 1] - points[prev + 1];
       const len = Math.hypot(tx, tz);
@@ -65,6 +81,32 @@ export class Ribbon {
     const attribute = this.geometry.getAttribute('position') as THREE.BufferAttribute;
     attribute.needsUpdate = true;
     this.geometry.setDrawRange(0, (n - 1) * 6);
+  }
+
+  /**
+   * Fills _kept with the points of [start, end) to draw: the first, every point at least
+   * minSpacing from the previous kept one, and the last. Returns how many.
+   */
+  private thin(points: ArrayLike<number>, start: number, end: number, minSpacing: number): number {
+    const total = Math.max(0, end - start);
+    if (_kept.length < total) _kept = new Int32Array(Math.ceil(total * 1.25));
+    if (total === 0) return 0;
+    const kept = _kept;
+    const min2 = minSpacing * minSpacing;
+    let n = 0;
+    kept[n++] = start;
+    let lx = points[start * 2];
+    let lz = points[start * 2 + 1];
+    for (let p = start + 1; p < end - 1; p++) {
+      const dx = points[p * 2] - lx;
+      const dz = points[p * 2 + 1] - lz;
+      if (dx * dx + dz * dz < min2) continue;
+      kept[n++] = p;
+      lx = points[p * 2];
+      lz = points[p * 2 + 1];
+    }
+    if (total > 1) kept[n++] = end - 1;
+    return n;
   }
 
   private grow(n: number): void {

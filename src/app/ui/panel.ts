@@ -96,8 +96,16 @@ export class ParamPanel {
 
   /** Mirrors the document and preferences into the controls (after undo, load, links). */
   sync(doc: EditDocument, prefs: Preferences, enabled: boolean): void {
-    if (doc === this.lastDoc && prefs.compare === this.lastCompare && enabled === this.lastEnabled)
-      return;
+    // Handle moves (every drag frame) change the document but nothing the panel shows.
+    const last = this.lastDoc;
+    const same =
+      last !== null &&
+      last.method === doc.method &&
+      (last.params === doc.params ||
+        (Object.keys(doc.params) as (keyof AnalysisParams)[]).every(
+          (k) => last.params[k] === doc.params[k],
+        ));
+    if (same && prefs.compare === this.lastCompare && enabled === this.lastEnabled) return;
     this.lastDoc = doc;
     this.lastEnabled = enabled;
     this.lastCompare = prefs.compare;
