@@ -431,9 +431,4 @@ async function start(): Promise<void> {
 }
 
 installTestHook(store, viewer, latency);
-Object.assign(window, {
-  __viewer: viewer,
-  __metrics: metrics,
-  __timeline: timeline,
-  __panel: panel,
 void start();
