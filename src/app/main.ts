@@ -188,11 +188,45 @@ function sync(s: EditorState): void {
   document.body.dataset.busy = String(session.busy);
   playback(session.playing);
 }
+/**
+ * On a CPU rasteriser a frame costs the compositor ~30–40 ms of one of the two cores (measured
+ * in headless Chromium), the same cores the worker edits on. So during a drag, a handle move
+ * made while its recompute is queued or running is drawn together with its result — one frame
+ * per result instead of two — or after HANDLE_WAIT_MS if the result is slow.
+ */
+const HANDLE_WAIT_MS = 100;
+let handleTimer = 0;
+
+function handleMoveAwaitsResult(s: EditorState, prev: EditorState): boolean {
+  if (!viewer.software || s.session.drag === null || prev.session.drag === null) return false;
+  if (!s.session.busy || s.prefs !== prev.prefs || s.history !== prev.history) return false;
+  if (s.session === prev.session) return true;
+  // Only the document and the busy flag may have changed.
+  for (const key of Object.keys(s.session) as (keyof EditorState['session'])[]) {
+    if (key !== 'busy' && s.session[key] !== prev.session[key]) return false;
+  }
+  return true;
+}
+
 // Store changes only schedule a frame; the view pulls the state once per frame, right before
 // rendering (react-three-fiber's demand loop). Many store updates per frame (dragTo, busy,
 // result) cost one sync, and the work after a worker message runs in its own task.
 viewer.onBeforeRender(() => sync(actions()));
-store.subscribe(() => viewer.invalidate());
+store.subscribe((s, prev) => {
+  if (handleMoveAwaitsResult(s, prev)) {
+    if (handleTimer === 0)
+      handleTimer = window.setTimeout(() => {
+        handleTimer = 0;
+        viewer.invalidate();
+      }, HANDLE_WAIT_MS);
+    return;
+  }
+  if (handleTimer !== 0) {
+    clearTimeout(handleTimer);
+    handleTimer = 0;
+  }
+  viewer.invalidate();
+});
 store.subscribe(
   (s) => s.session.result,
   () => {

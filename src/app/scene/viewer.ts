@@ -135,7 +135,8 @@ export class Viewer {
   private frameRequested = false;
   private readonly afterRender: ((time: number) => void)[] = [];
   private readonly beforeRender: (() => void)[] = [];
-  private readonly software: boolean;
+  /** WebGL runs on a CPU rasteriser (SwiftShader, llvmpipe): every frame costs CPU. */
+  readonly software: boolean;
   private readonly basePixelRatio: number;
   private interactive = false;
   /** Frames rendered since start (tests and the benchmark read it). */
