@@ -78,13 +78,16 @@ export async function bootstrap(store: EditorStore, deps: BootstrapDeps): Promis
     openHref: async (href) => {
       const next = readLaunchRequest(href);
       const { session, doc } = store.getState();
-      // A link for the clip already open edits it in place (an undo step), no reload.
+      // A link for the clip already open edits it in place (an undo step), no reload. Its
+      // edit becomes what Revert returns to — also when it equals the current document.
       if (
         next.kind === 'link' &&
         session.clip !== null &&
         sameSource(next.doc.source, session.clip.source)
       ) {
-        if (documentsEqual({ ...next.doc, source: session.clip.source }, doc)) return true;
+        if (documentsEqual({ ...next.doc, source: session.clip.source }, doc)) {
+          if (documentsEqual(store.getState().baseline, doc)) return true;
+        }
         return store.getState().applySharedDocument(next.doc);
       }
       return openLaunchRequest(store, next, deps);

@@ -1,4 +1,5 @@
 import { describe, expect, it } from 'vitest';
+import { handlePositions } from '../../../../src/app/state/selectors';
 import { bootstrap } from '../../../../src/app/persist/bootstrap';
 import {
   AUTOSAVE_DOC_KEY,
@@ -301,5 +302,27 @@ describe('bootstrap', () => {
     // The same link again changes nothing.
     expect(await boot.openHref(shareUrl(doc, PAGE))).toBe(true);
     expect(store.getState().history.past).toHaveLength(1);
+    expect(store.getState().baseline).toEqual(doc);
+  });
+
+  it('openHref with a link equal to the current edit makes it the Revert point, no undo step', async () => {
+    const { store } = storeWithFakes();
+    const boot = await bootstrap(store, { href: PAGE, kv: null, sampleId: SAMPLE_ID });
+    const x = handlePositions(store.getState())![4]!;
+    store.getState().beginDrag(2);
+    store.getState().dragTo(x + 8, 8);
+    store.getState().endDrag();
+    await store.getState().idle();
+    const edited = store.getState().doc;
+    const depth = store.getState().history.past.length;
+    expect(store.getState().baseline.moves).toEqual([]);
+    expect(await boot.openHref(shareUrl(edited, PAGE))).toBe(true);
+    expect(store.getState().doc).toEqual(edited);
+    expect(store.getState().history.past).toHaveLength(depth);
+    expect(store.getState().baseline).toEqual(edited);
+    store.getState().newDocument();
+    store.getState().revert();
+    await store.getState().idle();
+    expect(store.getState().doc).toEqual(edited);
   });
 });
