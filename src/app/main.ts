@@ -183,7 +183,6 @@ function sync(s: EditorState): void {
   loopBox.checked = prefs.loop;
   panel.sync(doc, prefs, clip !== null && clip.frameCount >= 2 && session.drag === null);
   messages.show(session.status);
-  progress.show(session.loading);
   help.show(prefs.panels.help);
   document.body.dataset.busy = String(session.busy);
   playback(session.playing);
@@ -196,6 +195,16 @@ function sync(s: EditorState): void {
  */
 const HANDLE_WAIT_MS = 100;
 let handleTimer = 0;
+
+/** True when only the progress of a load changed: the bar updates itself, no frame needed. */
+function onlyLoadingChanged(s: EditorState, prev: EditorState): boolean {
+  if (s.session === prev.session || s.doc !== prev.doc || s.prefs !== prev.prefs) return false;
+  if (s.history !== prev.history || s.baseline !== prev.baseline) return false;
+  for (const key of Object.keys(s.session) as (keyof EditorState['session'])[]) {
+    if (key !== 'loading' && s.session[key] !== prev.session[key]) return false;
+  }
+  return s.session.loading !== null && prev.session.loading !== null;
+}
 
 function handleMoveAwaitsResult(s: EditorState, prev: EditorState): boolean {
   if (!viewer.software || s.session.drag === null || prev.session.drag === null) return false;
@@ -212,7 +221,15 @@ function handleMoveAwaitsResult(s: EditorState, prev: EditorState): boolean {
 // rendering (react-three-fiber's demand loop). Many store updates per frame (dragTo, busy,
 // result) cost one sync, and the work after a worker message runs in its own task.
 viewer.onBeforeRender(() => sync(actions()));
+// The progress bar follows the store directly: a parse step needs no 3D frame, and a slow
+// frame (software GL) must not hold back the bar.
+progress.show(actions().session.loading);
+store.subscribe(
+  (s) => s.session.loading,
+  (loading) => progress.show(loading),
+);
 store.subscribe((s, prev) => {
+  if (onlyLoadingChanged(s, prev)) return;
   if (handleMoveAwaitsResult(s, prev)) {
     if (handleTimer === 0)
       handleTimer = window.setTimeout(() => {

@@ -10,8 +10,11 @@ import { toWireError } from './protocol';
 import type { WorkerRequest, WorkerResponse } from './protocol';
 import { resultTransferables } from './transfer';
 
-/** Least time between two progress messages, ms (keeps the channel quiet on huge files). */
-const PROGRESS_INTERVAL_MS = 50;
+/**
+ * Least time between two progress messages, ms: about one display frame, so the bar moves
+ * at every step the user could see, and the channel stays quiet on huge files.
+ */
+const PROGRESS_INTERVAL_MS = 16;
 
 /**
  * `post(message, transfer)`: transfer lists only the fresh buffers of an edit result (see
