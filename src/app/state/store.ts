@@ -152,6 +152,8 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
   let playClock = 0;
   let compareDeferred = false;
   const results = new Map<string, EditResult>();
+  /** resultKey of session.result (what a drag's end keeps in the cache). */
+  let shownKey = '';
   let idleWaiters: (() => void)[] = [];
 
   const initialPrefs = loadPreferences(prefsStorage);
@@ -212,7 +214,9 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
         if (cached !== undefined) return { result: cached, ms: 0 };
         const target = method === doc.method ? doc : withMethod(doc, method);
         const { value, ms } = await engine.edit(clipId, target);
-        rememberResult(key, value);
+        // Mid-drag results are never asked for again (undo goes to the drag's start or end):
+        // keeping them would hold ~2.5 MB each on long clips and feed the garbage collector.
+        if (get().session.drag === null) rememberResult(key, value);
         return { result: value, ms };
       };
 
@@ -250,6 +254,7 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
           if (get().session.clip !== clip) return;
           const s = get().session;
           const playhead = followPlayhead(s.result, main.result, s.playhead);
+          shownKey = resultKey(clip.id, doc, doc.method);
           setSession({
             analysis,
             result: main.result,
@@ -389,6 +394,7 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
           if (matchedPending) notes.push('applied the shared edit');
           const prevSession = get().session;
           playClock = 0;
+          shownKey = result === null ? '' : resultKey(clipId, doc, doc.method);
           set({
             doc,
             baseline: doc,
@@ -519,6 +525,11 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
           }
           const past = [...history.past, drag.startDoc];
           if (past.length > HISTORY_LIMIT) past.splice(0, past.length - HISTORY_LIMIT);
+          // The drag's last result is an undo/redo target: keep it (mid-drag ones are not).
+          if (session.clip !== null && session.result !== null) {
+            const key = resultKey(session.clip.id, doc, doc.method);
+            if (key === shownKey) rememberResult(key, session.result);
+          }
           set({
             history: { past, future: [] },
             session: { ...session, drag: null, dragCount: session.dragCount + 1 },

@@ -398,6 +398,28 @@ describe('editor store: drag and history', () => {
     expect(store.getState().session.result!.rootPath[1]).toBe(4);
   });
 
+  it('keeps the drag end in the result cache but not the positions passed through', async () => {
+    const { store, settle, core } = await loaded();
+    store.getState().beginDrag(1);
+    store.getState().dragTo(40, 4);
+    await settle();
+    expect(store.getState().session.result!.rootPath[1]).toBe(4);
+    store.getState().dragTo(40, 6);
+    await settle();
+    store.getState().endDrag();
+    await settle();
+    const edits = core.calls.applyEdit;
+    store.getState().undo();
+    await settle();
+    store.getState().redo();
+    await settle();
+    expect(core.calls.applyEdit).toBe(edits);
+    // A new drag to the position the first one passed through computes it again.
+    await drag(store, settle, 1, [[40, 4]]);
+    expect(core.calls.applyEdit).toBe(edits + 1);
+    expect(store.getState().session.result!.rootPath[1]).toBe(4);
+  });
+
   it('method changes are undo steps; compare computes a second result', async () => {
     const { store, settle } = await loaded();
     store.getState().setMethod('paper');
