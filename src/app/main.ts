@@ -228,6 +228,14 @@ store.subscribe(
   (s) => s.session.loading,
   (loading) => progress.show(loading),
 );
+// Before the render subscription: a result drawn at once must already be in the probe.
+store.subscribe(
+  (s) => s.session.result,
+  () => {
+    const t = actions().session.timing;
+    latency.resultArrived(t.docAt, t.editMs, t.recomputeMs);
+  },
+);
 store.subscribe((s, prev) => {
   if (onlyLoadingChanged(s, prev)) return;
   if (handleMoveAwaitsResult(s, prev)) {
@@ -242,15 +250,10 @@ store.subscribe((s, prev) => {
     clearTimeout(handleTimer);
     handleTimer = 0;
   }
-  viewer.invalidate();
+  // A drag's new result is drawn at once (see Viewer.renderNow); everything else next frame.
+  if (s.session.drag !== null && s.session.result !== prev.session.result) viewer.renderNow();
+  else viewer.invalidate();
 });
-store.subscribe(
-  (s) => s.session.result,
-  () => {
-    const t = actions().session.timing;
-    latency.resultArrived(t.docAt, t.editMs, t.recomputeMs);
-  },
-);
 
 // ---- playback: a loop only while playing ----
 let playing = false;

@@ -23,6 +23,9 @@ const _plane = new THREE.Plane(new THREE.Vector3(0, 1, 0), 0);
 const _ray = new THREE.Raycaster();
 const _box = new THREE.Box3();
 
+/** renderNow draws at once only if the last frame is at least this old (ms): ~one frame. */
+const RENDER_NOW_GAP_MS = 14;
+
 export interface ScreenPoint {
   x: number;
   y: number;
@@ -133,6 +136,8 @@ export class Viewer {
   private readonly followAnchor = new THREE.Vector3();
   private followValid = false;
   private frameRequested = false;
+  private frameId = 0;
+  private lastRenderAt = -Infinity;
   private readonly afterRender: ((time: number) => void)[] = [];
   private readonly beforeRender: (() => void)[] = [];
   /** WebGL runs on a CPU rasteriser (SwiftShader, llvmpipe): every frame costs CPU. */
@@ -178,10 +183,28 @@ export class Viewer {
   invalidate(): void {
     if (this.frameRequested) return;
     this.frameRequested = true;
-    requestAnimationFrame((time) => {
+    this.frameId = requestAnimationFrame((time) => {
       this.frameRequested = false;
       this.render(time);
     });
+  }
+
+  /**
+   * Renders at once instead of at the next animation frame, unless a frame was drawn in the
+   * last RENDER_NOW_GAP_MS (then as invalidate). For a new edit result: on a CPU rasteriser
+   * the GPU process then executes the draw calls while the page waits for its next frame,
+   * instead of after it.
+   */
+  renderNow(): void {
+    if (performance.now() - this.lastRenderAt < RENDER_NOW_GAP_MS) {
+      this.invalidate();
+      return;
+    }
+    if (this.frameRequested) {
+      cancelAnimationFrame(this.frameId);
+      this.frameRequested = false;
+    }
+    this.render();
   }
 
   /** Renders now (also used by the test hook before reading pixels). */
@@ -189,7 +212,8 @@ export class Viewer {
     const t0 = performance.now();
     for (const callback of this.beforeRender) callback();
     this.renderer.render(this.scene, this.camera);
-    this.lastFrameMs = performance.now() - t0;
+    this.lastRenderAt = performance.now();
+    this.lastFrameMs = this.lastRenderAt - t0;
     this.renderCount++;
     for (const callback of this.afterRender) callback(time);
   }
