@@ -57,7 +57,7 @@ const timeline = new Timeline($<HTMLCanvasElement>('.timeline-canvas'), (f) => {
   actions().setPlaying(false);
   actions().setPlayhead(f);
 });
-const latency = new LatencyProbe(store, viewer);
+const latency = new LatencyProbe(viewer);
 
 const clipName = $('.clip-name');
 const clipMeta = $('.clip-meta');
@@ -88,6 +88,13 @@ let seen: Partial<{
   follow: boolean;
   handleAnalysis: EditorState['session']['analysis'];
 }> = {};
+
+/** During a drag, the metrics panel, timeline and frame label update at most this often (ms). */
+const DRAG_PANELS_MS = 250;
+let panelsResult: EditorState['session']['result'] | undefined;
+let panelsAnalysis: EditorState['session']['analysis'] | undefined;
+let panelsShownAt = -Infinity;
+let panelsTimer = 0;
 
 function sync(s: EditorState): void {
   const { session, prefs, doc } = s;
@@ -141,37 +148,112 @@ function sync(s: EditorState): void {
   }
   const frames = session.result ? session.result.report.framesOut : (clip?.frameCount ?? 0);
   const source = sourceFrameAt(s);
-  timeline.setData(session.analysis, session.result, clip?.frameCount ?? 0);
+  // The result-driven DOM (metrics tables, timeline strip, frame label) follows every result,
+  // except during a drag: then at most every DRAG_PANELS_MS, so each drag frame only redraws
+  // the 3D view (a DOM change costs a relayout + raster on a software compositor). The last
+  // result of the drag shows at once when the drag ends.
+  if (session.result !== panelsResult || session.analysis !== panelsAnalysis) {
+    const now = performance.now();
+    const wait = session.drag === null ? 0 : panelsShownAt + DRAG_PANELS_MS - now;
+    if (wait <= 0) {
+      panelsResult = session.result;
+      panelsAnalysis = session.analysis;
+      panelsShownAt = now;
+      timeline.setData(session.analysis, session.result, clip?.frameCount ?? 0);
+      metrics.show(session.result, session.analysis?.cmPerUnit ?? 1, session.timing.recomputeMs);
+    } else if (panelsTimer === 0) {
+      panelsTimer = window.setTimeout(() => {
+        panelsTimer = 0;
+        viewer.invalidate();
+      }, wait);
+    }
+  }
   timeline.draw(session.playhead, source);
+  const shownFrames = panelsResult ? panelsResult.report.framesOut : (clip?.frameCount ?? 0);
   setText(
     frameLabel,
-    frames > 0 ? `frame ${session.playhead + 1} / ${frames} · source ${source + 1}` : 'no frames',
+    frames > 0
+      ? `frame ${session.playhead + 1} / ${shownFrames} · source ${source + 1}`
+      : 'no frames',
   );
   setText(playButton, session.playing ? 'Pause' : 'Play');
   undoButton.disabled = !canUndo(s);
   redoButton.disabled = !canRedo(s);
   if (speedSelect.value !== String(prefs.speed)) speedSelect.value = String(prefs.speed);
   loopBox.checked = prefs.loop;
-  metrics.show(session.result, session.analysis?.cmPerUnit ?? 1, session.timing.recomputeMs);
   panel.sync(doc, prefs, clip !== null && clip.frameCount >= 2 && session.drag === null);
   messages.show(session.status);
-  progress.show(session.loading);
   help.show(prefs.panels.help);
   document.body.dataset.busy = String(session.busy);
   playback(session.playing);
 }
+/**
+ * On a CPU rasteriser a frame costs the compositor ~30–40 ms of one of the two cores (measured
+ * in headless Chromium), the same cores the worker edits on. So during a drag, a handle move
+ * made while its recompute is queued or running is drawn together with its result — one frame
+ * per result instead of two — or after HANDLE_WAIT_MS if the result is slow.
+ */
+const HANDLE_WAIT_MS = 100;
+let handleTimer = 0;
+
+/** True when only the progress of a load changed: the bar updates itself, no frame needed. */
+function onlyLoadingChanged(s: EditorState, prev: EditorState): boolean {
+  if (s.session === prev.session || s.doc !== prev.doc || s.prefs !== prev.prefs) return false;
+  if (s.history !== prev.history || s.baseline !== prev.baseline) return false;
+  for (const key of Object.keys(s.session) as (keyof EditorState['session'])[]) {
+    if (key !== 'loading' && s.session[key] !== prev.session[key]) return false;
+  }
+  return s.session.loading !== null && prev.session.loading !== null;
+}
+
+function handleMoveAwaitsResult(s: EditorState, prev: EditorState): boolean {
+  if (!viewer.software || s.session.drag === null || prev.session.drag === null) return false;
+  if (!s.session.busy || s.prefs !== prev.prefs || s.history !== prev.history) return false;
+  if (s.session === prev.session) return true;
+  // Only the document and the busy flag may have changed.
+  for (const key of Object.keys(s.session) as (keyof EditorState['session'])[]) {
+    if (key !== 'busy' && s.session[key] !== prev.session[key]) return false;
+  }
+  return true;
+}
+
 // Store changes only schedule a frame; the view pulls the state once per frame, right before
 // rendering (react-three-fiber's demand loop). Many store updates per frame (dragTo, busy,
 // result) cost one sync, and the work after a worker message runs in its own task.
 viewer.onBeforeRender(() => sync(actions()));
-store.subscribe(() => viewer.invalidate());
+// The progress bar follows the store directly: a parse step needs no 3D frame, and a slow
+// frame (software GL) must not hold back the bar.
+progress.show(actions().session.loading);
+store.subscribe(
+  (s) => s.session.loading,
+  (loading) => progress.show(loading),
+);
+// Before the render subscription: a result drawn at once must already be in the probe.
 store.subscribe(
   (s) => s.session.result,
   () => {
     const t = actions().session.timing;
-    latency.resultArrived(t.editMs, t.recomputeMs);
+    latency.resultArrived(t.docAt, t.editMs, t.recomputeMs);
   },
 );
+store.subscribe((s, prev) => {
+  if (onlyLoadingChanged(s, prev)) return;
+  if (handleMoveAwaitsResult(s, prev)) {
+    if (handleTimer === 0)
+      handleTimer = window.setTimeout(() => {
+        handleTimer = 0;
+        viewer.invalidate();
+      }, HANDLE_WAIT_MS);
+    return;
+  }
+  if (handleTimer !== 0) {
+    clearTimeout(handleTimer);
+    handleTimer = 0;
+  }
+  // A drag's new result is drawn at once (see Viewer.renderNow); everything else next frame.
+  if (s.session.drag !== null && s.session.result !== prev.session.result) viewer.renderNow();
+  else viewer.invalidate();
+});
 
 // ---- playback: a loop only while playing ----
 let playing = false;

@@ -23,6 +23,9 @@ const _plane = new THREE.Plane(new THREE.Vector3(0, 1, 0), 0);
 const _ray = new THREE.Raycaster();
 const _box = new THREE.Box3();
 
+/** renderNow draws at once only if the last frame is at least this old (ms): ~one frame. */
+const RENDER_NOW_GAP_MS = 14;
+
 export interface ScreenPoint {
   x: number;
   y: number;
@@ -133,13 +136,18 @@ export class Viewer {
   private readonly followAnchor = new THREE.Vector3();
   private followValid = false;
   private frameRequested = false;
+  private frameId = 0;
+  private lastRenderAt = -Infinity;
   private readonly afterRender: ((time: number) => void)[] = [];
   private readonly beforeRender: (() => void)[] = [];
-  private readonly software: boolean;
+  /** WebGL runs on a CPU rasteriser (SwiftShader, llvmpipe): every frame costs CPU. */
+  readonly software: boolean;
   private readonly basePixelRatio: number;
   private interactive = false;
   /** Frames rendered since start (tests and the benchmark read it). */
   renderCount = 0;
+  /** Main-thread ms of the last frame: before-render callbacks (state → view) + draw calls. */
+  lastFrameMs = 0;
 
   /** antialias: force MSAA on or off; default on, except on a CPU rasteriser. */
   constructor(container: HTMLElement, options: { antialias?: boolean } = {}) {
@@ -175,16 +183,37 @@ export class Viewer {
   invalidate(): void {
     if (this.frameRequested) return;
     this.frameRequested = true;
-    requestAnimationFrame((time) => {
+    this.frameId = requestAnimationFrame((time) => {
       this.frameRequested = false;
       this.render(time);
     });
   }
 
+  /**
+   * Renders at once instead of at the next animation frame, unless a frame was drawn in the
+   * last RENDER_NOW_GAP_MS (then as invalidate). For a new edit result: on a CPU rasteriser
+   * the GPU process then executes the draw calls while the page waits for its next frame,
+   * instead of after it.
+   */
+  renderNow(): void {
+    if (performance.now() - this.lastRenderAt < RENDER_NOW_GAP_MS) {
+      this.invalidate();
+      return;
+    }
+    if (this.frameRequested) {
+      cancelAnimationFrame(this.frameId);
+      this.frameRequested = false;
+    }
+    this.render();
+  }
+
   /** Renders now (also used by the test hook before reading pixels). */
   render(time = performance.now()): void {
+    const t0 = performance.now();
     for (const callback of this.beforeRender) callback();
     this.renderer.render(this.scene, this.camera);
+    this.lastRenderAt = performance.now();
+    this.lastFrameMs = this.lastRenderAt - t0;
     this.renderCount++;
     for (const callback of this.afterRender) callback(time);
   }

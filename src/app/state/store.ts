@@ -70,12 +70,14 @@ const RESULT_CACHE = 8;
 
 const PLACEHOLDER_SOURCE: SourceRef = { kind: 'sample', id: 'none' };
 
+/**
+ * Default: start once the current task's store calls are done (a microtask). Recomputes never
+ * pile up anyway — at most one is in flight and the newest document goes when it returns —
+ * and pointer moves already arrive once per animation frame, so waiting for a frame would
+ * only add latency.
+ */
 function defaultScheduler(): Scheduler {
-  if (typeof requestAnimationFrame === 'function') {
-    return (callback) => {
-      requestAnimationFrame(() => callback());
-    };
-  }
+  if (typeof queueMicrotask === 'function') return (callback) => queueMicrotask(callback);
   return (callback) => {
     setTimeout(callback, 0);
   };
@@ -126,7 +128,7 @@ function emptySession(): Session {
     loading: null,
     busy: false,
     pendingFile: null,
-    timing: { parseMs: 0, analyzeMs: 0, editMs: 0, recomputeMs: 0, recomputes: 0 },
+    timing: { parseMs: 0, analyzeMs: 0, editMs: 0, recomputeMs: 0, recomputes: 0, docAt: 0 },
     dragCount: 0,
   };
 }
@@ -150,6 +152,8 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
   let playClock = 0;
   let compareDeferred = false;
   const results = new Map<string, EditResult>();
+  /** resultKey of session.result (what a drag's end keeps in the cache). */
+  let shownKey = '';
   let idleWaiters: (() => void)[] = [];
 
   const initialPrefs = loadPreferences(prefsStorage);
@@ -182,10 +186,14 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
         }
       };
 
-      /** Queue a recompute of analysis/result for the current document, one per frame. */
+      /**
+       * Queue a recompute of analysis/result for the current document. Latest wins: at most
+       * one is in flight; requests meanwhile only mark the document dirty, and the newest
+       * document is sent the moment the running one returns (recompute's finally).
+       */
       const requestRecompute = (): void => {
         if (get().session.clip === null) return;
-        if (!scheduled) requestedAt = now();
+        if (!dirty) requestedAt = now();
         dirty = true;
         if (scheduled || running) return;
         scheduled = true;
@@ -206,7 +214,9 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
         if (cached !== undefined) return { result: cached, ms: 0 };
         const target = method === doc.method ? doc : withMethod(doc, method);
         const { value, ms } = await engine.edit(clipId, target);
-        rememberResult(key, value);
+        // Mid-drag results are never asked for again (undo goes to the drag's start or end):
+        // keeping them would hold ~2.5 MB each on long clips and feed the garbage collector.
+        if (get().session.drag === null) rememberResult(key, value);
         return { result: value, ms };
       };
 
@@ -214,6 +224,7 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
         running = true;
         dirty = false;
         const started = requestedAt;
+        const docAt = now();
         const { doc, session, prefs } = get();
         const clip = session.clip;
         try {
@@ -243,6 +254,7 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
           if (get().session.clip !== clip) return;
           const s = get().session;
           const playhead = followPlayhead(s.result, main.result, s.playhead);
+          shownKey = resultKey(clip.id, doc, doc.method);
           setSession({
             analysis,
             result: main.result,
@@ -254,6 +266,7 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
               editMs: main.ms,
               recomputeMs: now() - started,
               recomputes: s.timing.recomputes + 1,
+              docAt,
             },
             status:
               s.status !== null &&
@@ -268,12 +281,9 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
           }
         } finally {
           running = false;
-          if (dirty) {
-            dirty = false;
-            requestRecompute();
-          } else {
-            setSession({ busy: false });
-          }
+          // The newest document goes at once (no wait for a frame); busy stays on.
+          if (dirty) void recompute();
+          else setSession({ busy: false });
           settleIdle();
         }
       };
@@ -384,6 +394,7 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
           if (matchedPending) notes.push('applied the shared edit');
           const prevSession = get().session;
           playClock = 0;
+          shownKey = result === null ? '' : resultKey(clipId, doc, doc.method);
           set({
             doc,
             baseline: doc,
@@ -412,6 +423,7 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
                 editMs,
                 recomputeMs: 0,
                 recomputes: prevSession.timing.recomputes,
+                docAt: now(),
               },
             },
           });
@@ -513,6 +525,11 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
           }
           const past = [...history.past, drag.startDoc];
           if (past.length > HISTORY_LIMIT) past.splice(0, past.length - HISTORY_LIMIT);
+          // The drag's last result is an undo/redo target: keep it (mid-drag ones are not).
+          if (session.clip !== null && session.result !== null) {
+            const key = resultKey(session.clip.id, doc, doc.method);
+            if (key === shownKey) rememberResult(key, session.result);
+          }
           set({
             history: { past, future: [] },
             session: { ...session, drag: null, dragCount: session.dragCount + 1 },
