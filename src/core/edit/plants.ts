@@ -15,7 +15,14 @@ import { fromYaw, multiply, transformPoint } from '../math/quat';
 import type { FootJoints } from '../gait/types';
 import { jointChainPositions } from '../motion/fk';
 import type { Pose } from '../motion/types';
-import { legChainLengths, solveLegIK, DEFAULT_MAX_STRETCH } from '../ik/twoBone';
+import {
+  legChainLengths,
+  legIkJoints,
+  solveLegIK,
+  solveLegIKWorld,
+  DEFAULT_MAX_STRETCH,
+  LEG_IK_SLOTS,
+} from '../ik/twoBone';
 import { rootLoweringForReach } from '../ik/rootLowering';
 import type { EditBase } from './base';
 import type { Timeline } from './timeline';
@@ -99,21 +106,54 @@ function contactRuns(base: EditBase, tl: Timeline, s: number, acrossSplices: boo
 let _corr = new Float64Array(0); // F'×4 per side: dx, dy, dz, dyaw
 let _has = new Uint8Array(0); // F': 1 in a contact run
 let _need = new Float64Array(0); // F'×2 active flags
-let _fkPos = new Float64Array(0); // F'×4×3: hipL, ankleL, hipR, ankleR
-let _fkRot = new Float64Array(0); // F'×4×4
+// The legs' IK slots (legIkJoints: hip parent, hip, knee parent, knee, ankle parent, ankle)
+// of the placed pose: F'×2×6×3, i = ((o*2 + s)*6 + n)*3 (rotations ×4).
+let _fkPos = new Float64Array(0);
+let _fkRot = new Float64Array(0);
 let _targets = new Float64Array(0); // F'×2×3
 let _hips = new Float64Array(0); // F'×2×3
 let _drop = new Float64Array(0); // F'
 let _toeFk = new Float64Array(0); // F'×2×3: placed toe point (joint or End Site) per side
 let _toeOwnerRot = new Float64Array(0); // F'×2×4
 
+/** FK slots per output frame: both legs' IK slots. */
+const CHAIN = 2 * LEG_IK_SLOTS;
+/** Slot of the hip and of the ankle within a leg's IK slots (legIkJoints order). */
+const SLOT_HIP = 1;
+const SLOT_ANKLE = 5;
+/** Index of slot n of leg s at output frame o in the F'×CHAIN FK buffers. */
+function slotOf(o: number, s: number, n: number): number {
+  return o * CHAIN + s * LEG_IK_SLOTS + n;
+}
+
+/** FK of both legs' IK slots at every output frame of the placed pose, into _fkPos / _fkRot. */
+function legChainFk(
+  base: EditBase,
+  pose: Pose,
+  legs: readonly [FootJoints, FootJoints],
+  Fo: number,
+): void {
+  const joints = new Int32Array(CHAIN);
+  joints.set(legIkJoints(base.skeleton, legs[0]), 0);
+  joints.set(legIkJoints(base.skeleton, legs[1]), LEG_IK_SLOTS);
+  jointChainPositions(
+    base.skeleton,
+    pose,
+    joints,
+    0,
+    Fo,
+    _fkPos.subarray(0, Fo * CHAIN * 3),
+    _fkRot.subarray(0, Fo * CHAIN * 4),
+  );
+}
+
 function ensure(F: number): void {
   if (_has.length >= F) return;
   _corr = new Float64Array(F * 8);
   _has = new Uint8Array(F);
   _need = new Float64Array(F * 2);
-  _fkPos = new Float64Array(F * 12);
-  _fkRot = new Float64Array(F * 16);
+  _fkPos = new Float64Array(F * CHAIN * 3);
+  _fkRot = new Float64Array(F * CHAIN * 4);
   _targets = new Float64Array(F * 6);
   _hips = new Float64Array(F * 6);
   _drop = new Float64Array(F);
@@ -144,7 +184,7 @@ function placedToes(
     if (leg.toe < 0 && !site) {
       // No toe point: the ankle stands for it (as in the metric).
       for (let o = 0; o < Fo; o++) {
-        const fi = (o * 4 + s * 2 + 1) * 3;
+        const fi = slotOf(o, s, SLOT_ANKLE) * 3;
         pos[(o * 2 + s) * 3] = fkPos[fi];
         pos[(o * 2 + s) * 3 + 1] = fkPos[fi + 1];
         pos[(o * 2 + s) * 3 + 2] = fkPos[fi + 2];
@@ -154,8 +194,8 @@ function placedToes(
     if (ownerParent === leg.ankle) {
       // The toe hangs straight off the ankle: ankle + ankleRot·offset, no extra FK.
       for (let o = 0; o < Fo; o++) {
-        const fi = (o * 4 + s * 2 + 1) * 3;
-        const ri = (o * 4 + s * 2 + 1) * 4;
+        const fi = slotOf(o, s, SLOT_ANKLE) * 3;
+        const ri = slotOf(o, s, SLOT_ANKLE) * 4;
         const off = site ? site.offset : null;
         const src = off ?? pose.lpos;
         const so = off ? 0 : (o * J + leg.toe) * 3;
@@ -210,7 +250,7 @@ function pinRun(
   let prevToe = false;
   for (let o = r0; o < r1; o++) {
     const i = (o * 2 + s) * 4;
-    const fi = (o * 4 + s * 2 + 1) * 3;
+    const fi = slotOf(o, s, SLOT_ANKLE) * 3;
     const ti = (o * 2 + s) * 3;
     // Toe − ankle of the moved foot: the placed offset turned by the extra yaw.
     const c = Math.cos(corr[i + 3]),
@@ -255,10 +295,9 @@ export function footpathPlants(
   if (!legs || Fo === 0) return { unreachable: 0, maxMiss: 0, maxDrop: 0 };
   ensure(Fo);
   const { skeleton } = base;
-  const chain = Int32Array.of(legs[0].hip, legs[0].ankle, legs[1].hip, legs[1].ankle);
-  const fkPos = _fkPos.subarray(0, Fo * 12);
-  const fkRot = _fkRot.subarray(0, Fo * 16);
-  jointChainPositions(skeleton, pose, chain, 0, Fo, fkPos, fkRot);
+  legChainFk(base, pose, legs, Fo);
+  const fkPos = _fkPos.subarray(0, Fo * CHAIN * 3);
+  const fkRot = _fkRot.subarray(0, Fo * CHAIN * 4);
   const toes = pin ? placedToes(base, pose, legs, Fo, fkPos, fkRot) : _toeFk;
   const eps = 1e-9 * Math.max(1e-9, base.analysis.legLength);
   const need = _need.subarray(0, Fo * 2);
@@ -297,7 +336,7 @@ export function footpathPlants(
           }
           sourceAnkle(base, tl, o, s, src);
           applyTarget(_a, _H, src, _D);
-          const fi = (o * 4 + s * 2 + 1) * 3; // ankle of side s
+          const fi = slotOf(o, s, SLOT_ANKLE) * 3; // ankle of side s
           const i = (o * 2 + s) * 4;
           corr[i] = _a[0] - fkPos[fi];
           corr[i + 1] = _a[1] - fkPos[fi + 1];
@@ -347,8 +386,8 @@ export function footpathPlants(
       ) {
         need[o * 2 + s] = 1;
       }
-      const fi = (o * 4 + s * 2 + 1) * 3;
-      const hi = (o * 4 + s * 2) * 3;
+      const fi = slotOf(o, s, SLOT_ANKLE) * 3;
+      const hi = slotOf(o, s, SLOT_HIP) * 3;
       const t = (o * 2 + s) * 3;
       _targets[t] = fkPos[fi] + corr[i];
       _targets[t + 1] = fkPos[fi + 1] + corr[i + 1];
@@ -372,6 +411,12 @@ export function footpathPlants(
   let maxDrop = 0;
   const J = pose.jointCount;
   const m = base.motionRoot;
+  // A lowered BVH ROOT moves every leg joint by (0, −d, 0) in the world: the FK slots are
+  // shifted instead of recomputed. Otherwise (a motion root below another joint) the IK
+  // recomputes that frame's chain itself.
+  const shiftSlots = base.rootParent < 0 && legsBelow(base, m, legs);
+  const recompute = _has; // F': 1 where the FK slots are stale (reused scratch)
+  recompute.fill(0, 0, Fo);
   for (let o = 0; o < Fo; o++) {
     const d = drop[o];
     if (!(d > 0)) continue;
@@ -380,6 +425,11 @@ export function footpathPlants(
     flags.rootChanged[o] = 1;
     need[o * 2] = 1;
     need[o * 2 + 1] = 1;
+    if (!shiftSlots) {
+      recompute[o] = 1;
+      continue;
+    }
+    for (let n = 0; n < CHAIN; n++) fkPos[(o * CHAIN + n) * 3 + 1] -= d;
   }
   let unreachable = 0;
   let maxMiss = 0;
@@ -392,8 +442,21 @@ export function footpathPlants(
       _target[1] = _targets[t + 1];
       _target[2] = _targets[t + 2];
       fromYaw(_yaw, 0, _corr[i + 3]);
-      multiply(_rot, 0, _yaw, 0, fkRot, (o * 4 + s * 2 + 1) * 4);
-      const res = solveLegIK(skeleton, pose, o, legs[s], _target, _rot);
+      multiply(_rot, 0, _yaw, 0, fkRot, slotOf(o, s, SLOT_ANKLE) * 4);
+      const res =
+        recompute[o] === 1
+          ? solveLegIK(skeleton, pose, o, legs[s], _target, _rot)
+          : solveLegIKWorld(
+              skeleton,
+              pose,
+              o,
+              legs[s],
+              fkPos,
+              fkRot,
+              slotOf(o, s, 0),
+              _target,
+              _rot,
+            );
       flags.legChanged[o * 2 + s] = 1;
       if (!res.reached) {
         unreachable++;
@@ -402,6 +465,17 @@ export function footpathPlants(
     }
   }
   return { unreachable, maxMiss, maxDrop };
+}
+
+/** True when both legs' hips are below joint m (so moving m moves every leg slot). */
+function legsBelow(base: EditBase, m: number, legs: readonly [FootJoints, FootJoints]): boolean {
+  const joints = base.skeleton.joints;
+  for (const leg of legs) {
+    let j = leg.hip;
+    while (j >= 0 && j !== m) j = joints[j].parent;
+    if (j !== m) return false;
+  }
+  return true;
 }
 
 /** Lowers the motion root's world position by d at output frame o (local y if it is a ROOT). */
@@ -454,10 +528,9 @@ export function paperPlants(
   if (!legs || Fo === 0) return { unreachable: 0, maxMiss: 0, maxDrop: 0 };
   ensure(Fo);
   const { skeleton } = base;
-  const chain = Int32Array.of(legs[0].hip, legs[0].ankle, legs[1].hip, legs[1].ankle);
-  const fkPos = _fkPos.subarray(0, Fo * 12);
-  const fkRot = _fkRot.subarray(0, Fo * 16);
-  jointChainPositions(skeleton, pose, chain, 0, Fo, fkPos, fkRot);
+  legChainFk(base, pose, legs, Fo);
+  const fkPos = _fkPos.subarray(0, Fo * CHAIN * 3);
+  const fkRot = _fkRot.subarray(0, Fo * CHAIN * 4);
   let unreachable = 0;
   let maxMiss = 0;
   const eps = 1e-9 * Math.max(1e-9, base.analysis.legLength);
@@ -465,19 +538,29 @@ export function paperPlants(
     const runs = contactRuns(base, tl, s, false);
     for (let r = 0; r < runs.length; r += 2) {
       const r0 = runs[r];
-      const a = (r0 * 4 + s * 2 + 1) * 3;
+      const a = slotOf(r0, s, SLOT_ANKLE) * 3;
       _target[0] = fkPos[a];
       _target[1] = fkPos[a + 1];
       _target[2] = fkPos[a + 2];
       for (let o = r0 + 1; o < runs[r + 1]; o++) {
-        const fi = (o * 4 + s * 2 + 1) * 3;
+        const fi = slotOf(o, s, SLOT_ANKLE) * 3;
         const moved = Math.hypot(
           fkPos[fi] - _target[0],
           fkPos[fi + 1] - _target[1],
           fkPos[fi + 2] - _target[2],
         );
         if (moved <= eps) continue;
-        const res = solveLegIK(skeleton, pose, o, legs[s], _target, null);
+        const res = solveLegIKWorld(
+          skeleton,
+          pose,
+          o,
+          legs[s],
+          fkPos,
+          fkRot,
+          slotOf(o, s, 0),
+          _target,
+          null,
+        );
         flags.legChanged[o * 2 + s] = 1;
         if (!res.reached) {
           unreachable++;

@@ -6,18 +6,11 @@
  * local rotation is set so its world rotation is the requested one. Only `lrot` of hip, knee
  * and ankle at one frame is written; `lpos` never changes, so bone lengths cannot.
  *
- * FK of the chain's ancestors (root → ankle) is computed here at that one frame into module
- * scratch: no allocation per call.
+ * `solveLegIK` computes the FK of the chain's ancestors (root → ankle) at that one frame into
+ * module scratch; `solveLegIKWorld` takes those world transforms from the caller instead (a
+ * batch FK over every frame, `legIkJoints`). No allocation per call.
  */
-import {
-  conjugate,
-  dot as quatDot,
-  fromAxisAngle,
-  identity,
-  multiply,
-  normalize,
-  rotateVec3,
-} from '../math/quat';
+import { fromAxisAngle, identity, multiply, normalize, rotateVec3 } from '../math/quat';
 import { len3 } from '../math/vec';
 import type { FootJoints } from '../gait/types';
 import type { Pose, Skeleton } from '../motion/types';
@@ -70,24 +63,19 @@ let _grot = new Float64Array(32 * 4); // n×4, i = k*4, xyzw
 let _kHip = 0;
 let _kKnee = 0;
 let _n = 0;
+/** False when the hip is a ROOT (its parent's world rotation is the identity). */
+let _hipHasParent = false;
 
-const _v = new Float64Array(3 * 8); // vec3 scratch slots, slot s at s*3
-const _q = new Float64Array(4 * 8); // quat scratch slots, slot s at s*4
-// vec slots
+const _v = new Float64Array(3 * 4); // vec3 scratch slots, slot s at s*3
+const _q = new Float64Array(4 * 2); // quat scratch slots, slot s at s*4
+// vec slots (the straight-leg fallback's helpers)
 const V_N = 0; // bend-plane normal
-const V_U = 3; // unit hip→ankle after the knee step
-const V_T = 6; // unit hip→target
-const V_A1 = 9; // ankle after the knee step
-const V_TMP = 12;
-const V_FWD = 15;
-const V_N1 = 18;
+const V_U = 3; // unit knee→hip
+const V_TMP = 6;
+const V_FWD = 9;
 // quat slots
 const Q_KNEE = 0; // world delta at the knee
 const Q_HIP = 4; // world delta at the hip
-const Q_TMP = 8;
-const Q_TMP2 = 12;
-const Q_PINV = 16;
-const Q_WANT = 20;
 
 /**
  * World transforms of every ancestor of `leg.ankle` at `frame` (eq. 1 restricted to the chain),
@@ -151,6 +139,45 @@ function chainForwardKinematics(
   _n = depth;
   _kHip = kHip;
   _kKnee = kKnee;
+  _hipHasParent = kHip > 0;
+}
+
+/** Number of world-transform slots per leg that solveLegIKWorld reads (see legIkJoints). */
+export const LEG_IK_SLOTS = 6;
+
+/**
+ * The joints whose world transforms `solveLegIKWorld` reads, in slot order: [hip's parent,
+ * hip, knee's parent, knee, ankle's parent, ankle] (slot 0 is the hip itself when the hip is a
+ * ROOT). Pass them to a batch FK (`jointChainPositions`) to get the slots for every frame.
+ * Throws IkError (`invalidChain`) when knee is not below hip or ankle not below knee.
+ */
+export function legIkJoints(skeleton: Skeleton, leg: FootJoints): Int32Array {
+  const joints = skeleton.joints;
+  const J = joints.length;
+  for (const j of [leg.hip, leg.knee, leg.ankle]) {
+    if (!(Number.isInteger(j) && j >= 0 && j < J)) {
+      throw new IkError('invalidChain', j, -1, 'not a joint');
+    }
+  }
+  const below = (j: number, ancestor: number): boolean => {
+    for (let k = joints[j].parent; k >= 0; k = joints[k].parent) if (k === ancestor) return true;
+    return false;
+  };
+  if (!below(leg.ankle, leg.knee)) {
+    throw new IkError('invalidChain', leg.ankle, -1, 'ankle is not below the knee');
+  }
+  if (!below(leg.knee, leg.hip)) {
+    throw new IkError('invalidChain', leg.knee, -1, 'knee is not below the hip');
+  }
+  const hipParent = joints[leg.hip].parent;
+  return Int32Array.of(
+    hipParent >= 0 ? hipParent : leg.hip,
+    leg.hip,
+    joints[leg.knee].parent,
+    leg.knee,
+    joints[leg.ankle].parent,
+    leg.ankle,
+  );
 }
 
 /**
@@ -175,28 +202,6 @@ export function legChainLengths(
     _gpos[an + 2] - _gpos[kn + 2],
   );
   return out;
-}
-
-/** out[o..o+3] = the minimal rotation taking unit vector u to unit vector v (both in _v). */
-function rotationBetweenUnit(out: Float64Array, o: number, uo: number, vo: number): void {
-  const ux = _v[uo],
-    uy = _v[uo + 1],
-    uz = _v[uo + 2];
-  const vx = _v[vo],
-    vy = _v[vo + 1],
-    vz = _v[vo + 2];
-  const d = ux * vx + uy * vy + uz * vz;
-  if (d < -1 + 1e-12) {
-    // Opposite: half turn about any axis perpendicular to u.
-    perpendicularTo(V_TMP, ux, uy, uz);
-    fromAxisAngle(out, o, _v[V_TMP], _v[V_TMP + 1], _v[V_TMP + 2], Math.PI);
-    return;
-  }
-  out[o] = uy * vz - uz * vy;
-  out[o + 1] = uz * vx - ux * vz;
-  out[o + 2] = ux * vy - uy * vx;
-  out[o + 3] = 1 + d;
-  normalize(out, o, out, o);
 }
 
 /** _v[so..] = a unit vector perpendicular to the unit vector (x, y, z). */
@@ -253,7 +258,7 @@ function footForward(skeleton: Skeleton, pose: Pose, frame: number, leg: FootJoi
   _v[V_TMP] = 0;
   _v[V_TMP + 1] = 0;
   _v[V_TMP + 2] = 1;
-  if (_kHip > 0) rotateVec3(_v, V_FWD, _grot, (_kHip - 1) * 4, _v, V_TMP);
+  if (_hipHasParent) rotateVec3(_v, V_FWD, _grot, (_kHip - 1) * 4, _v, V_TMP);
   else rotateVec3(_v, V_FWD, _grot, _kHip * 4, _v, V_TMP);
 }
 
@@ -301,30 +306,6 @@ function straightLegNormal(
 }
 
 /**
- * Writes lrot of joint path[k] so its world rotation becomes D·G (D world delta at Q slot do,
- * G its current world rotation in _grot): L' = P⁻¹·D·G, P the parent's world rotation. Keeps
- * the quaternion in the old one's hemisphere so later slerps and Euler conversion stay smooth.
- */
-function applyWorldDelta(pose: Pose, frame: number, k: number, dOff: number): void {
-  const lr = (frame * pose.jointCount + _path[k]) * 4;
-  multiply(_q, Q_TMP, _q, dOff, _grot, k * 4);
-  if (k > 0) {
-    conjugate(_q, Q_PINV, _grot, (k - 1) * 4);
-    multiply(_q, Q_TMP, _q, Q_PINV, _q, Q_TMP);
-  }
-  writeLocal(pose, lr, Q_TMP);
-}
-
-function writeLocal(pose: Pose, lr: number, qo: number): void {
-  normalize(_q, qo, _q, qo);
-  const s = quatDot(_q, qo, pose.lrot, lr) < 0 ? -1 : 1;
-  pose.lrot[lr] = s * _q[qo];
-  pose.lrot[lr + 1] = s * _q[qo + 1];
-  pose.lrot[lr + 2] = s * _q[qo + 2];
-  pose.lrot[lr + 3] = s * _q[qo + 3];
-}
-
-/**
  * Analytic two-bone IK for one leg at one frame (design §2.6, paper §3.6): bends the knee
  * (law of cosines) and swings the hip so the ankle reaches `ankleTarget`, keeping the knee in
  * the bend plane it had before, then sets the ankle's world rotation to `ankleWorldRot` (null:
@@ -342,6 +323,184 @@ export function solveLegIK(
   options?: LegIkOptions,
 ): LegIkResult {
   chainForwardKinematics(skeleton, pose, frame, leg);
+  return solveLoadedChain(skeleton, pose, frame, leg, ankleTarget, ankleWorldRot, options);
+}
+
+/**
+ * `solveLegIK` with the chain's world transforms at `frame` given by the caller instead of
+ * computed here: slot n (n < LEG_IK_SLOTS) of this leg is gpos[(slot + n)*3 ..] and
+ * grot[(slot + n)*4 ..] (xyzw, unit), the FK of the CURRENT pose at `frame` of
+ * `legIkJoints(skeleton, leg)[n]` (slot 0 is ignored when the hip is a ROOT). Same solution as
+ * `solveLegIK` up to the rounding of the caller's FK. Preconditions (not re-checked): the chain
+ * passed legIkJoints, and the world transforms belong to this pose and frame — e.g. after
+ * solving one leg, the other leg's slots stay valid (the legs share no solved joint).
+ */
+export function solveLegIKWorld(
+  skeleton: Skeleton,
+  pose: Pose,
+  frame: number,
+  leg: FootJoints,
+  gpos: ArrayLike<number>,
+  grot: ArrayLike<number>,
+  slot: number,
+  ankleTarget: ArrayLike<number>,
+  ankleWorldRot: ArrayLike<number> | null,
+  options?: LegIkOptions,
+): LegIkResult {
+  if (!(frame >= 0 && frame < pose.frameCount) || !Number.isInteger(frame)) {
+    throw new IkError('frameOutOfRange', -1, frame, `frame outside [0, ${pose.frameCount})`);
+  }
+  if (_path.length < LEG_IK_SLOTS) {
+    _path = new Int32Array(LEG_IK_SLOTS * 2);
+    _gpos = new Float64Array(LEG_IK_SLOTS * 6);
+    _grot = new Float64Array(LEG_IK_SLOTS * 8);
+  }
+  for (let n = 0; n < LEG_IK_SLOTS; n++) {
+    const p = (slot + n) * 3,
+      r = (slot + n) * 4;
+    _gpos[n * 3] = gpos[p];
+    _gpos[n * 3 + 1] = gpos[p + 1];
+    _gpos[n * 3 + 2] = gpos[p + 2];
+    _grot[n * 4] = grot[r];
+    _grot[n * 4 + 1] = grot[r + 1];
+    _grot[n * 4 + 2] = grot[r + 2];
+    _grot[n * 4 + 3] = grot[r + 3];
+  }
+  _hipHasParent = skeleton.joints[leg.hip].parent >= 0;
+  if (!_hipHasParent) identity(_grot, 0);
+  _path[1] = leg.hip;
+  _path[3] = leg.knee;
+  _path[5] = leg.ankle;
+  _kHip = 1;
+  _kKnee = 3;
+  _n = LEG_IK_SLOTS;
+  return solveLoadedChain(skeleton, pose, frame, leg, ankleTarget, ankleWorldRot, options);
+}
+
+/**
+ * out[o..o+3] = the minimal rotation taking unit vector u to unit vector v (scalars in, the
+ * same arithmetic as rotationBetweenUnit).
+ */
+function rotationBetween(
+  out: Float64Array,
+  o: number,
+  ux: number,
+  uy: number,
+  uz: number,
+  vx: number,
+  vy: number,
+  vz: number,
+): void {
+  const d = ux * vx + uy * vy + uz * vz;
+  if (d < -1 + 1e-12) {
+    perpendicularTo(V_TMP, ux, uy, uz);
+    fromAxisAngle(out, o, _v[V_TMP], _v[V_TMP + 1], _v[V_TMP + 2], Math.PI);
+    return;
+  }
+  const x = uy * vz - uz * vy,
+    y = uz * vx - ux * vz,
+    z = ux * vy - uy * vx,
+    w = 1 + d;
+  const n = Math.sqrt(x * x + y * y + z * z + w * w);
+  if (n === 0) {
+    out[o] = 0;
+    out[o + 1] = 0;
+    out[o + 2] = 0;
+    out[o + 3] = 1;
+    return;
+  }
+  const inv = 1 / n;
+  out[o] = x * inv;
+  out[o + 1] = y * inv;
+  out[o + 2] = z * inv;
+  out[o + 3] = w * inv;
+}
+
+/**
+ * Writes lrot of joint path[k] so its world rotation becomes D·G (D the world delta at _q[dOff],
+ * G its current world rotation in _grot): L' = P⁻¹·D·G, P the parent's world rotation (identity
+ * for a ROOT hip). Keeps the quaternion in the old one's hemisphere so later slerps and Euler
+ * conversion stay smooth.
+ */
+function applyWorldDelta(pose: Pose, frame: number, k: number, dOff: number): void {
+  const lr = (frame * pose.jointCount + _path[k]) * 4;
+  const g = k * 4;
+  const ax = _q[dOff],
+    ay = _q[dOff + 1],
+    az = _q[dOff + 2],
+    aw = _q[dOff + 3];
+  const bx = _grot[g],
+    by = _grot[g + 1],
+    bz = _grot[g + 2],
+    bw = _grot[g + 3];
+  // D·G
+  let x = aw * bx + ax * bw + ay * bz - az * by,
+    y = aw * by + ay * bw + az * bx - ax * bz,
+    z = aw * bz + az * bw + ax * by - ay * bx,
+    w = aw * bw - ax * bx - ay * by - az * bz;
+  if (k > 0 && (k !== _kHip || _hipHasParent)) {
+    // P⁻¹·(D·G), P⁻¹ = conj(P) for a unit P
+    const p = (k - 1) * 4;
+    const px = -_grot[p],
+      py = -_grot[p + 1],
+      pz = -_grot[p + 2],
+      pw = _grot[p + 3];
+    const nx = pw * x + px * w + py * z - pz * y,
+      ny = pw * y + py * w + pz * x - px * z,
+      nz = pw * z + pz * w + px * y - py * x,
+      nw = pw * w - px * x - py * y - pz * z;
+    x = nx;
+    y = ny;
+    z = nz;
+    w = nw;
+  }
+  writeLocalScalar(pose.lrot, lr, x, y, z, w);
+}
+
+/** lrot[lr..] = the normalised (x, y, z, w), in the hemisphere of the value it replaces. */
+function writeLocalScalar(
+  lrot: Float64Array,
+  lr: number,
+  x: number,
+  y: number,
+  z: number,
+  w: number,
+): void {
+  const n = Math.sqrt(x * x + y * y + z * z + w * w);
+  if (n === 0) {
+    x = 0;
+    y = 0;
+    z = 0;
+    w = 1;
+  } else {
+    const inv = 1 / n;
+    x *= inv;
+    y *= inv;
+    z *= inv;
+    w *= inv;
+  }
+  const s = x * lrot[lr] + y * lrot[lr + 1] + z * lrot[lr + 2] + w * lrot[lr + 3] < 0 ? -1 : 1;
+  lrot[lr] = s * x;
+  lrot[lr + 1] = s * y;
+  lrot[lr + 2] = s * z;
+  lrot[lr + 3] = s * w;
+}
+
+/**
+ * The solver on the chain in module scratch: world transforms _gpos/_grot at slots k < _n, the
+ * hip at _kHip, the knee at _kKnee, the ankle at _n − 1, each one's parent at the slot before.
+ * Scalar code (hot: one call per IK'd leg-frame); the vector/quaternion slots of _v/_q are used
+ * only where a helper needs them.
+ */
+function solveLoadedChain(
+  skeleton: Skeleton,
+  pose: Pose,
+  frame: number,
+  leg: FootJoints,
+  ankleTarget: ArrayLike<number>,
+  ankleWorldRot: ArrayLike<number> | null,
+  options?: LegIkOptions,
+): LegIkResult {
   const maxStretch = options?.maxStretch ?? DEFAULT_MAX_STRETCH;
   const kA = _n - 1;
   const h = _kHip * 3,
@@ -357,36 +516,65 @@ export function solveLegIK(
     ay = _gpos[an + 1],
     az = _gpos[an + 2];
   // The wanted ankle world rotation, read before anything changes.
+  let qwx: number, qwy: number, qwz: number, qww: number;
   if (ankleWorldRot) {
-    for (let i = 0; i < 4; i++) _q[Q_WANT + i] = ankleWorldRot[i];
-    normalize(_q, Q_WANT, _q, Q_WANT);
+    const x = ankleWorldRot[0],
+      y = ankleWorldRot[1],
+      z = ankleWorldRot[2],
+      w = ankleWorldRot[3];
+    const n = Math.sqrt(x * x + y * y + z * z + w * w);
+    if (n === 0) {
+      qwx = 0;
+      qwy = 0;
+      qwz = 0;
+      qww = 1;
+    } else {
+      const inv = 1 / n;
+      qwx = x * inv;
+      qwy = y * inv;
+      qwz = z * inv;
+      qww = w * inv;
+    }
   } else {
-    for (let i = 0; i < 4; i++) _q[Q_WANT + i] = _grot[kA * 4 + i];
+    qwx = _grot[kA * 4];
+    qwy = _grot[kA * 4 + 1];
+    qwz = _grot[kA * 4 + 2];
+    qww = _grot[kA * 4 + 3];
   }
 
-  const a = len3(kx - hx, ky - hy, kz - hz);
-  const b = len3(ax - kx, ay - ky, az - kz);
+  const khx = kx - hx,
+    khy = ky - hy,
+    khz = kz - hz;
+  const akx = ax - kx,
+    aky = ay - ky,
+    akz = az - kz;
+  const ahx = ax - hx,
+    ahy = ay - hy,
+    ahz = az - hz;
+  const a = Math.sqrt(khx * khx + khy * khy + khz * khz);
+  const b = Math.sqrt(akx * akx + aky * aky + akz * akz);
   const full = a + b;
-  const d0 = len3(ax - hx, ay - hy, az - hz);
+  const d0 = Math.sqrt(ahx * ahx + ahy * ahy + ahz * ahz);
   const tx = ankleTarget[0] - hx,
     ty = ankleTarget[1] - hy,
     tz = ankleTarget[2] - hz;
-  const dT = len3(tx, ty, tz);
+  const dT = Math.sqrt(tx * tx + ty * ty + tz * tz);
   const tiny = 1e-12 * (full + 1e-300);
 
   // Unit hip→target (fallback: current hip→ankle, then straight down).
+  let t0: number, t1: number, t2: number;
   if (dT > tiny) {
-    _v[V_T] = tx / dT;
-    _v[V_T + 1] = ty / dT;
-    _v[V_T + 2] = tz / dT;
+    t0 = tx / dT;
+    t1 = ty / dT;
+    t2 = tz / dT;
   } else if (d0 > tiny) {
-    _v[V_T] = (ax - hx) / d0;
-    _v[V_T + 1] = (ay - hy) / d0;
-    _v[V_T + 2] = (az - hz) / d0;
+    t0 = ahx / d0;
+    t1 = ahy / d0;
+    t2 = ahz / d0;
   } else {
-    _v[V_T] = 0;
-    _v[V_T + 1] = -1;
-    _v[V_T + 2] = 0;
+    t0 = 0;
+    t1 = -1;
+    t2 = 0;
   }
 
   identity(_q, Q_KNEE);
@@ -397,10 +585,7 @@ export function solveLegIK(
     // One bone (or none): the length is fixed, only the swing at the hip can help.
     reach = d0;
     if (d0 > tiny && dT > tiny) {
-      _v[V_U] = (ax - hx) / d0;
-      _v[V_U + 1] = (ay - hy) / d0;
-      _v[V_U + 2] = (az - hz) / d0;
-      rotationBetweenUnit(_q, Q_HIP, V_U, V_T);
+      rotationBetween(_q, Q_HIP, ahx / d0, ahy / d0, ahz / d0, t0, t1, t2);
     }
   } else {
     const minReach = Math.min(Math.abs(a - b) + (1 - maxStretch) * full, d0);
@@ -412,17 +597,18 @@ export function solveLegIK(
     const ux = (hx - kx) / a,
       uy = (hy - ky) / a,
       uz = (hz - kz) / a;
-    const wx = (ax - kx) / b,
-      wy = (ay - ky) / b,
-      wz = (az - kz) / b;
+    const wx = akx / b,
+      wy = aky / b,
+      wz = akz / b;
     const nx = uy * wz - uz * wy,
       ny = uz * wx - ux * wz,
       nz = ux * wy - uy * wx;
-    const nl = len3(nx, ny, nz); // sin of the knee's bend
+    const nl = Math.sqrt(nx * nx + ny * ny + nz * nz); // sin of the knee's bend
+    let n0: number, n1: number, n2: number;
     if (nl >= NEAR_STRAIGHT_SIN) {
-      _v[V_N] = nx / nl;
-      _v[V_N + 1] = ny / nl;
-      _v[V_N + 2] = nz / nl;
+      n0 = nx / nl;
+      n1 = ny / nl;
+      n2 = nz / nl;
     } else {
       // Nearly straight: the leg's own plane is ill-defined (noise), so lean it towards the
       // fallback plane (bend towards the foot's forward axis), fully at a straight leg and
@@ -431,74 +617,82 @@ export function solveLegIK(
       _v[V_U + 1] = uy;
       _v[V_U + 2] = uz;
       straightLegNormal(skeleton, pose, frame, leg, V_U);
+      n0 = _v[V_N];
+      n1 = _v[V_N + 1];
+      n2 = _v[V_N + 2];
       const g = 1 - nl / NEAR_STRAIGHT_SIN;
       const wgt = g * g * NEAR_STRAIGHT_SIN;
-      const bx = nx + wgt * _v[V_N],
-        by = ny + wgt * _v[V_N + 1],
-        bz = nz + wgt * _v[V_N + 2];
-      const bl = len3(bx, by, bz);
+      const bx = nx + wgt * n0,
+        by = ny + wgt * n1,
+        bz = nz + wgt * n2;
+      const bl = Math.sqrt(bx * bx + by * by + bz * bz);
       if (bl > STRAIGHT_SIN * NEAR_STRAIGHT_SIN) {
-        _v[V_N] = bx / bl;
-        _v[V_N + 1] = by / bl;
-        _v[V_N + 2] = bz / bl;
+        n0 = bx / bl;
+        n1 = by / bl;
+        n2 = bz / bl;
       } // else: a slight backward bend cancelled the lean exactly; keep the forward plane.
     }
 
     // Knee. The new knee→ankle direction is u turned about n by the wanted interior angle:
     // exact even when n came from the fallback (it is ⊥ u by construction). An unchanged
     // distance (to rounding) leaves the knee alone, so identity targets stay exact.
+    let a1x: number, a1y: number, a1z: number; // hip → ankle after the knee step
     if (Math.abs(reach - d0) > 1e-11 * full) {
       const theta = kneeAngle(a, b, reach);
       const c = Math.cos(theta),
         s = Math.sin(theta);
-      const n0 = _v[V_N],
-        n1 = _v[V_N + 1],
-        n2 = _v[V_N + 2];
       // R(n, θ)·u = u cos θ + (n × u) sin θ   (n ⊥ u)
-      _v[V_A1] = ux * c + (n1 * uz - n2 * uy) * s;
-      _v[V_A1 + 1] = uy * c + (n2 * ux - n0 * uz) * s;
-      _v[V_A1 + 2] = uz * c + (n0 * uy - n1 * ux) * s;
-      _v[V_TMP] = wx;
-      _v[V_TMP + 1] = wy;
-      _v[V_TMP + 2] = wz;
-      rotationBetweenUnit(_q, Q_KNEE, V_TMP, V_A1);
-      _v[V_A1] = kx - hx + b * _v[V_A1];
-      _v[V_A1 + 1] = ky - hy + b * _v[V_A1 + 1];
-      _v[V_A1 + 2] = kz - hz + b * _v[V_A1 + 2];
+      const ex = ux * c + (n1 * uz - n2 * uy) * s,
+        ey = uy * c + (n2 * ux - n0 * uz) * s,
+        ez = uz * c + (n0 * uy - n1 * ux) * s;
+      rotationBetween(_q, Q_KNEE, wx, wy, wz, ex, ey, ez);
+      a1x = khx + b * ex;
+      a1y = khy + b * ey;
+      a1z = khz + b * ez;
     } else {
-      _v[V_A1] = ax - hx;
-      _v[V_A1 + 1] = ay - hy;
-      _v[V_A1 + 2] = az - hz;
+      a1x = ahx;
+      a1y = ahy;
+      a1z = ahz;
     }
-    const d1 = len3(_v[V_A1], _v[V_A1 + 1], _v[V_A1 + 2]);
+    const d1 = Math.sqrt(a1x * a1x + a1y * a1y + a1z * a1z);
 
     if (d1 > tiny) {
-      _v[V_U] = _v[V_A1] / d1;
-      _v[V_U + 1] = _v[V_A1 + 1] / d1;
-      _v[V_U + 2] = _v[V_A1 + 2] / d1;
       // Swing: hip→ankle onto hip→target ...
-      rotationBetweenUnit(_q, Q_HIP, V_U, V_T);
+      rotationBetween(_q, Q_HIP, a1x / d1, a1y / d1, a1z / d1, t0, t1, t2);
       // ... then twist about hip→target so the plane normal is the old one projected off
       // that line (the bend plane turns as little as possible).
-      rotateVec3(_v, V_N1, _q, Q_HIP, _v, V_N);
-      const t0 = _v[V_T],
-        t1 = _v[V_T + 1],
-        t2 = _v[V_T + 2];
-      const along = _v[V_N] * t0 + _v[V_N + 1] * t1 + _v[V_N + 2] * t2;
-      const px = _v[V_N] - along * t0,
-        py = _v[V_N + 1] - along * t1,
-        pz = _v[V_N + 2] - along * t2;
-      if (len3(px, py, pz) > 1e-9) {
-        const n1x = _v[V_N1],
-          n1y = _v[V_N1 + 1],
-          n1z = _v[V_N1 + 2];
+      const qx = _q[Q_HIP],
+        qy = _q[Q_HIP + 1],
+        qz = _q[Q_HIP + 2],
+        qw = _q[Q_HIP + 3];
+      // n1 = Q_HIP·n (rotateVec3)
+      const rx = 2 * (qy * n2 - qz * n1),
+        ry = 2 * (qz * n0 - qx * n2),
+        rz = 2 * (qx * n1 - qy * n0);
+      const n1x = n0 + qw * rx + (qy * rz - qz * ry),
+        n1y = n1 + qw * ry + (qz * rx - qx * rz),
+        n1z = n2 + qw * rz + (qx * ry - qy * rx);
+      const along = n0 * t0 + n1 * t1 + n2 * t2;
+      const px = n0 - along * t0,
+        py = n1 - along * t1,
+        pz = n2 - along * t2;
+      if (Math.sqrt(px * px + py * py + pz * pz) > 1e-9) {
         const cx = n1y * pz - n1z * py,
           cy = n1z * px - n1x * pz,
           cz = n1x * py - n1y * px;
         const twist = Math.atan2(cx * t0 + cy * t1 + cz * t2, n1x * px + n1y * py + n1z * pz);
         if (twist !== 0) {
-          fromAxisAngle(_q, Q_TMP2, t0, t1, t2, twist);
-          multiply(_q, Q_HIP, _q, Q_TMP2, _q, Q_HIP);
+          // Q_HIP = R(t, twist)·Q_HIP (gl-matrix setAxisAngle: sin/cos of the half angle)
+          const half = twist * 0.5;
+          const sh = Math.sin(half);
+          const bx = sh * t0,
+            by = sh * t1,
+            bz = sh * t2,
+            bw = Math.cos(half);
+          _q[Q_HIP] = bw * qx + bx * qw + by * qz - bz * qy;
+          _q[Q_HIP + 1] = bw * qy + by * qw + bz * qx - bx * qz;
+          _q[Q_HIP + 2] = bw * qz + bz * qw + bx * qy - by * qx;
+          _q[Q_HIP + 3] = bw * qw - bx * qx - by * qy - bz * qz;
         }
       }
     }
@@ -512,11 +706,44 @@ export function solveLegIK(
   if (_q[Q_HIP] !== 0 || _q[Q_HIP + 1] !== 0 || _q[Q_HIP + 2] !== 0) {
     applyWorldDelta(pose, frame, _kHip, Q_HIP);
   }
-  multiply(_q, Q_TMP, _q, Q_HIP, _q, Q_KNEE);
-  multiply(_q, Q_TMP, _q, Q_TMP, _grot, (kA - 1) * 4);
-  conjugate(_q, Q_TMP, _q, Q_TMP);
-  multiply(_q, Q_TMP, _q, Q_TMP, _q, Q_WANT);
-  writeLocal(pose, (frame * pose.jointCount + _path[kA]) * 4, Q_TMP);
+  {
+    const hx2 = _q[Q_HIP],
+      hy2 = _q[Q_HIP + 1],
+      hz2 = _q[Q_HIP + 2],
+      hw2 = _q[Q_HIP + 3];
+    const kx2 = _q[Q_KNEE],
+      ky2 = _q[Q_KNEE + 1],
+      kz2 = _q[Q_KNEE + 2],
+      kw2 = _q[Q_KNEE + 3];
+    // D_hip·D_knee
+    const mx = hw2 * kx2 + hx2 * kw2 + hy2 * kz2 - hz2 * ky2,
+      my = hw2 * ky2 + hy2 * kw2 + hz2 * kx2 - hx2 * kz2,
+      mz = hw2 * kz2 + hz2 * kw2 + hx2 * ky2 - hy2 * kx2,
+      mw = hw2 * kw2 - hx2 * kx2 - hy2 * ky2 - hz2 * kz2;
+    // ·P_ankle
+    const p = (kA - 1) * 4;
+    const bx = _grot[p],
+      by = _grot[p + 1],
+      bz = _grot[p + 2],
+      bw = _grot[p + 3];
+    const px = mw * bx + mx * bw + my * bz - mz * by,
+      py = mw * by + my * bw + mz * bx - mx * bz,
+      pz = mw * bz + mz * bw + mx * by - my * bx,
+      pw = mw * bw - mx * bx - my * by - mz * bz;
+    // conj(·)·want
+    const cx = -px,
+      cy = -py,
+      cz = -pz,
+      cw = pw;
+    writeLocalScalar(
+      pose.lrot,
+      (frame * pose.jointCount + _path[kA]) * 4,
+      cw * qwx + cx * qww + cy * qwz - cz * qwy,
+      cw * qwy + cy * qww + cz * qwx - cx * qwz,
+      cw * qwz + cz * qww + cx * qwy - cy * qwx,
+      cw * qww - cx * qwx - cy * qwy - cz * qwz,
+    );
+  }
 
   const miss = Math.abs(dT - reach);
   return { reached: miss <= REACH_TOLERANCE * full, miss };

@@ -3,10 +3,14 @@ import fc from 'fast-check';
 import { angleBetween, fromAxisAngle } from '../../../../src/core/math/quat';
 import {
   IkError,
+  LEG_IK_SLOTS,
   legChainLengths,
+  legIkJoints,
   solveLegIK,
+  solveLegIKWorld,
   DEFAULT_MAX_STRETCH,
 } from '../../../../src/core/ik/twoBone';
+import { jointChainPositions } from '../../../../src/core/motion/fk';
 import type { Pose, Vec3 } from '../../../../src/core/motion/types';
 import {
   LEFT_LEG,
@@ -454,5 +458,131 @@ describe('legChainLengths', () => {
     const ab = legChainLengths(new Float64Array(2), skeleton, pose, 1, LEFT_LEG);
     expect(ab[0]).toBeCloseTo(Math.hypot(0.3, 7), 12);
     expect(ab[1]).toBeCloseTo(Math.hypot(0.2, 7.1), 12);
+  });
+});
+
+/** World slots of legIkJoints(leg) at frame f from the test's FK oracle (slot layout n*3 / n*4). */
+function oracleSlots(sk: typeof skeleton, p: Pose, f: number, joints: Int32Array) {
+  const fk = fkOracle(sk, p, f);
+  const gpos = new Float64Array(LEG_IK_SLOTS * 3);
+  const grot = new Float64Array(LEG_IK_SLOTS * 4);
+  for (let n = 0; n < LEG_IK_SLOTS; n++) {
+    gpos.set(fk.gpos.subarray(joints[n] * 3, joints[n] * 3 + 3), n * 3);
+    grot.set(fk.grot.subarray(joints[n] * 4, joints[n] * 4 + 4), n * 4);
+  }
+  return { gpos, grot };
+}
+
+describe('legIkJoints', () => {
+  it('lists hip parent, hip, knee parent, knee, ankle parent, ankle (the roll joint sits above the ankle)', () => {
+    const joints = Array.from(legIkJoints(skeleton, LEFT_LEG));
+    expect(joints).toEqual([
+      skeleton.joints[hip].parent,
+      hip,
+      skeleton.joints[knee].parent,
+      knee,
+      skeleton.joints[ankle].parent,
+      ankle,
+    ]);
+    expect(skeleton.joints[ankle].parent).not.toBe(knee);
+  });
+
+  it('throws invalidChain when the ankle is not below the knee', () => {
+    const bad = { ...LEFT_LEG, knee: RIGHT_LEG.knee };
+    expect(() => legIkJoints(skeleton, bad)).toThrow(IkError);
+    try {
+      legIkJoints(skeleton, bad);
+    } catch (e) {
+      expect((e as IkError).kind).toBe('invalidChain');
+    }
+  });
+});
+
+describe('solveLegIKWorld', () => {
+  it('matches solveLegIK (to rounding) with the world slots from a batch FK', () => {
+    const joints = legIkJoints(skeleton, LEFT_LEG);
+    fc.assert(
+      fc.property(
+        fc.double({ min: -4, max: 4, noNaN: true }),
+        fc.double({ min: -4, max: 4, noNaN: true }),
+        fc.double({ min: -4, max: 4, noNaN: true }),
+        fc.boolean(),
+        (dx, dy, dz, withRot) => {
+          const a = bentPose();
+          const b = bentPose();
+          const fk = fkOracle(skeleton, a, 1);
+          const t: Vec3 = [
+            fk.gpos[ankle * 3] + dx,
+            fk.gpos[ankle * 3 + 1] + dy,
+            fk.gpos[ankle * 3 + 2] + dz,
+          ];
+          const rot = withRot ? fromAxisAngle(new Float64Array(4), 0, 0, 1, 0, dx) : null;
+          const gpos = new Float64Array(2 * LEG_IK_SLOTS * 3);
+          const grot = new Float64Array(2 * LEG_IK_SLOTS * 4);
+          jointChainPositions(skeleton, b, joints, 0, 2, gpos, grot);
+          const ra = solveLegIK(skeleton, a, 1, LEFT_LEG, t, rot);
+          const rb = solveLegIKWorld(skeleton, b, 1, LEFT_LEG, gpos, grot, LEG_IK_SLOTS, t, rot);
+          expect(rb.reached).toBe(ra.reached);
+          expect(Math.abs(rb.miss - ra.miss)).toBeLessThan(1e-12);
+          for (let i = 0; i < a.lrot.length; i++) {
+            expect(Math.abs(a.lrot[i] - b.lrot[i])).toBeLessThan(1e-12);
+          }
+        },
+      ),
+      { numRuns: 200, seed: 77 },
+    );
+  });
+
+  it('solves a leg whose hip is the ROOT (no parent rotation)', () => {
+    const sk = makeSkeleton([
+      { name: 'Hip', parent: -1, offset: [0, 10, 0] },
+      { name: 'Knee', parent: 0, offset: [0, -5, 0] },
+      { name: 'Ankle', parent: 1, offset: [0, -5, 0.2] },
+    ]);
+    const leg = { hip: 0, knee: 1, ankle: 2, toe: -1, toeEnd: -1 };
+    const joints = legIkJoints(sk, leg);
+    expect(Array.from(joints)).toEqual([0, 0, 0, 1, 1, 2]);
+    const a = restPose(sk, 1);
+    setRot(a, 0, 0, [0, 1, 0], 0.4);
+    setRot(a, 0, 1, [1, 0, 0], 0.5);
+    const b = { ...a, lrot: a.lrot.slice() };
+    const { gpos, grot } = oracleSlots(sk, b, 0, joints);
+    const t: Vec3 = [1, 2, 3];
+    const ra = solveLegIK(sk, a, 0, leg, t, null);
+    const rb = solveLegIKWorld(sk, b, 0, leg, gpos, grot, 0, t, null);
+    expect(ra.reached).toBe(true);
+    expect(rb.reached).toBe(true);
+    expect(len(sub(pos(fkOracle(sk, b, 0), 2), t))).toBeLessThan(1e-9);
+    for (let i = 0; i < a.lrot.length; i++)
+      expect(Math.abs(a.lrot[i] - b.lrot[i])).toBeLessThan(1e-12);
+  });
+
+  it('leaves the pose bit for bit when the target is where the ankle is', () => {
+    const pose = bentPose();
+    const before = pose.lrot.slice();
+    const joints = legIkJoints(skeleton, LEFT_LEG);
+    const { gpos, grot } = oracleSlots(skeleton, pose, 1, joints);
+    const res = solveLegIKWorld(
+      skeleton,
+      pose,
+      1,
+      LEFT_LEG,
+      gpos,
+      grot,
+      0,
+      gpos.subarray(15, 18),
+      null,
+    );
+    expect(res.reached).toBe(true);
+    for (let i = 0; i < before.length; i++)
+      expect(Math.abs(pose.lrot[i] - before[i])).toBeLessThan(1e-15);
+  });
+
+  it('throws frameOutOfRange for a frame outside the pose', () => {
+    const pose = bentPose();
+    const slots = new Float64Array(LEG_IK_SLOTS * 4);
+    expect(() =>
+      solveLegIKWorld(skeleton, pose, 2, LEFT_LEG, slots, slots, 0, [0, 0, 0], null),
+    ).toThrow(IkError);
   });
 });
