@@ -4,7 +4,7 @@
  * rewrites only the joints the edit changed there (the motion root, the IK'd leg joints) —
  * Euler conversion only where needed, so unchanged values are the input's bit for bit.
  */
-import { DEG2RAD, RAD2DEG, quatToEuler } from '../math/euler';
+import { DEG2RAD, RAD2DEG, quatToEulerNear } from '../math/euler';
 import type { ChannelLayout } from '../motion/pose';
 import type { Motion, Pose, Skeleton } from '../motion/types';
 
@@ -39,7 +39,7 @@ function writeJoint(
 ): void {
   const J = pose.jointCount;
   const j3 = j * 3;
-  quatToEuler(angles, pose.lrot, (o * J + j) * 4, layout.order[j], near, j3, 0);
+  quatToEulerNear(angles, pose.lrot, (o * J + j) * 4, layout.order[j], near, j3, 0);
   const joint = skeleton.joints[j];
   if (layout.euler[j] === 1) {
     data[row + layout.rotCol[j3]] = angles[j3] * RAD2DEG;
@@ -148,6 +148,32 @@ function farSteps(template: Motion, layout: ChannelLayout): Uint8Array {
   return out;
 }
 
+const movingCache = new WeakMap<Float64Array, Int32Array>();
+
+/**
+ * The channels of the source data that are not the same value at every frame (a constant
+ * channel's lerp is that value: a + w·0 = a), cached per data array. A channel holding −0
+ * anywhere counts as moving (the lerp turns −0 into +0), so copying instead of lerping stays
+ * bit-identical.
+ */
+function movingChannels(template: Motion): Int32Array {
+  const src = template.data;
+  const cached = movingCache.get(src);
+  if (cached) return cached;
+  const F = template.frameCount;
+  const C = template.skeleton.channelCount;
+  const list: number[] = [];
+  for (let c = 0; c < C; c++) {
+    const v = src[c];
+    let moving = Object.is(v, -0);
+    for (let f = 1; f < F && !moving; f++) moving = !Object.is(src[f * C + c], v);
+    if (moving) list.push(c);
+  }
+  const out = Int32Array.from(list);
+  movingCache.set(src, out);
+  return out;
+}
+
 /**
  * True when every channel of every joint is rewritten by writeJoint: each joint has three
  * distinct rotation channels and no repeated position channel.
@@ -196,6 +222,12 @@ export function buildOutputMotion(
   legJoints.forEach((list, s) => list.forEach((j) => (legSide[j] = s + 1)));
   const farStep = farSteps(template, layout);
   const rowWritable = everyChannelWritten(skeleton, layout);
+  // Moving channels, and those outside the motion root and the leg joints (the usual set to
+  // lerp on a time-warped frame: those joints are converted from the pose there).
+  const moving = movingChannels(template);
+  const owner = new Int32Array(C); // channel → joint
+  for (let j = 0; j < J; j++) owner.fill(j, chStart[j], chEnd[j]);
+  const movingRest = moving.filter((c) => owner[c] !== motionRoot && legSide[owner[c]] === 0);
   const writeOne = (o: number, j: number, row: number): void => {
     if (written[j] === o - 1) {
       _near[0] = angles[j * 3];
@@ -236,10 +268,15 @@ export function buildOutputMotion(
       const legL = flags.legChanged[o * 2] === 1,
         legR = flags.legChanged[o * 2 + 1] === 1;
       if (rowWritable) {
-        // Every channel belongs to exactly one Euler joint's write: lerp the whole row, then
-        // overwrite the joints that need the conversion.
-        for (let c = 0; c < C; c++)
+        // Every channel belongs to exactly one Euler joint's write: the row of fa (the lerp of
+        // a constant channel), the moving channels lerped (all but the root's and the legs'
+        // when those are converted anyway), then the joints that need the conversion.
+        data.set(src.subarray(arow, arow + C), row);
+        const lerp = rootOut && legL && legR ? movingRest : moving;
+        for (let k = 0; k < lerp.length; k++) {
+          const c = lerp[k];
           data[row + c] = src[arow + c] + w * (src[brow + c] - src[arow + c]);
+        }
       }
       const fr = a * J;
       for (let j = 0; j < J; j++) {

@@ -183,3 +183,139 @@ export function quatToEuler<T extends NumArray>(
   out[outOffset + 2] = c;
   return out;
 }
+
+/** Index of each order in the per-order element table of quatToEulerNear. */
+const ORDER_CODE: Readonly<Record<EulerOrder, number>> = {
+  XYZ: 0,
+  YZX: 1,
+  ZXY: 2,
+  XZY: 3,
+  YXZ: 4,
+  ZYX: 5,
+};
+
+/**
+ * `quatToEuler(out, q, qOffset, order, near, outOffset, nearOffset)`, bit for bit, faster for
+ * the hot case of a `near` within 1 rad per angle of one solution (the previous frame's
+ * angles): that solution is then the nearest (the other lies ≥ π − 1 away in the first and
+ * last angle), so the distance comparison — and, unwrapped, the wrapping — is skipped. The
+ * matrix elements live in locals. Gimbal lock and a near far from both solutions run
+ * quatToEuler itself.
+ */
+export function quatToEulerNear<T extends NumArray>(
+  out: T,
+  q: NumArray,
+  qOffset: number,
+  order: EulerOrder,
+  near: NumArray,
+  outOffset = 0,
+  nearOffset = 0,
+): T {
+  let x = q[qOffset],
+    y = q[qOffset + 1],
+    z = q[qOffset + 2],
+    w = q[qOffset + 3];
+  const n = Math.sqrt(x * x + y * y + z * z + w * w);
+  if (n > 0 && n !== 1) {
+    x /= n;
+    y /= n;
+    z /= n;
+    w /= n;
+  }
+  // The five elements of matrixFromQuat that quatToEuler reads: m_ii, m_ij, m_ik, m_jk, m_kk.
+  let mii: number, mij: number, mik: number, mjk: number, mkk: number, e: number;
+  switch (ORDER_CODE[order]) {
+    case 0: // XYZ
+      mii = 1 - 2 * (y * y + z * z);
+      mij = 2 * (x * y - w * z);
+      mik = 2 * (x * z + w * y);
+      mjk = 2 * (y * z - w * x);
+      mkk = 1 - 2 * (x * x + y * y);
+      e = 1;
+      break;
+    case 1: // YZX
+      mii = 1 - 2 * (x * x + z * z);
+      mij = 2 * (y * z - w * x);
+      mik = 2 * (x * y + w * z);
+      mjk = 2 * (x * z - w * y);
+      mkk = 1 - 2 * (y * y + z * z);
+      e = 1;
+      break;
+    case 2: // ZXY
+      mii = 1 - 2 * (x * x + y * y);
+      mij = 2 * (x * z - w * y);
+      mik = 2 * (y * z + w * x);
+      mjk = 2 * (x * y - w * z);
+      mkk = 1 - 2 * (x * x + z * z);
+      e = 1;
+      break;
+    case 3: // XZY
+      mii = 1 - 2 * (y * y + z * z);
+      mij = 2 * (x * z + w * y);
+      mik = 2 * (x * y - w * z);
+      mjk = 2 * (y * z + w * x);
+      mkk = 1 - 2 * (x * x + z * z);
+      e = -1;
+      break;
+    case 4: // YXZ
+      mii = 1 - 2 * (x * x + z * z);
+      mij = 2 * (x * y + w * z);
+      mik = 2 * (y * z - w * x);
+      mjk = 2 * (x * z + w * y);
+      mkk = 1 - 2 * (x * x + y * y);
+      e = -1;
+      break;
+    default: // ZYX
+      mii = 1 - 2 * (x * x + y * y);
+      mij = 2 * (y * z + w * x);
+      mik = 2 * (x * z - w * y);
+      mjk = 2 * (x * y + w * z);
+      mkk = 1 - 2 * (y * y + z * z);
+      e = -1;
+  }
+  const cosB = Math.sqrt(mii * mii + mij * mij);
+  if (cosB > GIMBAL_COS) {
+    const b = Math.atan2(e * mik, cosB);
+    const a = Math.atan2(-e * mjk, mkk);
+    const c = Math.atan2(-e * mij, mii);
+    const n0 = near[nearOffset],
+      n1 = near[nearOffset + 1],
+      n2 = near[nearOffset + 2];
+    // |angle − near| ≤ 1 keeps round((near − angle)/2π) at ±0, so wrapNear returns the angle
+    // itself (a zero angle could turn into −0 there: it takes the next tier).
+    if (
+      Math.abs(a - n0) <= 1 &&
+      Math.abs(b - n1) <= 1 &&
+      Math.abs(c - n2) <= 1 &&
+      a !== 0 &&
+      b !== 0 &&
+      c !== 0
+    ) {
+      out[outOffset] = a;
+      out[outOffset + 1] = b;
+      out[outOffset + 2] = c;
+      return out;
+    }
+    // One solution wrapped to within 1 of near in every angle: the other one is ≥ π − 1 away
+    // in its first and last angle, so quatToEuler would pick this one.
+    const a1 = wrapNear(a, n0),
+      b1 = wrapNear(b, n1),
+      c1 = wrapNear(c, n2);
+    if (Math.abs(a1 - n0) <= 1 && Math.abs(b1 - n1) <= 1 && Math.abs(c1 - n2) <= 1) {
+      out[outOffset] = a1;
+      out[outOffset + 1] = b1;
+      out[outOffset + 2] = c1;
+      return out;
+    }
+    const a2 = wrapNear(a + Math.PI, n0),
+      b2 = wrapNear(Math.PI - b, n1),
+      c2 = wrapNear(c + Math.PI, n2);
+    if (Math.abs(a2 - n0) <= 1 && Math.abs(b2 - n1) <= 1 && Math.abs(c2 - n2) <= 1) {
+      out[outOffset] = a2;
+      out[outOffset + 1] = b2;
+      out[outOffset + 2] = c2;
+      return out;
+    }
+  }
+  return quatToEuler(out, q, qOffset, order, near, outOffset, nearOffset);
+}

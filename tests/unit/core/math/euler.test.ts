@@ -1,5 +1,6 @@
 import { describe, expect, it } from 'vitest';
 import { Euler, Quaternion } from 'three';
+import fc from 'fast-check';
 import {
   DEG2RAD,
   EULER_ORDERS,
@@ -7,6 +8,7 @@ import {
   eulerToQuat,
   orderFromAxes,
   quatToEuler,
+  quatToEulerNear,
   radToDeg,
   type EulerOrder,
 } from '../../../../src/core/math/euler';
@@ -175,5 +177,51 @@ describe('helpers', () => {
   it('orderFromAxes', () => {
     expect(orderFromAxes(2, 0, 1)).toBe('ZXY');
     expect(orderFromAxes(2, 2, 1)).toBeNull();
+  });
+});
+
+describe('quatToEulerNear', () => {
+  const same = (a: Float64Array, b: Float64Array) => {
+    for (let i = 0; i < 3; i++) expect(Object.is(a[i], b[i])).toBe(true);
+  };
+
+  it('equals quatToEuler bit for bit (near close, far, gimbal lock, zero angles, all orders)', () => {
+    fc.assert(
+      fc.property(
+        fc.constantFrom(...EULER_ORDERS),
+        fc.double({ min: -4, max: 4, noNaN: true }),
+        fc.double({ min: -1.6, max: 1.6, noNaN: true }),
+        fc.double({ min: -4, max: 4, noNaN: true }),
+        fc.double({ min: -7, max: 7, noNaN: true }),
+        fc.constantFrom(0, 0.01, 0.5, 0.999, 1.001, 3, 7),
+        fc.constantFrom(0, 1, 2, 3),
+        (order, a0, a1, a2, jitter, spread, special) => {
+          const angles = [a0, special === 1 ? Math.PI / 2 : a1, special === 2 ? 0 : a2];
+          if (special === 3) angles[0] = 0;
+          const q = eulerToQuat(new Float64Array(4), 0, angles[0], angles[1], angles[2], order);
+          const near = Float64Array.of(
+            angles[0] + spread * Math.sin(jitter),
+            angles[1] + spread * Math.cos(jitter),
+            angles[2] - spread * Math.sin(2 * jitter),
+          );
+          const ref = quatToEuler(new Float64Array(3), q, 0, order, near);
+          const got = quatToEulerNear(new Float64Array(3), q, 0, order, near);
+          same(got, ref);
+        },
+      ),
+      { numRuns: 3000, seed: 99 },
+    );
+  });
+
+  it('honours the offsets and returns out', () => {
+    const q = new Float64Array(8);
+    eulerToQuat(q, 4, 0.3, -0.2, 0.1, 'ZXY');
+    const near = Float64Array.of(9, 9, 0.31, -0.21, 0.12);
+    const out = new Float64Array(6);
+    expect(quatToEulerNear(out, q, 4, 'ZXY', near, 2, 2)).toBe(out);
+    const ref = quatToEuler(new Float64Array(3), q, 4, 'ZXY', near, 0, 2);
+    same(out.subarray(2, 5), ref);
+    expect(out[0]).toBe(0);
+    expect(out[5]).toBe(0);
   });
 });
