@@ -230,10 +230,10 @@ function perpendicularTo(so: number, x: number, y: number, z: number): void {
   _v[so + 2] = pz * inv;
 }
 
-/** Interior knee angle (0 … π) of a triangle with sides a, b and d opposite it (law of cosines). */
-function kneeAngle(a: number, b: number, d: number): number {
+/** cos of the interior knee angle (0 … π) of a triangle with sides a, b and d opposite it (law of cosines). */
+function kneeCos(a: number, b: number, d: number): number {
   const c = (a * a + b * b - d * d) / (2 * a * b);
-  return Math.acos(c > 1 ? 1 : c < -1 ? -1 : c);
+  return c > 1 ? 1 : c < -1 ? -1 : c;
 }
 
 /**
@@ -638,9 +638,9 @@ function solveLoadedChain(
     // distance (to rounding) leaves the knee alone, so identity targets stay exact.
     let a1x: number, a1y: number, a1z: number; // hip → ankle after the knee step
     if (Math.abs(reach - d0) > 1e-11 * full) {
-      const theta = kneeAngle(a, b, reach);
-      const c = Math.cos(theta),
-        s = Math.sin(theta);
+      // cos and sin of the interior knee angle θ (law of cosines; sin θ ≥ 0 on [0, π]).
+      const c = kneeCos(a, b, reach),
+        s = Math.sqrt(1 - c * c);
       // R(n, θ)·u = u cos θ + (n × u) sin θ   (n ⊥ u)
       const ex = ux * c + (n1 * uz - n2 * uy) * s,
         ey = uy * c + (n2 * ux - n0 * uz) * s,
@@ -680,15 +680,27 @@ function solveLoadedChain(
         const cx = n1y * pz - n1z * py,
           cy = n1z * px - n1x * pz,
           cz = n1x * py - n1y * px;
-        const twist = Math.atan2(cx * t0 + cy * t1 + cz * t2, n1x * px + n1y * py + n1z * pz);
-        if (twist !== 0) {
-          // Q_HIP = R(t, twist)·Q_HIP (gl-matrix setAxisAngle: sin/cos of the half angle)
-          const half = twist * 0.5;
-          const sh = Math.sin(half);
-          const bx = sh * t0,
-            by = sh * t1,
-            bz = sh * t2,
-            bw = Math.cos(half);
+        // twist = atan2(S, C) about t; its half-angle quaternion without trigonometry:
+        // (R + C, S·t) normalised, R = |(C, S)| (R + C = 0 is the half turn).
+        const S = cx * t0 + cy * t1 + cz * t2,
+          C = n1x * px + n1y * py + n1z * pz;
+        if (S !== 0 || C < 0) {
+          const R = Math.sqrt(C * C + S * S);
+          let hw = R + C,
+            hs = S;
+          const hn = Math.sqrt(hw * hw + hs * hs);
+          if (hn > 1e-12 * R) {
+            hw /= hn;
+            hs /= hn;
+          } else {
+            hw = 0;
+            hs = 1;
+          }
+          // Q_HIP = R(t, twist)·Q_HIP
+          const bx = hs * t0,
+            by = hs * t1,
+            bz = hs * t2,
+            bw = hw;
           _q[Q_HIP] = bw * qx + bx * qw + by * qz - bz * qy;
           _q[Q_HIP + 1] = bw * qy + by * qw + bz * qx - bx * qz;
           _q[Q_HIP + 2] = bw * qz + bz * qw + bx * qy - by * qx;
