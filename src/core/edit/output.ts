@@ -24,7 +24,8 @@ const _near = new Float64Array(3);
 
 /**
  * Writes joint j of output frame o from the pose (rotation channels via quatToEuler nearest to
- * `near`, position channels from lpos) into data.
+ * near[nearOffset..], which may be the joint's own slot of `angles`; position channels from
+ * lpos) into data.
  */
 function writeJoint(
   skeleton: Skeleton,
@@ -35,11 +36,12 @@ function writeJoint(
   data: Float64Array,
   row: number,
   near: Float64Array,
+  nearOffset: number,
   angles: Float64Array,
 ): void {
   const J = pose.jointCount;
   const j3 = j * 3;
-  quatToEulerNear(angles, pose.lrot, (o * J + j) * 4, layout.order[j], near, j3, 0);
+  quatToEulerNear(angles, pose.lrot, (o * J + j) * 4, layout.order[j], near, j3, nearOffset);
   const joint = skeleton.joints[j];
   if (layout.euler[j] === 1) {
     data[row + layout.rotCol[j3]] = angles[j3] * RAD2DEG;
@@ -230,13 +232,12 @@ export function buildOutputMotion(
   const movingRest = moving.filter((c) => owner[c] !== motionRoot && legSide[owner[c]] === 0);
   const writeOne = (o: number, j: number, row: number): void => {
     if (written[j] === o - 1) {
-      _near[0] = angles[j * 3];
-      _near[1] = angles[j * 3 + 1];
-      _near[2] = angles[j * 3 + 2];
+      // The previous frame's angles are the branch reference (read before being overwritten).
+      writeJoint(skeleton, layout, pose, o, j, data, row, angles, j * 3, angles);
     } else {
       readNear(skeleton, layout, j, src, (o > 0 ? source[o - 1] : source[0]) * C);
+      writeJoint(skeleton, layout, pose, o, j, data, row, _near, 0, angles);
     }
-    writeJoint(skeleton, layout, pose, o, j, data, row, _near, angles);
     written[j] = o;
   };
   for (let o = 0; o < Fo; o++) {

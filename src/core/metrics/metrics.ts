@@ -346,6 +346,10 @@ function isTranslationJoint(skeleton: Skeleton, j: number, motionRoot: number): 
   return false;
 }
 
+// boneLengthError's per-joint extremes of the squared local translation length (grow-only).
+let _sMin = new Float64Array(0);
+let _sMax = new Float64Array(0);
+
 /**
  * Largest relative bone-length change against the OFFSET lengths, all joints, all frames:
  * FK places a joint at gpos[parent] + grot[parent]·lpos[j], so its bone length is |lpos[j]|
@@ -370,16 +374,38 @@ export function boneLengthError(
     rest[j] = len3(off[0], off[1], off[2]);
     scale[j] = 1 / Math.max(rest[j], floor);
   }
-  // Frame-major: one sequential pass over lpos (F×J×3) instead of J strided ones.
+  // |√s − rest|·k is largest at the smallest or the largest squared length s (√, − and ·k are
+  // monotonic, also in floating point), so one pass keeps each joint's extreme s and only
+  // those two are rooted: the same value as rooting every frame's. Frame-major: one
+  // sequential pass over lpos (F×J×3) instead of J strided ones.
+  if (_sMin.length < J) {
+    _sMin = new Float64Array(J);
+    _sMax = new Float64Array(J);
+  }
+  const sMin = _sMin,
+    sMax = _sMax;
+  sMin.fill(Infinity, 0, J);
+  sMax.fill(-Infinity, 0, J);
   const lpos = pose.lpos;
-  let worst = 0;
   for (let f = 0; f < F; f++) {
     for (let j = 0, i = f * J * 3; j < J; j++, i += 3) {
-      const k = scale[j];
-      if (k === 0) continue;
-      const e = Math.abs(len3(lpos[i], lpos[i + 1], lpos[i + 2]) - rest[j]) * k;
-      if (e > worst) worst = e;
+      if (scale[j] === 0) continue;
+      const x = lpos[i],
+        y = lpos[i + 1],
+        z = lpos[i + 2];
+      const sq = x * x + y * y + z * z;
+      if (sq < sMin[j]) sMin[j] = sq;
+      if (sq > sMax[j]) sMax[j] = sq;
     }
+  }
+  let worst = 0;
+  for (let j = 0; j < J; j++) {
+    const k = scale[j];
+    if (k === 0 || !(sMax[j] >= sMin[j])) continue;
+    const e0 = Math.abs(Math.sqrt(sMin[j]) - rest[j]) * k;
+    const e1 = Math.abs(Math.sqrt(sMax[j]) - rest[j]) * k;
+    if (e0 > worst) worst = e0;
+    if (e1 > worst) worst = e1;
   }
   return worst;
 }
@@ -584,15 +610,22 @@ function boxDistance2(box: Float64Array, o: number, px: number, pz: number): num
   return dx * dx + dz * dz;
 }
 
-/** Segments per bounding box (and boxes per box of the second level) in distancesToPolyline. */
+/** Segments per leaf box, and child boxes per box above it, in distancesToPolyline. */
 const BLOCK = 16;
+
+// Grow-only scratch of distancesToPolyline: the box tree (every level's boxes, 4 values each,
+// leaves first) and the traversal stack.
+let _boxes = new Float64Array(0);
+let _stack = new Int32Array(0);
 
 /**
  * Distance of every point of `xz` (F×2) to the polyline `curve` (M×2): the exact global
  * minimum over its segments. Points follow the curve, so a walk from the previous point's
- * nearest segment gives a tight upper bound first; then only blocks of BLOCK segments (in
- * groups of BLOCK blocks) whose bounding box is nearer than that bound are scanned, so a
- * curve that loops back is handled and the cost stays near O(F·(M/BLOCK² + BLOCK)).
+ * nearest segment gives a tight upper bound first; then a tree of bounding boxes over runs of
+ * consecutive segments (BLOCK segments per leaf, BLOCK children per node, up to a root level
+ * of at most BLOCK boxes) is searched depth first, skipping every box that is not nearer than
+ * the bound — so a curve that loops back is handled and the cost per point is O(BLOCK · depth)
+ * plus the segments near it, i.e. linear in F for any M.
  * @throws MetricsError `shapeMismatch` for a curve without points (M = 0).
  */
 export function distancesToPolyline(
@@ -611,9 +644,19 @@ export function distancesToPolyline(
     return out;
   }
   const S = M - 1; // segments
-  const nb = Math.ceil(S / BLOCK);
-  const box = new Float64Array(nb * 4); // nb×4: minX, minZ, maxX, maxZ of each block's points
-  for (let b = 0; b < nb; b++) {
+  // Level sizes: leaves ⌈S/BLOCK⌉, then ⌈n/BLOCK⌉ … down to ≤ BLOCK boxes.
+  const levelStart: number[] = [0];
+  const levelCount: number[] = [Math.ceil(S / BLOCK)];
+  while (levelCount[levelCount.length - 1] > BLOCK) {
+    const n = levelCount[levelCount.length - 1];
+    levelStart.push(levelStart[levelStart.length - 1] + n);
+    levelCount.push(Math.ceil(n / BLOCK));
+  }
+  const L = levelCount.length;
+  const totalBoxes = levelStart[L - 1] + levelCount[L - 1];
+  if (_boxes.length < totalBoxes * 4) _boxes = new Float64Array(totalBoxes * 4 + 64);
+  const box = _boxes; // box i at i*4: minX, minZ, maxX, maxZ
+  for (let b = 0; b < levelCount[0]; b++) {
     let x0 = Infinity,
       z0 = Infinity,
       x1 = -Infinity,
@@ -632,19 +675,26 @@ export function distancesToPolyline(
     box[b * 4 + 2] = x1;
     box[b * 4 + 3] = z1;
   }
-  // Second level: boxes of BLOCK blocks each.
-  const ns = Math.ceil(nb / BLOCK);
-  const sbox = new Float64Array(ns * 4); // ns×4, same layout
-  for (let q = 0; q < ns; q++) {
-    sbox[q * 4] = sbox[q * 4 + 1] = Infinity;
-    sbox[q * 4 + 2] = sbox[q * 4 + 3] = -Infinity;
-    for (let b = q * BLOCK; b < Math.min(nb, (q + 1) * BLOCK); b++) {
-      sbox[q * 4] = Math.min(sbox[q * 4], box[b * 4]);
-      sbox[q * 4 + 1] = Math.min(sbox[q * 4 + 1], box[b * 4 + 1]);
-      sbox[q * 4 + 2] = Math.max(sbox[q * 4 + 2], box[b * 4 + 2]);
-      sbox[q * 4 + 3] = Math.max(sbox[q * 4 + 3], box[b * 4 + 3]);
+  for (let l = 1; l < L; l++) {
+    const below = levelStart[l - 1],
+      nBelow = levelCount[l - 1];
+    for (let q = 0; q < levelCount[l]; q++) {
+      const i = (levelStart[l] + q) * 4;
+      box[i] = box[i + 1] = Infinity;
+      box[i + 2] = box[i + 3] = -Infinity;
+      for (let c = q * BLOCK; c < Math.min(nBelow, (q + 1) * BLOCK); c++) {
+        const k = (below + c) * 4;
+        if (box[k] < box[i]) box[i] = box[k];
+        if (box[k + 1] < box[i + 1]) box[i + 1] = box[k + 1];
+        if (box[k + 2] > box[i + 2]) box[i + 2] = box[k + 2];
+        if (box[k + 3] > box[i + 3]) box[i + 3] = box[k + 3];
+      }
     }
   }
+  // Depth-first stack of (level, index) pairs: at most BLOCK pending children per level.
+  const stackSize = 2 * BLOCK * (L + 1);
+  if (_stack.length < stackSize) _stack = new Int32Array(stackSize);
+  const stack = _stack;
   const MARGIN = 4;
   let best = 0;
   for (let f = 0; f < F; f++) {
@@ -662,18 +712,34 @@ export function distancesToPolyline(
         bi = m;
       }
     }
-    for (let q = 0; q < ns; q++) {
-      if (boxDistance2(sbox, q * 4, px, pz) >= bd) continue;
-      const bEnd = Math.min(nb, (q + 1) * BLOCK);
-      for (let b = q * BLOCK; b < bEnd; b++) {
-        if (boxDistance2(box, b * 4, px, pz) >= bd) continue;
-        const end = Math.min(S, (b + 1) * BLOCK);
-        for (let m = b * BLOCK; m < end; m++) {
-          const d = segmentDistance2(curve, m, px, pz);
-          if (d < bd) {
-            bd = d;
-            bi = m;
-          }
+    let top = 0;
+    for (let q = levelCount[L - 1] - 1; q >= 0; q--) {
+      stack[top++] = L - 1;
+      stack[top++] = q;
+    }
+    while (top > 0) {
+      const q = stack[--top];
+      const l = stack[--top];
+      if (boxDistance2(box, (levelStart[l] + q) * 4, px, pz) >= bd) continue;
+      if (l > 0) {
+        const end = Math.min(levelCount[l - 1], (q + 1) * BLOCK);
+        for (let c = end - 1; c >= q * BLOCK; c--) {
+          stack[top++] = l - 1;
+          stack[top++] = c;
+        }
+        continue;
+      }
+      const end = Math.min(S, (q + 1) * BLOCK);
+      for (let m = q * BLOCK; m < end; m++) {
+        if (m === lo) {
+          // [lo, hi] was measured above: its minimum is already in bd.
+          m = hi;
+          continue;
+        }
+        const d = segmentDistance2(curve, m, px, pz);
+        if (d < bd) {
+          bd = d;
+          bi = m;
         }
       }
     }

@@ -1,6 +1,7 @@
 import { describe, expect, it } from 'vitest';
 import {
   MetricsError,
+  boneLengthError,
   computeMetrics,
   cycleAveragedPath,
   cycleSpeedRatios,
@@ -434,6 +435,45 @@ describe('distancesToPolyline', () => {
     }
   });
 
+  it('matches a brute-force scan on a long, tiled curve (a box tree of three levels, jumps back)', () => {
+    // 12 copies of a wavy 500-point walk, each shifted a little sideways: 6000 points, so the
+    // tree has 375 leaves, 24 boxes above them and 2 at the top; the copies overlap.
+    const copies = 12,
+      n = 500,
+      M = copies * n;
+    const curve = new Float64Array(M * 2);
+    for (let c = 0; c < copies; c++) {
+      for (let k = 0; k < n; k++) {
+        const m = c * n + k;
+        curve[m * 2] = 0.1 * k;
+        curve[m * 2 + 1] = Math.sin(k * 0.05) + 0.3 * c;
+      }
+    }
+    const F = 700;
+    const xz = new Float64Array(F * 2);
+    for (let f = 0; f < F; f++) {
+      xz[f * 2] = 0.07 * f - 1;
+      xz[f * 2 + 1] = Math.sin(f * 0.035) + 1.7 + 0.4 * Math.sin(f * 0.21);
+    }
+    const fast = distancesToPolyline(new Float64Array(F), xz, curve);
+    for (let f = 0; f < F; f++) {
+      let best = Infinity;
+      for (let m = 0; m + 1 < M; m++) {
+        const ax = curve[m * 2],
+          az = curve[m * 2 + 1];
+        const ex = curve[m * 2 + 2] - ax,
+          ez = curve[m * 2 + 3] - az;
+        const l2 = ex * ex + ez * ez;
+        const t =
+          l2 > 0
+            ? Math.min(1, Math.max(0, ((xz[f * 2] - ax) * ex + (xz[f * 2 + 1] - az) * ez) / l2))
+            : 0;
+        best = Math.min(best, Math.hypot(xz[f * 2] - ax - t * ex, xz[f * 2 + 1] - az - t * ez));
+      }
+      expect(fast[f]).toBeCloseTo(best, 12);
+    }
+  });
+
   it('handles a one-point curve and a jump back to the start', () => {
     expect(
       distancesToPolyline(new Float64Array(1), Float64Array.of(3, 4), Float64Array.of(0, 0))[0],
@@ -510,6 +550,32 @@ describe('computeMetrics: reach, bones, purity, errors', () => {
     expect(
       computeMetrics({ motion: motionOf(F), pose: still, analysis }).boneLengthMaxError,
     ).toBeLessThan(1e-12);
+  });
+
+  it('boneLengthError equals the per-frame maximum, shrunk or stretched, any frame', () => {
+    const F = 7;
+    const pose = walkingPose(F, 1);
+    const J = skeleton.joints.length;
+    const ok = skeleton.joints[LEFT_LEG.knee].offset;
+    const oa = skeleton.joints[RIGHT_LEG.ankle].offset;
+    setPos(pose, 2, LEFT_LEG.knee, [ok[0] * 1.03, ok[1] * 1.03, ok[2] * 1.03]);
+    setPos(pose, 5, RIGHT_LEG.ankle, [oa[0] * 0.94, oa[1] * 0.94, oa[2] * 0.94]);
+    setPos(pose, 6, LEFT_LEG.knee, [ok[0] * 0.99, ok[1] * 0.99, ok[2] * 0.99]);
+    const legLength = 20;
+    const floor = 0.01 * legLength;
+    let brute = 0;
+    for (let f = 0; f < F; f++) {
+      for (let j = 1; j < J; j++) {
+        const o = skeleton.joints[j].offset;
+        const rest = Math.sqrt(o[0] * o[0] + o[1] * o[1] + o[2] * o[2]);
+        const i = (f * J + j) * 3;
+        const l = pose.lpos;
+        const len = Math.sqrt(l[i] * l[i] + l[i + 1] * l[i + 1] + l[i + 2] * l[i + 2]);
+        brute = Math.max(brute, Math.abs(len - rest) * (1 / Math.max(rest, floor)));
+      }
+    }
+    expect(Object.is(boneLengthError(skeleton, pose, 0, legLength), brute)).toBe(true);
+    expect(brute).toBeGreaterThan(0.05);
   });
 
   it('converts the motion when no pose is given and leaves every input unchanged', () => {
