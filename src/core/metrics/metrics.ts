@@ -610,22 +610,15 @@ function boxDistance2(box: Float64Array, o: number, px: number, pz: number): num
   return dx * dx + dz * dz;
 }
 
-/** Segments per leaf box, and child boxes per box above it, in distancesToPolyline. */
+/** Segments per bounding box (and boxes per box of the second level) in distancesToPolyline. */
 const BLOCK = 16;
-
-// Grow-only scratch of distancesToPolyline: the box tree (every level's boxes, 4 values each,
-// leaves first) and the traversal stack.
-let _boxes = new Float64Array(0);
-let _stack = new Int32Array(0);
 
 /**
  * Distance of every point of `xz` (F×2) to the polyline `curve` (M×2): the exact global
  * minimum over its segments. Points follow the curve, so a walk from the previous point's
- * nearest segment gives a tight upper bound first; then a tree of bounding boxes over runs of
- * consecutive segments (BLOCK segments per leaf, BLOCK children per node, up to a root level
- * of at most BLOCK boxes) is searched depth first, skipping every box that is not nearer than
- * the bound — so a curve that loops back is handled and the cost per point is O(BLOCK · depth)
- * plus the segments near it, i.e. linear in F for any M.
+ * nearest segment gives a tight upper bound first; then only blocks of BLOCK segments (in
+ * groups of BLOCK blocks) whose bounding box is nearer than that bound are scanned, so a
+ * curve that loops back is handled and the cost stays near O(F·(M/BLOCK² + BLOCK)).
  * @throws MetricsError `shapeMismatch` for a curve without points (M = 0).
  */
 export function distancesToPolyline(
@@ -644,19 +637,9 @@ export function distancesToPolyline(
     return out;
   }
   const S = M - 1; // segments
-  // Level sizes: leaves ⌈S/BLOCK⌉, then ⌈n/BLOCK⌉ … down to ≤ BLOCK boxes.
-  const levelStart: number[] = [0];
-  const levelCount: number[] = [Math.ceil(S / BLOCK)];
-  while (levelCount[levelCount.length - 1] > BLOCK) {
-    const n = levelCount[levelCount.length - 1];
-    levelStart.push(levelStart[levelStart.length - 1] + n);
-    levelCount.push(Math.ceil(n / BLOCK));
-  }
-  const L = levelCount.length;
-  const totalBoxes = levelStart[L - 1] + levelCount[L - 1];
-  if (_boxes.length < totalBoxes * 4) _boxes = new Float64Array(totalBoxes * 4 + 64);
-  const box = _boxes; // box i at i*4: minX, minZ, maxX, maxZ
-  for (let b = 0; b < levelCount[0]; b++) {
+  const nb = Math.ceil(S / BLOCK);
+  const box = new Float64Array(nb * 4); // nb×4: minX, minZ, maxX, maxZ of each block's points
+  for (let b = 0; b < nb; b++) {
     let x0 = Infinity,
       z0 = Infinity,
       x1 = -Infinity,
@@ -675,26 +658,19 @@ export function distancesToPolyline(
     box[b * 4 + 2] = x1;
     box[b * 4 + 3] = z1;
   }
-  for (let l = 1; l < L; l++) {
-    const below = levelStart[l - 1],
-      nBelow = levelCount[l - 1];
-    for (let q = 0; q < levelCount[l]; q++) {
-      const i = (levelStart[l] + q) * 4;
-      box[i] = box[i + 1] = Infinity;
-      box[i + 2] = box[i + 3] = -Infinity;
-      for (let c = q * BLOCK; c < Math.min(nBelow, (q + 1) * BLOCK); c++) {
-        const k = (below + c) * 4;
-        if (box[k] < box[i]) box[i] = box[k];
-        if (box[k + 1] < box[i + 1]) box[i + 1] = box[k + 1];
-        if (box[k + 2] > box[i + 2]) box[i + 2] = box[k + 2];
-        if (box[k + 3] > box[i + 3]) box[i + 3] = box[k + 3];
-      }
+  // Second level: boxes of BLOCK blocks each.
+  const ns = Math.ceil(nb / BLOCK);
+  const sbox = new Float64Array(ns * 4); // ns×4, same layout
+  for (let q = 0; q < ns; q++) {
+    sbox[q * 4] = sbox[q * 4 + 1] = Infinity;
+    sbox[q * 4 + 2] = sbox[q * 4 + 3] = -Infinity;
+    for (let b = q * BLOCK; b < Math.min(nb, (q + 1) * BLOCK); b++) {
+      sbox[q * 4] = Math.min(sbox[q * 4], box[b * 4]);
+      sbox[q * 4 + 1] = Math.min(sbox[q * 4 + 1], box[b * 4 + 1]);
+      sbox[q * 4 + 2] = Math.max(sbox[q * 4 + 2], box[b * 4 + 2]);
+      sbox[q * 4 + 3] = Math.max(sbox[q * 4 + 3], box[b * 4 + 3]);
     }
   }
-  // Depth-first stack of (level, index) pairs: at most BLOCK pending children per level.
-  const stackSize = 2 * BLOCK * (L + 1);
-  if (_stack.length < stackSize) _stack = new Int32Array(stackSize);
-  const stack = _stack;
   const MARGIN = 4;
   let best = 0;
   for (let f = 0; f < F; f++) {
@@ -712,34 +688,23 @@ export function distancesToPolyline(
         bi = m;
       }
     }
-    let top = 0;
-    for (let q = levelCount[L - 1] - 1; q >= 0; q--) {
-      stack[top++] = L - 1;
-      stack[top++] = q;
-    }
-    while (top > 0) {
-      const q = stack[--top];
-      const l = stack[--top];
-      if (boxDistance2(box, (levelStart[l] + q) * 4, px, pz) >= bd) continue;
-      if (l > 0) {
-        const end = Math.min(levelCount[l - 1], (q + 1) * BLOCK);
-        for (let c = end - 1; c >= q * BLOCK; c--) {
-          stack[top++] = l - 1;
-          stack[top++] = c;
-        }
-        continue;
-      }
-      const end = Math.min(S, (q + 1) * BLOCK);
-      for (let m = q * BLOCK; m < end; m++) {
-        if (m === lo) {
-          // [lo, hi] was measured above: its minimum is already in bd.
-          m = hi;
-          continue;
-        }
-        const d = segmentDistance2(curve, m, px, pz);
-        if (d < bd) {
-          bd = d;
-          bi = m;
+    for (let q = 0; q < ns; q++) {
+      if (boxDistance2(sbox, q * 4, px, pz) >= bd) continue;
+      const bEnd = Math.min(nb, (q + 1) * BLOCK);
+      for (let b = q * BLOCK; b < bEnd; b++) {
+        if (boxDistance2(box, b * 4, px, pz) >= bd) continue;
+        const end = Math.min(S, (b + 1) * BLOCK);
+        for (let m = b * BLOCK; m < end; m++) {
+          if (m === lo) {
+            // [lo, hi] was measured above: its minimum is already in bd.
+            m = hi;
+            continue;
+          }
+          const d = segmentDistance2(curve, m, px, pz);
+          if (d < bd) {
+            bd = d;
+            bi = m;
+          }
         }
       }
     }

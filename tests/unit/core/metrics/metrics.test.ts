@@ -435,9 +435,9 @@ describe('distancesToPolyline', () => {
     }
   });
 
-  it('matches a brute-force scan on a long, tiled curve (a box tree of three levels, jumps back)', () => {
-    // 12 copies of a wavy 500-point walk, each shifted a little sideways: 6000 points, so the
-    // tree has 375 leaves, 24 boxes above them and 2 at the top; the copies overlap.
+  it('matches a brute-force scan on a long, self-overlapping curve (many boxes of both levels)', () => {
+    // 12 copies of a wavy 500-point walk, each shifted a little sideways: 6000 points (375
+    // blocks, 24 boxes above them), the copies overlap and jump back to the start.
     const copies = 12,
       n = 500,
       M = copies * n;
