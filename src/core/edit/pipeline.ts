@@ -293,7 +293,8 @@ export function applyEdit(analysis: Analysis, doc: EditDocument): EditResult {
   }
   const editedCurve = S > 0 ? (carried ?? carriedFinePath(base, edited)) : moved.slice();
   const footPositions = base.legs ? outputFeet(base, pose, base.legs) : undefined;
-  const frameMap = Array.from(tl.nearest);
+  const frameMap: number[] = [];
+  for (let o = 0; o < tl.count; o++) frameMap.push(tl.nearest[o]);
   stage('feet');
   const metricsIn = inputMetrics(analysis);
   const metricsOut = computeMetrics({
@@ -742,6 +743,7 @@ function assemblePose(base: EditBase, tl: Timeline): { pose: Pose; raw: Uint8Arr
 }
 
 let _active = new Uint8Array(0);
+let _touched = new Uint8Array(0); // limitRates' clamp flags (grow-only, with _active)
 
 /**
  * Keeps every rewritten frame's joint steps within the input's own largest per-frame rotation
@@ -753,20 +755,24 @@ function limitRates(base: EditBase, placed: Placed, inputMaxDeg: number): void {
   const J = base.joints;
   const cap = (inputMaxDeg * Math.PI) / 180;
   if (!(cap > 0) || Fo < 2) return;
-  if (_active.length < Fo) _active = new Uint8Array(Fo);
+  if (_active.length < Fo) {
+    _active = new Uint8Array(Fo + (Fo >> 2));
+    _touched = new Uint8Array(Fo + (Fo >> 2));
+  }
   const active = _active.subarray(0, Fo);
+  const touched = _touched.subarray(0, Fo);
   if (base.legs) {
     for (let s = 0; s < 2; s++) {
       const leg = base.legs[s];
       for (let o = 0; o < Fo; o++) active[o] = flags.legChanged[o * 2 + s] | flags.blended[o];
-      const touched = new Uint8Array(Fo);
+      touched.fill(0);
       const joints = Int32Array.of(leg.hip, leg.knee, leg.ankle);
       if (limitRotationRate(pose.lrot, Fo, J, joints, cap, active, touched) > 0) {
         for (let o = 0; o < Fo; o++) if (touched[o]) flags.legChanged[o * 2 + s] = 1;
       }
     }
   }
-  const touched = new Uint8Array(Fo);
+  touched.fill(0);
   limitRotationRate(pose.lrot, Fo, J, seamJoints(base), cap, flags.blended, touched);
 }
 
