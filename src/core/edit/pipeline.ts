@@ -825,6 +825,8 @@ interface PlaceScratch {
   readonly rootRotW: Float64Array;
   readonly rel: Float64Array;
   readonly relRot: Float64Array;
+  /** F'×2: cos, sin of the edited-curve heading refNew[o*3 + 2] (set with the slow shift). */
+  readonly headCS: Float64Array;
   readonly composite: Uint8Array;
   readonly blended: Uint8Array;
   readonly rootChanged: Uint8Array;
@@ -847,6 +849,7 @@ function placeScratch(Fo: number): PlaceScratch {
       rootRotW: new Float64Array(n * 4),
       rel: new Float64Array(n * 3),
       relRot: new Float64Array(n * 4),
+      headCS: new Float64Array(n * 2),
       composite: new Uint8Array(n),
       blended: new Uint8Array(n),
       rootChanged: new Uint8Array(n),
@@ -861,6 +864,7 @@ function placeScratch(Fo: number): PlaceScratch {
     rootRotW: p.rootRotW.subarray(0, Fo * 4),
     rel: p.rel.subarray(0, Fo * 3),
     relRot: p.relRot.subarray(0, Fo * 4),
+    headCS: p.headCS.subarray(0, Fo * 2),
     composite: p.composite.subarray(0, Fo),
     blended: p.blended.subarray(0, Fo),
     rootChanged: p.rootChanged.subarray(0, Fo),
@@ -898,6 +902,7 @@ function placeFootpath(
   const composite = sc.composite; // F'
   const rel = sc.rel; // F'×3
   const relRot = sc.relRot; // F'×4
+  const headCS = sc.headCS; // F'×2: cos, sin of refNew's heading
   const flags: OutputFlags = {
     raw,
     blended: sc.blended,
@@ -919,6 +924,8 @@ function placeFootpath(
         // The slow part of the root's offset from the carried path's frame (see mapGlobally).
         const c = Math.cos(refNew[o * 3 + 2]),
           sn = Math.sin(refNew[o * 3 + 2]);
+        headCS[o * 2] = c;
+        headCS[o * 2 + 1] = sn;
         const lat = shift[o * 2],
           along = shift[o * 2 + 1];
         refNew[o * 3] += lat * c + along * sn;
@@ -1014,8 +1021,10 @@ function placeFootpath(
   for (let o = 0; o < Fo; o++) {
     if (composite[o]) {
       const nh = refNew[o * 3 + 2];
-      const c = Math.cos(nh),
-        s = Math.sin(nh);
+      // The heading is unchanged since the shift was applied: reuse its cos / sin.
+      const known = S > 0 && shift !== null;
+      const c = known ? headCS[o * 2] : Math.cos(nh),
+        s = known ? headCS[o * 2 + 1] : Math.sin(nh);
       const lat = rel[o * 3],
         along = rel[o * 3 + 2];
       rootWorld[o * 3] = refNew[o * 3] + lat * c + along * s;

@@ -74,10 +74,20 @@ function sourceAnkleAt(base: EditBase, f: number, s: number, out: Float64Array):
   out[2] = P[(f * 2 + s) * 3 + 2];
 }
 
+// cos / sin of the last angle applyTarget saw: H changes only where a contact crosses a splice.
+let _hAngle = NaN;
+let _hCos = 1;
+let _hSin = 0;
+
 /** out = H(src) + D: a source point moved by the contact's rigid transform and offset. */
 function applyTarget(out: Float64Array, H: Float64Array, src: Float64Array, D: Float64Array): void {
-  const c = Math.cos(H[0]),
-    sn = Math.sin(H[0]);
+  if (!Object.is(H[0], _hAngle)) {
+    _hAngle = H[0];
+    _hCos = Math.cos(_hAngle);
+    _hSin = Math.sin(_hAngle);
+  }
+  const c = _hCos,
+    sn = _hSin;
   out[0] = c * src[0] + sn * src[2] + H[1] + D[0];
   out[1] = src[1] + D[1];
   out[2] = -sn * src[0] + c * src[2] + H[2] + D[2];
