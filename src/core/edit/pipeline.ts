@@ -157,6 +157,7 @@ export function applyEdit(analysis: Analysis, doc: EditDocument): EditResult {
   let placed: Placed;
   let carried: Float64Array | null = null;
   let plants: PlantResult = { unreachable: 0, maxMiss: 0, maxDrop: 0 };
+  let feetStale: Uint8Array | null = null; // F': frames whose plants.feet changed afterwards
 
   if (method === 'paper') {
     const deletions: PaperDeletion[] = [];
@@ -235,7 +236,8 @@ export function applyEdit(analysis: Analysis, doc: EditDocument): EditResult {
     stage('place');
     if (method === 'footpath') {
       plants = footpathPlants(base, tl, placed.pose, placed.xf, placed.flags, anyMoved);
-      if (anyMoved) limitRates(base, placed, inputMetrics(analysis).poseMaxDeltaDeg);
+      feetStale = staleScratch(tl.count);
+      if (anyMoved) limitRates(base, placed, inputMetrics(analysis).poseMaxDeltaDeg, feetStale);
     }
     stage('plants');
     for (let k = 0; k < S; k++) {
@@ -292,7 +294,9 @@ export function applyEdit(analysis: Analysis, doc: EditDocument): EditResult {
     rootPath[o * 2 + 1] = rootWorld[o * 3 + 2];
   }
   const editedCurve = S > 0 ? (carried ?? carriedFinePath(base, edited)) : moved.slice();
-  const footPositions = base.legs ? outputFeet(base, pose, base.legs) : undefined;
+  const footPositions = base.legs
+    ? outputFeet(base, pose, base.legs, plants.feet, feetStale)
+    : undefined;
   const frameMap: number[] = [];
   for (let o = 0; o < tl.count; o++) frameMap.push(tl.nearest[o]);
   stage('feet');
@@ -749,7 +753,7 @@ let _touched = new Uint8Array(0); // limitRates' clamp flags (grow-only, with _a
  * Keeps every rewritten frame's joint steps within the input's own largest per-frame rotation
  * change (issue 4 seams target): leg joints where IK ran, every blended joint at seams.
  */
-function limitRates(base: EditBase, placed: Placed, inputMaxDeg: number): void {
+function limitRates(base: EditBase, placed: Placed, inputMaxDeg: number, stale: Uint8Array): void {
   const { pose, flags } = placed;
   const Fo = pose.frameCount;
   const J = base.joints;
@@ -768,12 +772,19 @@ function limitRates(base: EditBase, placed: Placed, inputMaxDeg: number): void {
       touched.fill(0);
       const joints = Int32Array.of(leg.hip, leg.knee, leg.ankle);
       if (limitRotationRate(pose.lrot, Fo, J, joints, cap, active, touched) > 0) {
-        for (let o = 0; o < Fo; o++) if (touched[o]) flags.legChanged[o * 2 + s] = 1;
+        for (let o = 0; o < Fo; o++) {
+          if (touched[o]) {
+            flags.legChanged[o * 2 + s] = 1;
+            stale[o] = 1;
+          }
+        }
       }
     }
   }
   touched.fill(0);
-  limitRotationRate(pose.lrot, Fo, J, seamJoints(base), cap, flags.blended, touched);
+  if (limitRotationRate(pose.lrot, Fo, J, seamJoints(base), cap, flags.blended, touched) > 0) {
+    for (let o = 0; o < Fo; o++) stale[o] |= touched[o];
+  }
 }
 
 /** Joints blended at seams: every joint except the motion root and its ancestors. */
@@ -1133,17 +1144,53 @@ function curveAt(out: Float64Array, curve: EditCurve, u: number): void {
   out[2] = _p2[0] === 0 && _p2[1] === 0 ? 0 : Math.atan2(_p2[0], _p2[1]);
 }
 
-/** Output foot positions F'×4×3 in the layout of Analysis.footPositions. */
+let _stale = new Uint8Array(0);
+
+/** limitRates' record of the frames it changed (F', zeroed; grow-only scratch). */
+function staleScratch(Fo: number): Uint8Array {
+  if (_stale.length < Fo) _stale = new Uint8Array(Fo + (Fo >> 2));
+  const v = _stale.subarray(0, Fo);
+  v.fill(0);
+  return v;
+}
+
+/**
+ * Output foot positions F'×4×3 in the layout of Analysis.footPositions: the plants' own
+ * (`planted`, the solved ankles) with the frames rate limiting changed since (`stale`) redone
+ * by FK, else FK of every frame.
+ */
 function outputFeet(
   base: EditBase,
   pose: Pose,
   legs: readonly [FootJoints, FootJoints],
+  planted?: Float64Array,
+  stale?: Uint8Array | null,
 ): Float64Array {
   const nodes: NodeRef[] = [];
   for (const foot of legs) {
     nodes.push({ kind: 'joint', index: foot.ankle }, toeNode(foot));
   }
   if (pose.frameCount === 0) return new Float64Array(0);
+  if (planted !== undefined && planted.length === pose.frameCount * 12) {
+    let redo = 0;
+    if (stale) for (let o = 0; o < pose.frameCount; o++) redo += stale[o];
+    if (redo * 4 <= pose.frameCount) {
+      if (stale) {
+        for (let o = 0; o < pose.frameCount; o++) {
+          if (stale[o] === 1)
+            nodePositions(
+              base.skeleton,
+              pose,
+              nodes,
+              o,
+              o + 1,
+              planted.subarray(o * 12, o * 12 + 12),
+            );
+        }
+      }
+      return planted;
+    }
+  }
   // Module scratch: the feet feed the output metrics only and never leave applyEdit.
   const n = pose.frameCount * nodes.length * 3;
   if (_feet.length < n) _feet = new Float64Array(n + (n >> 2));

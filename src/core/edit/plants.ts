@@ -16,6 +16,7 @@ import type { FootJoints } from '../gait/types';
 import { jointChainPositions } from '../motion/fk';
 import type { Pose } from '../motion/types';
 import {
+  lastAnkle,
   legChainLengths,
   legIkJoints,
   solveLegIK,
@@ -35,6 +36,14 @@ export interface PlantResult {
   readonly maxMiss: number;
   /** Largest root lowering applied, clip units. */
   readonly maxDrop: number;
+  /**
+   * footpath only: the output foot points F'×4×3 (layout of Analysis.footPositions: left
+   * ankle, left toe, right ankle, right toe) of the pose as the plants left it — the IK's
+   * solved ankles, the FK of the rest — or absent when a toe does not hang off its ankle.
+   * Module scratch, valid until the next call; frames whose leg or pelvis rotations change
+   * afterwards (rate limiting) must be recomputed by the caller.
+   */
+  readonly feet?: Float64Array;
 }
 
 const _target = new Float64Array(3);
@@ -125,6 +134,7 @@ let _hips = new Float64Array(0); // F'×2×3
 let _drop = new Float64Array(0); // F'
 let _toeFk = new Float64Array(0); // F'×2×3: placed toe point (joint or End Site) per side
 let _toeOwnerRot = new Float64Array(0); // F'×2×4
+let _feetOut = new Float64Array(0); // F'×4×3: ankleL, toeL, ankleR, toeR
 
 /** FK slots per output frame: both legs' IK slots. */
 const CHAIN = 2 * LEG_IK_SLOTS;
@@ -169,6 +179,7 @@ function ensure(F: number): void {
   _drop = new Float64Array(F);
   _toeFk = new Float64Array(F * 6);
   _toeOwnerRot = new Float64Array(F * 8);
+  _feetOut = new Float64Array(F * 12);
 }
 
 /**
@@ -443,9 +454,20 @@ export function footpathPlants(
   }
   let unreachable = 0;
   let maxMiss = 0;
+  // The output feet from what is known here: a solved leg's ankle from the IK, its rotation
+  // the wanted one; an unsolved leg's from the FK slots; the toe point off the ankle.
+  const toeMode = [toeModeOf(base, legs[0]), toeModeOf(base, legs[1])];
+  const feet = toeMode[0] >= 0 && toeMode[1] >= 0 ? _feetOut.subarray(0, Fo * 12) : undefined;
+  const J0 = pose.jointCount;
   for (let o = 0; o < Fo; o++) {
     for (let s = 0; s < 2; s++) {
-      if (need[o * 2 + s] === 0) continue;
+      if (need[o * 2 + s] === 0) {
+        if (feet) {
+          const a = slotOf(o, s, SLOT_ANKLE);
+          footPoints(feet, o, s, toeMode[s], fkRot, a * 4, fkPos, a * 3, legs[s], pose, J0, base);
+        }
+        continue;
+      }
       const i = (o * 2 + s) * 4;
       const t = (o * 2 + s) * 3;
       _target[0] = _targets[t];
@@ -468,13 +490,59 @@ export function footpathPlants(
               _rot,
             );
       flags.legChanged[o * 2 + s] = 1;
+      if (feet) {
+        lastAnkle(_ankle, 0);
+        footPoints(feet, o, s, toeMode[s], _rot, 0, _ankle, 0, legs[s], pose, J0, base);
+      }
       if (!res.reached) {
         unreachable++;
         if (res.miss > maxMiss) maxMiss = res.miss;
       }
     }
   }
-  return { unreachable, maxMiss, maxDrop };
+  return { unreachable, maxMiss, maxDrop, feet };
+}
+
+const _ankle = new Float64Array(3);
+
+/**
+ * How the metric's toe point of a leg follows from its ankle: 0 none (the ankle stands for
+ * it), 1 a toe joint whose parent is the ankle, 2 a toe End Site on the ankle, −1 anything
+ * else (a joint between them: the feet need FK).
+ */
+function toeModeOf(base: EditBase, leg: FootJoints): number {
+  if (leg.toe >= 0) return base.skeleton.joints[leg.toe].parent === leg.ankle ? 1 : -1;
+  if (leg.toeEnd >= 0) return base.skeleton.endSites[leg.toeEnd].parent === leg.ankle ? 2 : -1;
+  return 0;
+}
+
+/** feet[(o*4 + s*2)*3 ..]: ankle and toe of side s at frame o from the ankle's world transform. */
+function footPoints(
+  feet: Float64Array,
+  o: number,
+  s: number,
+  mode: number,
+  rot: Float64Array,
+  ro: number,
+  pos: Float64Array,
+  po: number,
+  leg: FootJoints,
+  pose: Pose,
+  J: number,
+  base: EditBase,
+): void {
+  const i = (o * 4 + s * 2) * 3;
+  feet[i] = pos[po];
+  feet[i + 1] = pos[po + 1];
+  feet[i + 2] = pos[po + 2];
+  if (mode === 1) transformPoint(feet, i + 3, rot, ro, pos, po, pose.lpos, (o * J + leg.toe) * 3);
+  else if (mode === 2)
+    transformPoint(feet, i + 3, rot, ro, pos, po, base.skeleton.endSites[leg.toeEnd].offset, 0);
+  else {
+    feet[i + 3] = pos[po];
+    feet[i + 4] = pos[po + 1];
+    feet[i + 5] = pos[po + 2];
+  }
 }
 
 /** True when both legs' hips are below joint m (so moving m moves every leg slot). */

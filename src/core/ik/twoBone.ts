@@ -486,6 +486,36 @@ function writeLocalScalar(
   lrot[lr + 3] = s * w;
 }
 
+/** World position of the ankle after the last solve (see lastAnkle). */
+const _ankleEnd = new Float64Array(3);
+
+function setAnkleEnd(
+  hx: number,
+  hy: number,
+  hz: number,
+  len: number,
+  t0: number,
+  t1: number,
+  t2: number,
+): void {
+  _ankleEnd[0] = hx + len * t0;
+  _ankleEnd[1] = hy + len * t1;
+  _ankleEnd[2] = hz + len * t2;
+}
+
+/**
+ * out[o..o+2] = the world position of the ankle after the last solveLegIK / solveLegIKWorld
+ * call: the hip plus the solved hip→ankle length along the unit hip→target line (the ankle
+ * unmoved when no swing was needed) — what FK of the solved pose gives, to rounding (≈ 1e-15
+ * relative), without running it. Valid until the next solve.
+ */
+export function lastAnkle(out: Float64Array, o: number): Float64Array {
+  out[o] = _ankleEnd[0];
+  out[o + 1] = _ankleEnd[1];
+  out[o + 2] = _ankleEnd[2];
+  return out;
+}
+
 /**
  * The solver on the chain in module scratch: world transforms _gpos/_grot at slots k < _n, the
  * hip at _kHip, the knee at _kKnee, the ankle at _n − 1, each one's parent at the slot before.
@@ -580,11 +610,16 @@ function solveLoadedChain(
   identity(_q, Q_KNEE);
   identity(_q, Q_HIP);
   let reach: number; // hip→ankle distance after solving
+  // Where the ankle ends (world): unmoved unless the hip swings it onto the hip→target line.
+  _ankleEnd[0] = ax;
+  _ankleEnd[1] = ay;
+  _ankleEnd[2] = az;
 
   if (!(full > 0) || a <= 1e-9 * full || b <= 1e-9 * full) {
     // One bone (or none): the length is fixed, only the swing at the hip can help.
     reach = d0;
     if (d0 > tiny && dT > tiny) {
+      setAnkleEnd(hx, hy, hz, d0, t0, t1, t2);
       rotationBetween(_q, Q_HIP, ahx / d0, ahy / d0, ahz / d0, t0, t1, t2);
     }
   } else {
@@ -655,8 +690,12 @@ function solveLoadedChain(
       a1z = ahz;
     }
     const d1 = Math.sqrt(a1x * a1x + a1y * a1y + a1z * a1z);
+    _ankleEnd[0] = hx + a1x;
+    _ankleEnd[1] = hy + a1y;
+    _ankleEnd[2] = hz + a1z;
 
     if (d1 > tiny) {
+      setAnkleEnd(hx, hy, hz, d1, t0, t1, t2);
       // Swing: hip→ankle onto hip→target ...
       rotationBetween(_q, Q_HIP, a1x / d1, a1y / d1, a1z / d1, t0, t1, t2);
       // ... then twist about hip→target so the plane normal is the old one projected off

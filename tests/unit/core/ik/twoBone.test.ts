@@ -4,6 +4,7 @@ import { angleBetween, fromAxisAngle } from '../../../../src/core/math/quat';
 import {
   IkError,
   LEG_IK_SLOTS,
+  lastAnkle,
   legChainLengths,
   legIkJoints,
   solveLegIK,
@@ -576,6 +577,23 @@ describe('solveLegIKWorld', () => {
     expect(res.reached).toBe(true);
     for (let i = 0; i < before.length; i++)
       expect(Math.abs(pose.lrot[i] - before[i])).toBeLessThan(1e-15);
+  });
+
+  it('lastAnkle is where FK puts the solved ankle (reached, out of reach, unmoved)', () => {
+    const joints = legIkJoints(skeleton, LEFT_LEG);
+    for (const [dx, dy, dz] of [
+      [0.5, 0.3, -0.2],
+      [40, -30, 10],
+      [0, 0, 0],
+    ]) {
+      const pose = bentPose();
+      const { gpos, grot } = oracleSlots(skeleton, pose, 1, joints);
+      const t: Vec3 = [gpos[15] + dx, gpos[16] + dy, gpos[17] + dz];
+      solveLegIKWorld(skeleton, pose, 1, LEFT_LEG, gpos, grot, 0, t, null);
+      const got = lastAnkle(new Float64Array(3), 0);
+      const fk = pos(fkOracle(skeleton, pose, 1), ankle);
+      expect(len(sub([got[0], got[1], got[2]], fk))).toBeLessThan(1e-9);
+    }
   });
 
   it('throws frameOutOfRange for a frame outside the pose', () => {
