@@ -1,5 +1,6 @@
 /**
- * `npm run bench [-- --json] [-- --quick]`: parse, FK, analysis and edit-recompute throughput, each
+ * `npm run bench [-- --json] [-- --quick] [-- --edit-in-process]`: parse, FK, analysis and
+ * edit-recompute throughput (the edit rows in a fresh child process unless --edit-in-process), each
  * against a peer measured in the same run (three.js BVHLoader / AnimationMixer), plus stress
  * files generated in a temp folder. Prints a table, or one JSON object with --json.
  */
@@ -76,6 +77,13 @@ const cmuPath = resolve(MOCAP, 'cmu_01_01.bvh');
 const cmuText = hasMocap ? readFileSync(cmuPath, 'utf8') : null;
 const parseText = cmuText ?? tiledClip(sampleText, 2752);
 const parseName = cmuText ? 'cmu_01_01.bvh' : 'sample tiled to 2752 frames';
+if (process.argv[2] === '--child-edit') {
+  const childResult: Result = {};
+  const childRows: (string | number)[][] = [];
+  editRecompute(childResult, childRows);
+  process.stdout.write(JSON.stringify({ result: childResult, rows: childRows }));
+  process.exit(0);
+}
 {
   const ours = median(sample(() => parseBvh(parseText), 5, 1500));
   const peer = median(sample(() => threeParse(parseText), 3, 1500, 20));
@@ -300,33 +308,64 @@ function threeEvaluateAllFrames(text: string): () => void {
   };
 }
 
-for (const [name, text] of [
-  [parseName, parseText],
-  ['100k frames', tiledClip(cmuText ?? sampleText, quick ? 20_000 : 100_000)],
-] as const) {
-  const motion = name === parseName ? fkMotion : parseBvh(text).motion;
-  const analysis = analyzeMotion(motion);
-  const doc = bendDocument(motion);
-  const times = sample(() => applyEdit(analysis, doc), 5, name === parseName ? 2000 : 3000, 100);
-  const ours = median(times);
-  const threeEval = threeEvaluateAllFrames(text);
-  const peer = median(sample(threeEval, 3, 1500, 20));
-  const key = name === parseName ? 'recompute' : 'recomputeLong';
-  result[key] = {
-    file: name,
-    frames: motion.frameCount,
-    medianMs: round(ours),
-    p95Ms: round(percentile(times, 95)),
-    threeMixerMs: round(peer),
-    ratioToThree: round(ours / peer, 3),
-  };
-  rows.push([
-    `edit recompute ${name} (ms)`,
-    `${round(ours)} (p95 ${round(percentile(times, 95))})`,
-    `${round(peer)} (three mixer, all frames)`,
-    round(ours / peer, 3),
-    name === parseName ? 'target ≤ 10 ms median' : 'linear scaling',
-  ]);
+/**
+ * The edit-recompute rows (ours vs one three.js evaluation of every frame, same process).
+ * Run in a fresh child process by default: after the parse benchmarks the heap holds hundreds
+ * of MB of three.js garbage, and the full GCs the output allocations trigger there are not
+ * what the app's worker sees. `--edit-in-process` measures it in this process instead.
+ */
+function editRecompute(out: Result, outRows: (string | number)[][]): void {
+  for (const [name, text] of [
+    [parseName, parseText],
+    ['100k frames', tiledClip(cmuText ?? sampleText, quick ? 20_000 : 100_000)],
+  ] as const) {
+    const motion = parseBvh(text).motion;
+    const analysis = analyzeMotion(motion);
+    const doc = bendDocument(motion);
+    const times = sample(() => applyEdit(analysis, doc), 5, name === parseName ? 2000 : 3000, 100);
+    const ours = median(times);
+    const threeEval = threeEvaluateAllFrames(text);
+    const peer = median(sample(threeEval, 3, 1500, 20));
+    const key = name === parseName ? 'recompute' : 'recomputeLong';
+    out[key] = {
+      file: name,
+      frames: motion.frameCount,
+      medianMs: round(ours),
+      p95Ms: round(percentile(times, 95)),
+      threeMixerMs: round(peer),
+      ratioToThree: round(ours / peer, 3),
+    };
+    outRows.push([
+      `edit recompute ${name} (ms)`,
+      `${round(ours)} (p95 ${round(percentile(times, 95))})`,
+      `${round(peer)} (three mixer, all frames)`,
+      round(ours / peer, 3),
+      name === parseName ? 'target ≤ 10 ms median' : 'linear scaling',
+    ]);
+  }
+}
+
+{
+  let child: { result: Result; rows: (string | number)[][] } | null = null;
+  if (!args.has('--edit-in-process')) {
+    const outText = execFileSync(
+      process.execPath,
+      [
+        '--import',
+        'tsx',
+        resolve(REPO, 'bench/run.ts'),
+        '--child-edit',
+        ...(quick ? ['--quick'] : []),
+      ],
+      { cwd: REPO, encoding: 'utf8', maxBuffer: 1 << 20 },
+    );
+    child = JSON.parse(outText) as { result: Result; rows: (string | number)[][] };
+  }
+  if (child) {
+    Object.assign(result, child.result);
+    for (const row of child.rows)
+      rows.push([row[0], row[1], row[2], row[3], `${row[4]}; fresh process`]);
+  } else editRecompute(result, rows);
 }
 
 if (args.has('--json')) {
