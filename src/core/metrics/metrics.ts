@@ -610,15 +610,26 @@ function boxDistance2(box: Float64Array, o: number, px: number, pz: number): num
   return dx * dx + dz * dz;
 }
 
-/** Segments per bounding box (and boxes per box of the second level) in distancesToPolyline. */
+/** Segments per bounding box (a leaf of the grid search) in distancesToPolyline. */
 const BLOCK = 16;
+
+// Grow-only scratch of distancesToPolyline: leaf boxes, the grid's cell → leaves lists (CSR)
+// and the per-leaf visit stamps.
+let _leafBox = new Float64Array(0);
+let _cellStart = new Int32Array(0);
+let _cellLeaves = new Int32Array(0);
+let _stamp = new Int32Array(0);
+let _cursor = new Int32Array(0);
 
 /**
  * Distance of every point of `xz` (F×2) to the polyline `curve` (M×2): the exact global
  * minimum over its segments. Points follow the curve, so a walk from the previous point's
- * nearest segment gives a tight upper bound first; then only blocks of BLOCK segments (in
- * groups of BLOCK blocks) whose bounding box is nearer than that bound are scanned, so a
- * curve that loops back is handled and the cost stays near O(F·(M/BLOCK² + BLOCK)).
+ * nearest segment gives a tight upper bound r first; then only the blocks of BLOCK segments
+ * listed in the uniform-grid cells within r of the point (a block is listed in every cell its
+ * bounding box overlaps) are looked at, those whose box is nearer than the bound scanned —
+ * so a curve that loops back or overlaps itself is handled and the cost per point stays
+ * about the number of blocks near it (linear in F; a few hundred per point on the tiled,
+ * self-overlapping 100k-frame bench path).
  * @throws MetricsError `shapeMismatch` for a curve without points (M = 0).
  */
 export function distancesToPolyline(
@@ -638,7 +649,13 @@ export function distancesToPolyline(
   }
   const S = M - 1; // segments
   const nb = Math.ceil(S / BLOCK);
-  const box = new Float64Array(nb * 4); // nb×4: minX, minZ, maxX, maxZ of each block's points
+  if (_leafBox.length < nb * 4) _leafBox = new Float64Array(nb * 4 + 64);
+  const box = _leafBox; // nb×4: minX, minZ, maxX, maxZ of each block's points
+  let X0 = Infinity,
+    Z0 = Infinity,
+    X1 = -Infinity,
+    Z1 = -Infinity,
+    extent = 0;
   for (let b = 0; b < nb; b++) {
     let x0 = Infinity,
       z0 = Infinity,
@@ -657,19 +674,59 @@ export function distancesToPolyline(
     box[b * 4 + 1] = z0;
     box[b * 4 + 2] = x1;
     box[b * 4 + 3] = z1;
+    if (x0 < X0) X0 = x0;
+    if (z0 < Z0) Z0 = z0;
+    if (x1 > X1) X1 = x1;
+    if (z1 > Z1) Z1 = z1;
+    extent += Math.max(x1 - x0, z1 - z0);
   }
-  // Second level: boxes of BLOCK blocks each.
-  const ns = Math.ceil(nb / BLOCK);
-  const sbox = new Float64Array(ns * 4); // ns×4, same layout
-  for (let q = 0; q < ns; q++) {
-    sbox[q * 4] = sbox[q * 4 + 1] = Infinity;
-    sbox[q * 4 + 2] = sbox[q * 4 + 3] = -Infinity;
-    for (let b = q * BLOCK; b < Math.min(nb, (q + 1) * BLOCK); b++) {
-      sbox[q * 4] = Math.min(sbox[q * 4], box[b * 4]);
-      sbox[q * 4 + 1] = Math.min(sbox[q * 4 + 1], box[b * 4 + 1]);
-      sbox[q * 4 + 2] = Math.max(sbox[q * 4 + 2], box[b * 4 + 2]);
-      sbox[q * 4 + 3] = Math.max(sbox[q * 4 + 3], box[b * 4 + 3]);
-    }
+  // Cell size: the mean block extent, grown until the grid has at most 4 cells per block.
+  const W = X1 - X0,
+    H = Z1 - Z0;
+  let h = extent / nb;
+  if (!(h > 0)) h = Math.max(W, H, 1e-12);
+  let gx = Math.floor(W / h) + 1,
+    gz = Math.floor(H / h) + 1;
+  while (gx * gz > 4 * nb + 16) {
+    h *= 1.5;
+    gx = Math.floor(W / h) + 1;
+    gz = Math.floor(H / h) + 1;
+  }
+  const inv = 1 / h;
+  const cellX = (x: number): number => Math.min(gx - 1, Math.max(0, Math.floor((x - X0) * inv)));
+  const cellZ = (z: number): number => Math.min(gz - 1, Math.max(0, Math.floor((z - Z0) * inv)));
+  // CSR lists: count, prefix, fill.
+  const cells = gx * gz;
+  if (_cellStart.length < cells + 1) _cellStart = new Int32Array(cells + 1 + 64);
+  const start = _cellStart;
+  start.fill(0, 0, cells + 1);
+  let entries = 0;
+  for (let b = 0; b < nb; b++) {
+    const cx0 = cellX(box[b * 4]),
+      cz0 = cellZ(box[b * 4 + 1]),
+      cx1 = cellX(box[b * 4 + 2]),
+      cz1 = cellZ(box[b * 4 + 3]);
+    for (let cz = cz0; cz <= cz1; cz++)
+      for (let cx = cx0; cx <= cx1; cx++) start[cz * gx + cx + 1]++;
+    entries += (cx1 - cx0 + 1) * (cz1 - cz0 + 1);
+  }
+  for (let c = 0; c < cells; c++) start[c + 1] += start[c];
+  if (_cellLeaves.length < entries) _cellLeaves = new Int32Array(entries + (entries >> 2) + 64);
+  const leaves = _cellLeaves;
+  if (_stamp.length < nb) _stamp = new Int32Array(nb + 64);
+  const stamp = _stamp;
+  stamp.fill(-1, 0, nb);
+  // Fill with a moving cursor per cell.
+  if (_cursor.length < cells) _cursor = new Int32Array(cells + (cells >> 2) + 64);
+  const cursor = _cursor;
+  cursor.set(start.subarray(0, cells));
+  for (let b = 0; b < nb; b++) {
+    const cx0 = cellX(box[b * 4]),
+      cz0 = cellZ(box[b * 4 + 1]),
+      cx1 = cellX(box[b * 4 + 2]),
+      cz1 = cellZ(box[b * 4 + 3]);
+    for (let cz = cz0; cz <= cz1; cz++)
+      for (let cx = cx0; cx <= cx1; cx++) leaves[cursor[cz * gx + cx]++] = b;
   }
   const MARGIN = 4;
   let best = 0;
@@ -688,22 +745,31 @@ export function distancesToPolyline(
         bi = m;
       }
     }
-    for (let q = 0; q < ns; q++) {
-      if (boxDistance2(sbox, q * 4, px, pz) >= bd) continue;
-      const bEnd = Math.min(nb, (q + 1) * BLOCK);
-      for (let b = q * BLOCK; b < bEnd; b++) {
-        if (boxDistance2(box, b * 4, px, pz) >= bd) continue;
-        const end = Math.min(S, (b + 1) * BLOCK);
-        for (let m = b * BLOCK; m < end; m++) {
-          if (m === lo) {
-            // [lo, hi] was measured above: its minimum is already in bd.
-            m = hi;
-            continue;
-          }
-          const d = segmentDistance2(curve, m, px, pz);
-          if (d < bd) {
-            bd = d;
-            bi = m;
+    const r = Math.sqrt(bd);
+    const qx0 = cellX(px - r),
+      qx1 = cellX(px + r),
+      qz0 = cellZ(pz - r),
+      qz1 = cellZ(pz + r);
+    for (let cz = qz0; cz <= qz1; cz++) {
+      for (let cx = qx0; cx <= qx1; cx++) {
+        const c = cz * gx + cx;
+        for (let e = start[c], eEnd = start[c + 1]; e < eEnd; e++) {
+          const b = leaves[e];
+          if (stamp[b] === f) continue;
+          stamp[b] = f;
+          if (boxDistance2(box, b * 4, px, pz) >= bd) continue;
+          const end = Math.min(S, (b + 1) * BLOCK);
+          for (let m = b * BLOCK; m < end; m++) {
+            if (m === lo) {
+              // [lo, hi] was measured above: its minimum is already in bd.
+              m = hi;
+              continue;
+            }
+            const d = segmentDistance2(curve, m, px, pz);
+            if (d < bd) {
+              bd = d;
+              bi = m;
+            }
           }
         }
       }

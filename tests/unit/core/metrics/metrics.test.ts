@@ -474,6 +474,22 @@ describe('distancesToPolyline', () => {
     }
   });
 
+  it('handles degenerate grids: a curve of one repeated point and a vertical line', () => {
+    const same = Float64Array.of(2, 3, 2, 3, 2, 3);
+    const d = distancesToPolyline(new Float64Array(2), Float64Array.of(5, 7, 2, 3), same);
+    expect(d[0]).toBeCloseTo(5, 12);
+    expect(d[1]).toBe(0);
+    const M = 100;
+    const line = new Float64Array(M * 2);
+    for (let m = 0; m < M; m++) line[m * 2 + 1] = m * 0.5;
+    const pts = Float64Array.of(3, 10, -1, -4, 0.5, 60, 0, 25);
+    const got = distancesToPolyline(new Float64Array(4), pts, line);
+    expect(got[0]).toBeCloseTo(3, 12);
+    expect(got[1]).toBeCloseTo(Math.hypot(1, 4), 12);
+    expect(got[2]).toBeCloseTo(Math.hypot(0.5, 60 - 49.5), 12);
+    expect(got[3]).toBe(0);
+  });
+
   it('handles a one-point curve and a jump back to the start', () => {
     expect(
       distancesToPolyline(new Float64Array(1), Float64Array.of(3, 4), Float64Array.of(0, 0))[0],
