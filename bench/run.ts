@@ -1,6 +1,6 @@
 /**
- * `npm run bench [-- --json] [-- --quick] [-- --edit-in-process]`: parse, FK, analysis and
- * edit-recompute throughput (the edit rows in a fresh child process unless --edit-in-process), each
+ * `npm run bench [-- --json] [-- --quick] [-- --edit-fresh-process]`: parse, FK, analysis and
+ * edit-recompute throughput (the edit rows in a fresh child process with --edit-fresh-process), each
  * against a peer measured in the same run (three.js BVHLoader / AnimationMixer), plus stress
  * files generated in a temp folder. Prints a table, or one JSON object with --json.
  */
@@ -310,9 +310,9 @@ function threeEvaluateAllFrames(text: string): () => void {
 
 /**
  * The edit-recompute rows (ours vs one three.js evaluation of every frame, same process).
- * Run in a fresh child process by default: after the parse benchmarks the heap holds hundreds
- * of MB of three.js garbage, and the full GCs the output allocations trigger there are not
- * what the app's worker sees. `--edit-in-process` measures it in this process instead.
+ * With --edit-fresh-process they run in a fresh child process, away from the heap the parse
+ * benchmarks leave behind (measured at load ≈ 2: 13.2 ms in-process vs 12.8 ms fresh, so it
+ * matters little; the 52 ms seen once in-process was the machine's load, not the heap).
  */
 function editRecompute(out: Result, outRows: (string | number)[][]): void {
   for (const [name, text] of [
@@ -347,7 +347,7 @@ function editRecompute(out: Result, outRows: (string | number)[][]): void {
 
 {
   let child: { result: Result; rows: (string | number)[][] } | null = null;
-  if (!args.has('--edit-in-process')) {
+  if (args.has('--edit-fresh-process')) {
     const outText = execFileSync(
       process.execPath,
       [

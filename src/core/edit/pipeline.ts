@@ -157,7 +157,6 @@ export function applyEdit(analysis: Analysis, doc: EditDocument): EditResult {
   let placed: Placed;
   let carried: Float64Array | null = null;
   let plants: PlantResult = { unreachable: 0, maxMiss: 0, maxDrop: 0 };
-  let feetStale: Uint8Array | null = null; // F': frames whose plants.feet changed afterwards
 
   if (method === 'paper') {
     const deletions: PaperDeletion[] = [];
@@ -236,7 +235,8 @@ export function applyEdit(analysis: Analysis, doc: EditDocument): EditResult {
     stage('place');
     if (method === 'footpath') {
       plants = footpathPlants(base, tl, placed.pose, placed.xf, placed.flags, anyMoved);
-      feetStale = staleScratch(tl.count);
+      // F': the frames rate limiting changes after the plants computed the feet.
+      const feetStale = staleScratch(tl.count);
       if (anyMoved) limitRates(base, placed, inputMetrics(analysis).poseMaxDeltaDeg, feetStale);
     }
     stage('plants');
@@ -295,7 +295,13 @@ export function applyEdit(analysis: Analysis, doc: EditDocument): EditResult {
   }
   const editedCurve = S > 0 ? (carried ?? carriedFinePath(base, edited)) : moved.slice();
   const footPositions = base.legs
-    ? outputFeet(base, pose, base.legs, plants.feet, feetStale)
+    ? outputFeet(
+        base,
+        pose,
+        base.legs,
+        plants.feet,
+        plants.feet ? _stale.subarray(0, tl.count) : null,
+      )
     : undefined;
   const frameMap: number[] = [];
   for (let o = 0; o < tl.count; o++) frameMap.push(tl.nearest[o]);
