@@ -239,7 +239,9 @@ export function applyEdit(analysis: Analysis, doc: EditDocument): EditResult {
     stage('place');
     if (method === 'footpath') {
       plants = footpathPlants(base, tl, placed.pose, placed.xf, placed.flags, anyMoved);
-      if (anyMoved) limitRates(base, placed, inputMetrics(analysis).poseMaxDeltaDeg);
+      // F': the frames rate limiting changes after the plants computed the feet.
+      const feetStale = staleScratch(tl.count);
+      if (anyMoved) limitRates(base, placed, inputMetrics(analysis).poseMaxDeltaDeg, feetStale);
     }
     stage('plants');
     // Each splice belongs to the edited segment its seam lands on; trims to the end they cut.
@@ -318,8 +320,17 @@ export function applyEdit(analysis: Analysis, doc: EditDocument): EditResult {
     rootPath[o * 2 + 1] = rootWorld[o * 3 + 2];
   }
   const editedCurve = S > 0 ? (carried ?? carriedFinePath(base, edited)) : moved.slice();
-  const footPositions = base.legs ? outputFeet(base, pose, base.legs) : undefined;
-  const frameMap = Array.from(tl.nearest);
+  const footPositions = base.legs
+    ? outputFeet(
+        base,
+        pose,
+        base.legs,
+        plants.feet,
+        plants.feet ? _stale.subarray(0, tl.count) : null,
+      )
+    : undefined;
+  const frameMap: number[] = [];
+  for (let o = 0; o < tl.count; o++) frameMap.push(tl.nearest[o]);
   stage('feet');
   const metricsIn = inputMetrics(analysis);
   const metricsOut = computeMetrics({
@@ -869,32 +880,44 @@ function assemblePose(base: EditBase, tl: Timeline): { pose: Pose; raw: Uint8Arr
 }
 
 let _active = new Uint8Array(0);
+let _touched = new Uint8Array(0); // limitRates' clamp flags (grow-only, with _active)
 
 /**
  * Keeps every rewritten frame's joint steps within the input's own largest per-frame rotation
  * change (issue 4 seams target): leg joints where IK ran, every blended joint at seams.
  */
-function limitRates(base: EditBase, placed: Placed, inputMaxDeg: number): void {
+function limitRates(base: EditBase, placed: Placed, inputMaxDeg: number, stale: Uint8Array): void {
   const { pose, flags } = placed;
   const Fo = pose.frameCount;
   const J = base.joints;
   const cap = (inputMaxDeg * Math.PI) / 180;
   if (!(cap > 0) || Fo < 2) return;
-  if (_active.length < Fo) _active = new Uint8Array(Fo);
+  if (_active.length < Fo) {
+    _active = new Uint8Array(Fo + (Fo >> 2));
+    _touched = new Uint8Array(Fo + (Fo >> 2));
+  }
   const active = _active.subarray(0, Fo);
+  const touched = _touched.subarray(0, Fo);
   if (base.legs) {
     for (let s = 0; s < 2; s++) {
       const leg = base.legs[s];
       for (let o = 0; o < Fo; o++) active[o] = flags.legChanged[o * 2 + s] | flags.blended[o];
-      const touched = new Uint8Array(Fo);
+      touched.fill(0);
       const joints = Int32Array.of(leg.hip, leg.knee, leg.ankle);
       if (limitRotationRate(pose.lrot, Fo, J, joints, cap, active, touched) > 0) {
-        for (let o = 0; o < Fo; o++) if (touched[o]) flags.legChanged[o * 2 + s] = 1;
+        for (let o = 0; o < Fo; o++) {
+          if (touched[o]) {
+            flags.legChanged[o * 2 + s] = 1;
+            stale[o] = 1;
+          }
+        }
       }
     }
   }
-  const touched = new Uint8Array(Fo);
-  limitRotationRate(pose.lrot, Fo, J, seamJoints(base), cap, flags.blended, touched);
+  touched.fill(0);
+  if (limitRotationRate(pose.lrot, Fo, J, seamJoints(base), cap, flags.blended, touched) > 0) {
+    for (let o = 0; o < Fo; o++) stale[o] |= touched[o];
+  }
 }
 
 /** Joints blended at seams: every joint except the motion root and its ancestors. */
@@ -946,6 +969,8 @@ interface PlaceScratch {
   readonly rootRotW: Float64Array;
   readonly rel: Float64Array;
   readonly relRot: Float64Array;
+  /** F'×2: cos, sin of the edited-curve heading refNew[o*3 + 2] (set with the slow shift). */
+  readonly headCS: Float64Array;
   readonly composite: Uint8Array;
   readonly blended: Uint8Array;
   readonly rootChanged: Uint8Array;
@@ -968,6 +993,7 @@ function placeScratch(Fo: number): PlaceScratch {
       rootRotW: new Float64Array(n * 4),
       rel: new Float64Array(n * 3),
       relRot: new Float64Array(n * 4),
+      headCS: new Float64Array(n * 2),
       composite: new Uint8Array(n),
       blended: new Uint8Array(n),
       rootChanged: new Uint8Array(n),
@@ -982,6 +1008,7 @@ function placeScratch(Fo: number): PlaceScratch {
     rootRotW: p.rootRotW.subarray(0, Fo * 4),
     rel: p.rel.subarray(0, Fo * 3),
     relRot: p.relRot.subarray(0, Fo * 4),
+    headCS: p.headCS.subarray(0, Fo * 2),
     composite: p.composite.subarray(0, Fo),
     blended: p.blended.subarray(0, Fo),
     rootChanged: p.rootChanged.subarray(0, Fo),
@@ -1019,6 +1046,7 @@ function placeFootpath(
   const composite = sc.composite; // F'
   const rel = sc.rel; // F'×3
   const relRot = sc.relRot; // F'×4
+  const headCS = sc.headCS; // F'×2: cos, sin of refNew's heading
   const flags: OutputFlags = {
     raw,
     blended: sc.blended,
@@ -1040,6 +1068,8 @@ function placeFootpath(
         // The slow part of the root's offset from the carried path's frame (see mapGlobally).
         const c = Math.cos(refNew[o * 3 + 2]),
           sn = Math.sin(refNew[o * 3 + 2]);
+        headCS[o * 2] = c;
+        headCS[o * 2 + 1] = sn;
         const lat = shift[o * 2],
           along = shift[o * 2 + 1];
         refNew[o * 3] += lat * c + along * sn;
@@ -1135,8 +1165,10 @@ function placeFootpath(
   for (let o = 0; o < Fo; o++) {
     if (composite[o]) {
       const nh = refNew[o * 3 + 2];
-      const c = Math.cos(nh),
-        s = Math.sin(nh);
+      // The heading is unchanged since the shift was applied: reuse its cos / sin.
+      const known = S > 0 && shift !== null;
+      const c = known ? headCS[o * 2] : Math.cos(nh),
+        s = known ? headCS[o * 2 + 1] : Math.sin(nh);
       const lat = rel[o * 3],
         along = rel[o * 3 + 2];
       rootWorld[o * 3] = refNew[o * 3] + lat * c + along * s;
@@ -1245,17 +1277,53 @@ function curveAt(out: Float64Array, curve: EditCurve, u: number): void {
   out[2] = _p2[0] === 0 && _p2[1] === 0 ? 0 : Math.atan2(_p2[0], _p2[1]);
 }
 
-/** Output foot positions F'×4×3 in the layout of Analysis.footPositions. */
+let _stale = new Uint8Array(0);
+
+/** limitRates' record of the frames it changed (F', zeroed; grow-only scratch). */
+function staleScratch(Fo: number): Uint8Array {
+  if (_stale.length < Fo) _stale = new Uint8Array(Fo + (Fo >> 2));
+  const v = _stale.subarray(0, Fo);
+  v.fill(0);
+  return v;
+}
+
+/**
+ * Output foot positions F'×4×3 in the layout of Analysis.footPositions: the plants' own
+ * (`planted`, the solved ankles) with the frames rate limiting changed since (`stale`) redone
+ * by FK, else FK of every frame.
+ */
 function outputFeet(
   base: EditBase,
   pose: Pose,
   legs: readonly [FootJoints, FootJoints],
+  planted?: Float64Array,
+  stale?: Uint8Array | null,
 ): Float64Array {
   const nodes: NodeRef[] = [];
   for (const foot of legs) {
     nodes.push({ kind: 'joint', index: foot.ankle }, toeNode(foot));
   }
   if (pose.frameCount === 0) return new Float64Array(0);
+  if (planted !== undefined && planted.length === pose.frameCount * 12) {
+    let redo = 0;
+    if (stale) for (let o = 0; o < pose.frameCount; o++) redo += stale[o];
+    if (redo * 4 <= pose.frameCount) {
+      if (stale) {
+        for (let o = 0; o < pose.frameCount; o++) {
+          if (stale[o] === 1)
+            nodePositions(
+              base.skeleton,
+              pose,
+              nodes,
+              o,
+              o + 1,
+              planted.subarray(o * 12, o * 12 + 12),
+            );
+        }
+      }
+      return planted;
+    }
+  }
   // Module scratch: the feet feed the output metrics only and never leave applyEdit.
   const n = pose.frameCount * nodes.length * 3;
   if (_feet.length < n) _feet = new Float64Array(n + (n >> 2));

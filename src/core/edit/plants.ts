@@ -15,7 +15,15 @@ import { fromYaw, multiply, transformPoint } from '../math/quat';
 import type { FootJoints } from '../gait/types';
 import { jointChainPositions } from '../motion/fk';
 import type { Pose } from '../motion/types';
-import { legChainLengths, solveLegIK, DEFAULT_MAX_STRETCH } from '../ik/twoBone';
+import {
+  lastAnkle,
+  legChainLengths,
+  legIkJoints,
+  solveLegIK,
+  solveLegIKWorld,
+  DEFAULT_MAX_STRETCH,
+  LEG_IK_SLOTS,
+} from '../ik/twoBone';
 import { rootLoweringForReach } from '../ik/rootLowering';
 import type { EditBase } from './base';
 import type { Timeline } from './timeline';
@@ -28,6 +36,14 @@ export interface PlantResult {
   readonly maxMiss: number;
   /** Largest root lowering applied, clip units. */
   readonly maxDrop: number;
+  /**
+   * footpath only: the output foot points F'×4×3 (layout of Analysis.footPositions: left
+   * ankle, left toe, right ankle, right toe) of the pose as the plants left it — the IK's
+   * solved ankles, the FK of the rest — or absent when a toe does not hang off its ankle.
+   * Module scratch, valid until the next call; frames whose leg or pelvis rotations change
+   * afterwards (rate limiting) must be recomputed by the caller.
+   */
+  readonly feet?: Float64Array;
 }
 
 const _target = new Float64Array(3);
@@ -67,10 +83,20 @@ function sourceAnkleAt(base: EditBase, f: number, s: number, out: Float64Array):
   out[2] = P[(f * 2 + s) * 3 + 2];
 }
 
+// cos / sin of the last angle applyTarget saw: H changes only where a contact crosses a splice.
+let _hAngle = NaN;
+let _hCos = 1;
+let _hSin = 0;
+
 /** out = H(src) + D: a source point moved by the contact's rigid transform and offset. */
 function applyTarget(out: Float64Array, H: Float64Array, src: Float64Array, D: Float64Array): void {
-  const c = Math.cos(H[0]),
-    sn = Math.sin(H[0]);
+  if (!Object.is(H[0], _hAngle)) {
+    _hAngle = H[0];
+    _hCos = Math.cos(_hAngle);
+    _hSin = Math.sin(_hAngle);
+  }
+  const c = _hCos,
+    sn = _hSin;
   out[0] = c * src[0] + sn * src[2] + H[1] + D[0];
   out[1] = src[1] + D[1];
   out[2] = -sn * src[0] + c * src[2] + H[2] + D[2];
@@ -99,26 +125,61 @@ function contactRuns(base: EditBase, tl: Timeline, s: number, acrossSplices: boo
 let _corr = new Float64Array(0); // F'×4 per side: dx, dy, dz, dyaw
 let _has = new Uint8Array(0); // F': 1 in a contact run
 let _need = new Float64Array(0); // F'×2 active flags
-let _fkPos = new Float64Array(0); // F'×4×3: hipL, ankleL, hipR, ankleR
-let _fkRot = new Float64Array(0); // F'×4×4
+// The legs' IK slots (legIkJoints: hip parent, hip, knee parent, knee, ankle parent, ankle)
+// of the placed pose: F'×2×6×3, i = ((o*2 + s)*6 + n)*3 (rotations ×4).
+let _fkPos = new Float64Array(0);
+let _fkRot = new Float64Array(0);
 let _targets = new Float64Array(0); // F'×2×3
 let _hips = new Float64Array(0); // F'×2×3
 let _drop = new Float64Array(0); // F'
 let _toeFk = new Float64Array(0); // F'×2×3: placed toe point (joint or End Site) per side
 let _toeOwnerRot = new Float64Array(0); // F'×2×4
+let _feetOut = new Float64Array(0); // F'×4×3: ankleL, toeL, ankleR, toeR
+
+/** FK slots per output frame: both legs' IK slots. */
+const CHAIN = 2 * LEG_IK_SLOTS;
+/** Slot of the hip and of the ankle within a leg's IK slots (legIkJoints order). */
+const SLOT_HIP = 1;
+const SLOT_ANKLE = 5;
+/** Index of slot n of leg s at output frame o in the F'×CHAIN FK buffers. */
+function slotOf(o: number, s: number, n: number): number {
+  return o * CHAIN + s * LEG_IK_SLOTS + n;
+}
+
+/** FK of both legs' IK slots at every output frame of the placed pose, into _fkPos / _fkRot. */
+function legChainFk(
+  base: EditBase,
+  pose: Pose,
+  legs: readonly [FootJoints, FootJoints],
+  Fo: number,
+): void {
+  const joints = new Int32Array(CHAIN);
+  joints.set(legIkJoints(base.skeleton, legs[0]), 0);
+  joints.set(legIkJoints(base.skeleton, legs[1]), LEG_IK_SLOTS);
+  jointChainPositions(
+    base.skeleton,
+    pose,
+    joints,
+    0,
+    Fo,
+    _fkPos.subarray(0, Fo * CHAIN * 3),
+    _fkRot.subarray(0, Fo * CHAIN * 4),
+  );
+}
 
 function ensure(F: number): void {
   if (_has.length >= F) return;
   _corr = new Float64Array(F * 8);
   _has = new Uint8Array(F);
   _need = new Float64Array(F * 2);
-  _fkPos = new Float64Array(F * 12);
-  _fkRot = new Float64Array(F * 16);
+  _fkPos = new Float64Array(F * CHAIN * 3);
+  _fkRot = new Float64Array(F * CHAIN * 4);
   _targets = new Float64Array(F * 6);
   _hips = new Float64Array(F * 6);
   _drop = new Float64Array(F);
   _toeFk = new Float64Array(F * 6);
   _toeOwnerRot = new Float64Array(F * 8);
+  _feetOut = new Float64Array(F * 12);
 }
 
 /**
@@ -144,7 +205,7 @@ function placedToes(
     if (leg.toe < 0 && !site) {
       // No toe point: the ankle stands for it (as in the metric).
       for (let o = 0; o < Fo; o++) {
-        const fi = (o * 4 + s * 2 + 1) * 3;
+        const fi = slotOf(o, s, SLOT_ANKLE) * 3;
         pos[(o * 2 + s) * 3] = fkPos[fi];
         pos[(o * 2 + s) * 3 + 1] = fkPos[fi + 1];
         pos[(o * 2 + s) * 3 + 2] = fkPos[fi + 2];
@@ -154,8 +215,8 @@ function placedToes(
     if (ownerParent === leg.ankle) {
       // The toe hangs straight off the ankle: ankle + ankleRot·offset, no extra FK.
       for (let o = 0; o < Fo; o++) {
-        const fi = (o * 4 + s * 2 + 1) * 3;
-        const ri = (o * 4 + s * 2 + 1) * 4;
+        const fi = slotOf(o, s, SLOT_ANKLE) * 3;
+        const ri = slotOf(o, s, SLOT_ANKLE) * 4;
         const off = site ? site.offset : null;
         const src = off ?? pose.lpos;
         const so = off ? 0 : (o * J + leg.toe) * 3;
@@ -210,7 +271,7 @@ function pinRun(
   let prevToe = false;
   for (let o = r0; o < r1; o++) {
     const i = (o * 2 + s) * 4;
-    const fi = (o * 4 + s * 2 + 1) * 3;
+    const fi = slotOf(o, s, SLOT_ANKLE) * 3;
     const ti = (o * 2 + s) * 3;
     // Toe − ankle of the moved foot: the placed offset turned by the extra yaw.
     const c = Math.cos(corr[i + 3]),
@@ -255,10 +316,9 @@ export function footpathPlants(
   if (!legs || Fo === 0) return { unreachable: 0, maxMiss: 0, maxDrop: 0 };
   ensure(Fo);
   const { skeleton } = base;
-  const chain = Int32Array.of(legs[0].hip, legs[0].ankle, legs[1].hip, legs[1].ankle);
-  const fkPos = _fkPos.subarray(0, Fo * 12);
-  const fkRot = _fkRot.subarray(0, Fo * 16);
-  jointChainPositions(skeleton, pose, chain, 0, Fo, fkPos, fkRot);
+  legChainFk(base, pose, legs, Fo);
+  const fkPos = _fkPos.subarray(0, Fo * CHAIN * 3);
+  const fkRot = _fkRot.subarray(0, Fo * CHAIN * 4);
   const toes = pin ? placedToes(base, pose, legs, Fo, fkPos, fkRot) : _toeFk;
   const eps = 1e-9 * Math.max(1e-9, base.analysis.legLength);
   const need = _need.subarray(0, Fo * 2);
@@ -297,7 +357,7 @@ export function footpathPlants(
           }
           sourceAnkle(base, tl, o, s, src);
           applyTarget(_a, _H, src, _D);
-          const fi = (o * 4 + s * 2 + 1) * 3; // ankle of side s
+          const fi = slotOf(o, s, SLOT_ANKLE) * 3; // ankle of side s
           const i = (o * 2 + s) * 4;
           corr[i] = _a[0] - fkPos[fi];
           corr[i + 1] = _a[1] - fkPos[fi + 1];
@@ -347,8 +407,8 @@ export function footpathPlants(
       ) {
         need[o * 2 + s] = 1;
       }
-      const fi = (o * 4 + s * 2 + 1) * 3;
-      const hi = (o * 4 + s * 2) * 3;
+      const fi = slotOf(o, s, SLOT_ANKLE) * 3;
+      const hi = slotOf(o, s, SLOT_HIP) * 3;
       const t = (o * 2 + s) * 3;
       _targets[t] = fkPos[fi] + corr[i];
       _targets[t + 1] = fkPos[fi + 1] + corr[i + 1];
@@ -372,6 +432,12 @@ export function footpathPlants(
   let maxDrop = 0;
   const J = pose.jointCount;
   const m = base.motionRoot;
+  // A lowered BVH ROOT moves every leg joint by (0, −d, 0) in the world: the FK slots are
+  // shifted instead of recomputed. Otherwise (a motion root below another joint) the IK
+  // recomputes that frame's chain itself.
+  const shiftSlots = base.rootParent < 0 && legsBelow(base, m, legs);
+  const recompute = _has; // F': 1 where the FK slots are stale (reused scratch)
+  recompute.fill(0, 0, Fo);
   for (let o = 0; o < Fo; o++) {
     const d = drop[o];
     if (!(d > 0)) continue;
@@ -380,28 +446,114 @@ export function footpathPlants(
     flags.rootChanged[o] = 1;
     need[o * 2] = 1;
     need[o * 2 + 1] = 1;
+    if (!shiftSlots) {
+      recompute[o] = 1;
+      continue;
+    }
+    for (let n = 0; n < CHAIN; n++) fkPos[(o * CHAIN + n) * 3 + 1] -= d;
   }
   let unreachable = 0;
   let maxMiss = 0;
+  // The output feet from what is known here: a solved leg's ankle from the IK, its rotation
+  // the wanted one; an unsolved leg's from the FK slots; the toe point off the ankle.
+  const toeMode = [toeModeOf(base, legs[0]), toeModeOf(base, legs[1])];
+  const feet = toeMode[0] >= 0 && toeMode[1] >= 0 ? _feetOut.subarray(0, Fo * 12) : undefined;
+  const J0 = pose.jointCount;
   for (let o = 0; o < Fo; o++) {
     for (let s = 0; s < 2; s++) {
-      if (need[o * 2 + s] === 0) continue;
+      if (need[o * 2 + s] === 0) {
+        if (feet) {
+          const a = slotOf(o, s, SLOT_ANKLE);
+          footPoints(feet, o, s, toeMode[s], fkRot, a * 4, fkPos, a * 3, legs[s], pose, J0, base);
+        }
+        continue;
+      }
       const i = (o * 2 + s) * 4;
       const t = (o * 2 + s) * 3;
       _target[0] = _targets[t];
       _target[1] = _targets[t + 1];
       _target[2] = _targets[t + 2];
       fromYaw(_yaw, 0, _corr[i + 3]);
-      multiply(_rot, 0, _yaw, 0, fkRot, (o * 4 + s * 2 + 1) * 4);
-      const res = solveLegIK(skeleton, pose, o, legs[s], _target, _rot);
+      multiply(_rot, 0, _yaw, 0, fkRot, slotOf(o, s, SLOT_ANKLE) * 4);
+      const res =
+        recompute[o] === 1
+          ? solveLegIK(skeleton, pose, o, legs[s], _target, _rot)
+          : solveLegIKWorld(
+              skeleton,
+              pose,
+              o,
+              legs[s],
+              fkPos,
+              fkRot,
+              slotOf(o, s, 0),
+              _target,
+              _rot,
+            );
       flags.legChanged[o * 2 + s] = 1;
+      if (feet) {
+        lastAnkle(_ankle, 0);
+        footPoints(feet, o, s, toeMode[s], _rot, 0, _ankle, 0, legs[s], pose, J0, base);
+      }
       if (!res.reached) {
         unreachable++;
         if (res.miss > maxMiss) maxMiss = res.miss;
       }
     }
   }
-  return { unreachable, maxMiss, maxDrop };
+  return { unreachable, maxMiss, maxDrop, feet };
+}
+
+const _ankle = new Float64Array(3);
+
+/**
+ * How the metric's toe point of a leg follows from its ankle: 0 none (the ankle stands for
+ * it), 1 a toe joint whose parent is the ankle, 2 a toe End Site on the ankle, −1 anything
+ * else (a joint between them: the feet need FK).
+ */
+function toeModeOf(base: EditBase, leg: FootJoints): number {
+  if (leg.toe >= 0) return base.skeleton.joints[leg.toe].parent === leg.ankle ? 1 : -1;
+  if (leg.toeEnd >= 0) return base.skeleton.endSites[leg.toeEnd].parent === leg.ankle ? 2 : -1;
+  return 0;
+}
+
+/** feet[(o*4 + s*2)*3 ..]: ankle and toe of side s at frame o from the ankle's world transform. */
+function footPoints(
+  feet: Float64Array,
+  o: number,
+  s: number,
+  mode: number,
+  rot: Float64Array,
+  ro: number,
+  pos: Float64Array,
+  po: number,
+  leg: FootJoints,
+  pose: Pose,
+  J: number,
+  base: EditBase,
+): void {
+  const i = (o * 4 + s * 2) * 3;
+  feet[i] = pos[po];
+  feet[i + 1] = pos[po + 1];
+  feet[i + 2] = pos[po + 2];
+  if (mode === 1) transformPoint(feet, i + 3, rot, ro, pos, po, pose.lpos, (o * J + leg.toe) * 3);
+  else if (mode === 2)
+    transformPoint(feet, i + 3, rot, ro, pos, po, base.skeleton.endSites[leg.toeEnd].offset, 0);
+  else {
+    feet[i + 3] = pos[po];
+    feet[i + 4] = pos[po + 1];
+    feet[i + 5] = pos[po + 2];
+  }
+}
+
+/** True when both legs' hips are below joint m (so moving m moves every leg slot). */
+function legsBelow(base: EditBase, m: number, legs: readonly [FootJoints, FootJoints]): boolean {
+  const joints = base.skeleton.joints;
+  for (const leg of legs) {
+    let j = leg.hip;
+    while (j >= 0 && j !== m) j = joints[j].parent;
+    if (j !== m) return false;
+  }
+  return true;
 }
 
 /** Lowers the motion root's world position by d at output frame o (local y if it is a ROOT). */
@@ -454,10 +606,9 @@ export function paperPlants(
   if (!legs || Fo === 0) return { unreachable: 0, maxMiss: 0, maxDrop: 0 };
   ensure(Fo);
   const { skeleton } = base;
-  const chain = Int32Array.of(legs[0].hip, legs[0].ankle, legs[1].hip, legs[1].ankle);
-  const fkPos = _fkPos.subarray(0, Fo * 12);
-  const fkRot = _fkRot.subarray(0, Fo * 16);
-  jointChainPositions(skeleton, pose, chain, 0, Fo, fkPos, fkRot);
+  legChainFk(base, pose, legs, Fo);
+  const fkPos = _fkPos.subarray(0, Fo * CHAIN * 3);
+  const fkRot = _fkRot.subarray(0, Fo * CHAIN * 4);
   let unreachable = 0;
   let maxMiss = 0;
   const eps = 1e-9 * Math.max(1e-9, base.analysis.legLength);
@@ -465,19 +616,29 @@ export function paperPlants(
     const runs = contactRuns(base, tl, s, false);
     for (let r = 0; r < runs.length; r += 2) {
       const r0 = runs[r];
-      const a = (r0 * 4 + s * 2 + 1) * 3;
+      const a = slotOf(r0, s, SLOT_ANKLE) * 3;
       _target[0] = fkPos[a];
       _target[1] = fkPos[a + 1];
       _target[2] = fkPos[a + 2];
       for (let o = r0 + 1; o < runs[r + 1]; o++) {
-        const fi = (o * 4 + s * 2 + 1) * 3;
+        const fi = slotOf(o, s, SLOT_ANKLE) * 3;
         const moved = Math.hypot(
           fkPos[fi] - _target[0],
           fkPos[fi + 1] - _target[1],
           fkPos[fi + 2] - _target[2],
         );
         if (moved <= eps) continue;
-        const res = solveLegIK(skeleton, pose, o, legs[s], _target, null);
+        const res = solveLegIKWorld(
+          skeleton,
+          pose,
+          o,
+          legs[s],
+          fkPos,
+          fkRot,
+          slotOf(o, s, 0),
+          _target,
+          null,
+        );
         flags.legChanged[o * 2 + s] = 1;
         if (!res.reached) {
           unreachable++;
