@@ -1,5 +1,5 @@
 /**
- * `edit <clip> (--edits edit.json | --move I:DX,DZ ...) [--method] [--controls N] --out out.bvh
+ * `edit <clip> (--edits edit.json | --move I:DX,DZ ...) [--method] [--controls N|auto] --out out.bvh
  * [--report report.json]` (design §6). --move takes the 0-based handle index and a displacement
  * in clip units; several --move options may be given.
  */
@@ -10,6 +10,7 @@ import { writeBvh } from '../core/bvh/write';
 import { validateDocument } from '../core/doc/validate';
 import { METHODS, type EditDocument, type HandleMove, type Method } from '../core/doc/types';
 import { applyEdit } from '../core/edit/pipeline';
+import { fitControls } from '../core/edit/fit';
 import { DEFAULT_ANALYSIS_PARAMS } from '../core/gait/types';
 import { integerArg, numberArg, parseArgs, single, UsageError } from './args';
 import { ClipError, loadClip, type Io } from './main';
@@ -73,7 +74,14 @@ export function runEdit(argv: readonly string[], io: Io): void {
     doc = { ...doc, method: method as Method };
   }
   const controls = single(args, 'controls');
-  if (controls !== undefined)
+  // --controls auto: the fewest handles whose spline the walk follows (edit/fit.ts).
+  const fit = controls === 'auto' ? fitControls(clip.motion, doc.params) : null;
+  if (fit !== null) {
+    doc = { ...doc, params: { ...doc.params, controls: fit.controls } };
+    io.out(
+      `controls: auto → ${fit.controls} (root within ${fit.maxOffsetCm.toFixed(0)} cm of the spline${fit.withinTolerance ? '' : ', the closest up to 16'})\n`,
+    );
+  } else if (controls !== undefined)
     doc = {
       ...doc,
       params: { ...doc.params, controls: integerArg(controls, '--controls', 4, 64) },
@@ -86,7 +94,7 @@ export function runEdit(argv: readonly string[], io: Io): void {
       );
   }
 
-  const analysis = analyzeMotion(clip.motion, doc.params);
+  const analysis = fit !== null ? fit.analysis : analyzeMotion(clip.motion, doc.params);
   const result = applyEdit(analysis, doc);
   io.writeText(out, writeBvh(result.motion));
   const reportPath = single(args, 'report');

@@ -18,7 +18,7 @@ const USAGE = `usage: footpath <command> ...
   info <clip.bvh> [--json]
   positions <clip.bvh> [--frames A:B] [--json|--csv]
   edit <clip.bvh> (--edits edit.json | --move I:DX,DZ ...) [--method footpath|paper|naive]
-       [--controls N] --out out.bvh [--report report.json]`;
+       [--controls N|auto] --out out.bvh [--report report.json]`;
 
 /** What a command writes; main() decides where it goes, so tests can call commands directly. */
 export interface Io {

@@ -121,6 +121,35 @@ describe('cli', () => {
     expect(report.metrics.output.skate.meanCm).toBeGreaterThanOrEqual(0);
   });
 
+  it('edit --controls auto picks the handle count and says which', async () => {
+    const { io, files, out } = fakeIo({ 'walk.bvh': sample });
+    const code = await main(
+      [
+        'edit',
+        'walk.bvh',
+        '--controls',
+        'auto',
+        '--move',
+        '3:0,-40',
+        '--out',
+        'o.bvh',
+        '--report',
+        'r.json',
+      ],
+      io,
+    );
+    expect(code).toBe(0);
+    // The sample follows its 4-point spline (paper experiment): auto keeps 4.
+    expect(out.join('')).toMatch(/controls: auto → 4 \(root within \d+ cm of the spline\)/);
+    expect(JSON.parse(files['r.json']).controls).toHaveLength(4);
+    expect(
+      await main(
+        ['edit', 'walk.bvh', '--controls', 'many', '--move', '1:1,1', '--out', 'o.bvh'],
+        io,
+      ),
+    ).toBe(2);
+  });
+
   it('edit rejects a handle that does not exist and a malformed --move', async () => {
     const { io, err } = fakeIo({ 'walk.bvh': sample });
     expect(await main(['edit', 'walk.bvh', '--move', '7:1,1', '--out', 'o.bvh'], io)).toBe(2);
