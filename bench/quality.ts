@@ -10,6 +10,7 @@ import type { Analysis } from '../src/core/analysis/types';
 import { parseBvh } from '../src/core/bvh/parse';
 import { writeBvh } from '../src/core/bvh/write';
 import { METHODS, type EditDocument, type HandleMove, type Method } from '../src/core/doc/types';
+import { fitControls } from '../src/core/edit/fit';
 import { applyEdit } from '../src/core/edit/pipeline';
 import { DEFAULT_ANALYSIS_PARAMS } from '../src/core/gait/types';
 import type { Motion } from '../src/core/motion/types';
@@ -104,6 +105,8 @@ interface Row {
   inputPoseMaxDeg: number;
   unreachable: number;
   ms: number;
+  /** Measured with the handle count fitControls picks (`--controls auto`), not 4. */
+  auto: boolean;
   checks?: Record<string, boolean>;
 }
 
@@ -141,8 +144,10 @@ const rows: Row[] = [];
 const identity: { clip: string; maxAbsDiff: number; reparsedMaxAbsDiff: number }[] = [];
 /** Per clip, the edit report's warning that the root strays far from the handle spline. */
 const poorFit: { clip: string; warning: string }[] = [];
+const clipMotions = new Map<string, Motion>();
 
 for (const { name, motion } of loadClips()) {
+  clipMotions.set(name, motion);
   const analysis = analyzeMotion(motion);
   if (analysis.cycles.length === 0) {
     process.stderr.write(
@@ -178,6 +183,29 @@ for (const { name, motion } of loadClips()) {
     if (fit) poorFit.push({ clip: name, warning: fit });
   }
 
+  measureEdits(name, analysis, base, false);
+}
+
+// The clips the fit warning names, again with the handle count `--controls auto` picks.
+for (const { clip, motion } of poorFit.map((p) => ({
+  clip: p.clip,
+  motion: clipMotions.get(p.clip)!,
+}))) {
+  const fit = fitControls(motion, DEFAULT_ANALYSIS_PARAMS);
+  const base: Omit<EditDocument, 'moves' | 'method'> = {
+    v: 1,
+    source: { kind: 'file', name: clip, sha256: '0'.repeat(64) },
+    params: fit.analysis.params,
+  };
+  measureEdits(`${clip} N=${fit.controls}`, fit.analysis, base, true);
+}
+
+function measureEdits(
+  name: string,
+  analysis: Analysis,
+  base: Omit<EditDocument, 'moves' | 'method'>,
+  auto: boolean,
+): void {
   for (const edit of EDITS) {
     if (editFilter !== null && !edit.name.includes(editFilter)) continue;
     const moves = edit.moves(analysis);
@@ -190,6 +218,7 @@ for (const { name, motion } of loadClips()) {
       const after = report.segments.reduce((s, x) => s + x.lengthAfter, 0);
       const row: Row = {
         clip: name,
+        auto,
         edit: edit.name,
         method,
         framesIn: report.framesIn,
@@ -276,8 +305,14 @@ if (process.argv.includes('--json')) {
   );
   for (const p of poorFit) process.stdout.write(`\nnote: ${p.clip}: ${p.warning}`);
   if (poorFit.length > 0) process.stdout.write('\n');
-  const fails = rows.filter((r) => r.checks && !Object.values(r.checks).every(Boolean)).length;
-  process.stdout.write(
-    `\nfootpath rows meeting every target: ${rows.filter((r) => r.checks).length - fails} of ${rows.filter((r) => r.checks).length}\n`,
-  );
+  const meeting = (auto: boolean) => {
+    const checked = rows.filter((r) => r.checks && r.auto === auto);
+    const ok = checked.filter((r) => Object.values(r.checks!).every(Boolean)).length;
+    return `${ok} of ${checked.length}`;
+  };
+  process.stdout.write(`\nfootpath rows meeting every target: ${meeting(false)} (4 handles)\n`);
+  if (rows.some((r) => r.auto))
+    process.stdout.write(
+      `flagged clips again with --controls auto (rows "clip N=…"): ${meeting(true)}\n`,
+    );
 }

@@ -11,6 +11,7 @@ import { jointChainPositions } from '../motion/fk';
 import { angleBetween, fromYaw, multiply } from '../math/quat';
 import type { Skeleton } from '../motion/types';
 import { buildCurve, pointAtFraction, type EditCurve } from './curve';
+import { angleDiff } from './placement';
 
 /** A general cycle usable for deletion or insertion: splice source frames [start, end). */
 export interface SpliceCandidate {
@@ -54,6 +55,11 @@ export interface EditBase {
   readonly rel: Float64Array;
   /** F×2, i = f*2: `rel` (lateral, along) averaged over a centred window of one mean cycle. */
   readonly relSlow: Float64Array;
+  /**
+   * Largest change per frame of the edit's heading offset (edited minus source tangent) that
+   * placement lets through, radians: 3° or twice the source spline's fastest turn per frame.
+   */
+  readonly maxTurnStep: number;
   /** Largest |relSlow| (how far the cycle-averaged root strays from the spline), clip units. */
   readonly maxSlowOffset: number;
   /** F×4: root world rotation with the reference heading removed, Yaw(−θ)·q. */
@@ -161,6 +167,10 @@ function buildBase(analysis: Analysis): EditBase {
   }
 
   const relSlow = slowOffsets(rel, F, analysis.cycles);
+  let refTurn = 0;
+  for (let f = 1; f < F; f++)
+    refTurn = Math.max(refTurn, Math.abs(angleDiff(ref[f * 3 + 2], ref[(f - 1) * 3 + 2])));
+  const maxTurnStep = Math.max((3 * Math.PI) / 180, 2 * refTurn);
   let maxSlowOffset = 0;
   for (let f = analysis.firstFrame ?? 0; f < F; f++)
     maxSlowOffset = Math.max(maxSlowOffset, Math.hypot(relSlow[f * 2], relSlow[f * 2 + 1]));
@@ -210,6 +220,7 @@ function buildBase(analysis: Analysis): EditBase {
     rootRot,
     rel,
     relSlow,
+    maxTurnStep,
     maxSlowOffset,
     relRot,
     parentPos,

@@ -1058,12 +1058,42 @@ function placeFootpath(
   // Single-frame clips or no segments: the path is one point; handle 0 translates everything.
   const shiftX = S === 0 && moved.length >= 2 ? moved[0] - base.curve.points[0] : 0;
   const shiftZ = S === 0 && moved.length >= 2 ? moved[1] - base.curve.points[1] : 0;
+  const limitTurn = blend && S > 0;
+  const maxTurn = base.maxTurnStep;
+  let prevTurn = 0;
   for (let o = 0; o < Fo; o++) {
     const a = tl.fa[o],
       b = tl.fb[o],
       w = tl.w[o];
+    let cx: number, cz: number, h: number;
+    if (w === 0) {
+      cx = ref[a * 3];
+      cz = ref[a * 3 + 1];
+      h = ref[a * 3 + 2];
+    } else if (b === a + 1) {
+      cx = ref[a * 3] + w * (ref[b * 3] - ref[a * 3]);
+      cz = ref[a * 3 + 1] + w * (ref[b * 3 + 1] - ref[a * 3 + 1]);
+      h = ref[a * 3 + 2] + w * angleDiff(ref[b * 3 + 2], ref[a * 3 + 2]);
+    } else {
+      const n = tl.nearest[o];
+      cx = ref[n * 3];
+      cz = ref[n * 3 + 1];
+      h = ref[n * 3 + 2];
+    }
     if (S > 0) {
       pointAtFraction(refNew, o * 3, edited, tl.seg[o], tl.phi[o]);
+      if (limitTurn) {
+        // Where the edited curve turns faster than the clip ever did (a cusp where a handle
+        // was pulled back past its neighbour) the heading lags the tangent instead of
+        // snapping the whole body round in one frame; continuous frames only.
+        const d = angleDiff(refNew[o * 3 + 2], h);
+        if (o > 0 && tl.jump[o] === 0) {
+          const step = angleDiff(d, prevTurn);
+          if (step > maxTurn) refNew[o * 3 + 2] = h + prevTurn + maxTurn;
+          else if (step < -maxTurn) refNew[o * 3 + 2] = h + prevTurn - maxTurn;
+        }
+        prevTurn = angleDiff(refNew[o * 3 + 2], h);
+      }
       if (shift !== null) {
         // The slow part of the root's offset from the carried path's frame (see mapGlobally).
         const c = Math.cos(refNew[o * 3 + 2]),
@@ -1079,21 +1109,6 @@ function placeFootpath(
       refNew[o * 3] = ref[a * 3] + shiftX;
       refNew[o * 3 + 1] = ref[a * 3 + 1] + shiftZ;
       refNew[o * 3 + 2] = ref[a * 3 + 2];
-    }
-    let cx: number, cz: number, h: number;
-    if (w === 0) {
-      cx = ref[a * 3];
-      cz = ref[a * 3 + 1];
-      h = ref[a * 3 + 2];
-    } else if (b === a + 1) {
-      cx = ref[a * 3] + w * (ref[b * 3] - ref[a * 3]);
-      cz = ref[a * 3 + 1] + w * (ref[b * 3 + 1] - ref[a * 3 + 1]);
-      h = ref[a * 3 + 2] + w * angleDiff(ref[b * 3 + 2], ref[a * 3 + 2]);
-    } else {
-      const n = tl.nearest[o];
-      cx = ref[n * 3];
-      cz = ref[n * 3 + 1];
-      h = ref[n * 3 + 2];
     }
     const nx = refNew[o * 3],
       nz = refNew[o * 3 + 1],

@@ -136,3 +136,60 @@ describe('spline fit warning', () => {
     expect(editBase(analysis).maxSlowOffset).toBeLessThan(0.3 * analysis.legLength);
   });
 });
+
+describe('heading rate limit at a cusp of the edited curve', () => {
+  it('the body turns no faster per frame than the source plus maxTurnStep', () => {
+    const analysis = sampleAnalysis();
+    const base = editBase(analysis);
+    const p = analysis.path.controlPoints;
+    const N = p.length >> 1;
+    // The last handle pulled back behind its neighbour: the curve doubles back in a hook.
+    const back = [
+      {
+        index: N - 1,
+        dx: 1.3 * (p[(N - 2) * 2] - p[(N - 1) * 2]),
+        dz: 1.3 * (p[(N - 2) * 2 + 1] - p[(N - 1) * 2 + 1]) + 30,
+      },
+    ];
+    const r = applyEdit(analysis, editDoc(analysis, 'footpath', back));
+    const yawRate = (xz: Float64Array, from: number) => {
+      let worst = 0;
+      for (let f = from + 2; f < xz.length >> 1; f++) {
+        const h0 = Math.atan2(
+          xz[(f - 1) * 2] - xz[(f - 2) * 2],
+          xz[(f - 1) * 2 + 1] - xz[(f - 2) * 2 + 1],
+        );
+        const h1 = Math.atan2(xz[f * 2] - xz[(f - 1) * 2], xz[f * 2 + 1] - xz[(f - 1) * 2 + 1]);
+        let d = Math.abs(h1 - h0);
+        if (d > Math.PI) d = 2 * Math.PI - d;
+        worst = Math.max(worst, d);
+      }
+      return worst;
+    };
+    // The target path does turn sharply somewhere …
+    expect(yawRate(r.editedCurve, 0)).toBeGreaterThan(3 * base.maxTurnStep);
+    // … but the root's world yaw never changes by more than the source's + the limit per frame.
+    const srcRot = base.rootRot;
+    const yawOf = (q: Float64Array, i: number) =>
+      Math.atan2(
+        2 * (q[i + 3] * q[i + 1] + q[i] * q[i + 2]),
+        1 - 2 * (q[i + 1] ** 2 + q[i + 2] ** 2),
+      );
+    let srcMax = 0;
+    for (let f = 1; f < base.frames; f++) {
+      let d = Math.abs(yawOf(srcRot, f * 4) - yawOf(srcRot, (f - 1) * 4));
+      if (d > Math.PI) d = 2 * Math.PI - d;
+      srcMax = Math.max(srcMax, d);
+    }
+    const out = analyzeMotion(r.motion);
+    const outRot = editBase(out).rootRot;
+    let outMax = 0;
+    for (let f = 1; f < out.motion.frameCount; f++) {
+      if (r.report.splices.some((s) => s.outputFrame === f)) continue;
+      let d = Math.abs(yawOf(outRot, f * 4) - yawOf(outRot, (f - 1) * 4));
+      if (d > Math.PI) d = 2 * Math.PI - d;
+      outMax = Math.max(outMax, d);
+    }
+    expect(outMax).toBeLessThanOrEqual(srcMax + base.maxTurnStep + 1e-6);
+  });
+});
