@@ -278,7 +278,7 @@ export function applyEdit(analysis: Analysis, doc: EditDocument): EditResult {
         segment: k,
         sourceStart: sp.start,
         sourceEnd: sp.end,
-        outputFrame: head ? 0 : tl.count,
+        outputFrame: head ? 0 : tl.count - 1,
       });
     }
     splices.sort((x, y) => x.outputFrame - y.outputFrame || x.sourceStart - y.sourceStart);

@@ -38,7 +38,7 @@ export interface SpliceReport {
   readonly segment: number;
   readonly sourceStart: number;
   readonly sourceEnd: number;
-  /** Output frame of the seam. */
+  /** Output frame of the seam (a trim: the first or last output frame, beside the cut). */
   readonly outputFrame: number;
 }
 

@@ -83,6 +83,7 @@ describe('footpath: trimming the ends when whole cycles cannot absorb the change
     expect(trims[0].trim).toBe('tail');
     expect(trims[0].sourceEnd).toBe(F);
     expect(r.report.framesOut).toBe(trims[0].sourceStart);
+    expect(trims[0].outputFrame).toBe(r.report.framesOut - 1); // drawn beside the cut
     // The kept frames are the source frames, unwarped.
     for (let o = 0; o < r.report.framesOut; o++) expect(r.report.frameMap[o]).toBe(o);
     const speeds = r.report.metrics.output.cycleSpeeds ?? [];
