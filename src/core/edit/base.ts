@@ -25,6 +25,8 @@ export interface SpliceCandidate {
   readonly cost: number;
   /** Fine-path root travel over [start, end), clip units. */
   readonly travel: number;
+  /** A control frame lies within `margin` of [start, end) (whole-clip candidates only). */
+  readonly nearControl?: boolean;
 }
 
 export interface EditBase {
@@ -362,7 +364,10 @@ function findCandidates(base: EditBase): {
         }
       }
       if (bestF < 0) continue;
+      const nearControl =
+        seg < 0 && base.controlFrames.some((c) => c > E - 1 - margin && c < bestF + margin);
       into.push({
+        nearControl,
         segment: seg >= 0 ? seg : base.segOf[(E + bestF) >> 1],
         cycle: i,
         cycles: n,

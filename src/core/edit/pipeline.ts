@@ -416,6 +416,8 @@ interface GlobalPlan {
 export const TRIM_BAND = Math.log(1.08);
 /** Added to the pose cost of a splice in a segment that changed the other way (rad²). */
 const WRONG_SEGMENT_COST = 4;
+/** Added to the pose cost of a splice that touches a control frame (rad²): a last resort. */
+const NEAR_CONTROL_COST = 16;
 
 /**
  * Chooses the deleted / inserted cycles over the WHOLE path: the total k (k > 0 deletes)
@@ -439,9 +441,16 @@ function planGlobal(base: EditBase, carriedArc: Float64Array, warnings: string[]
   const sumL = arc[F - 1] - arc[0];
   const sumLn = carriedArc[F - 1];
   const gap = 2 * base.blendHalf;
+  // Splices away from the handles' control frames first (issue 4: "away from the segment
+  // ends"), then in segments that changed the same way; the others only when nothing else fits.
   const ranked = (sign: number) =>
     base.globalCandidates
-      .map((c) => (sign * need[c.segment] > 0 ? c : { ...c, cost: c.cost + WRONG_SEGMENT_COST }))
+      .map((c) => {
+        const extra =
+          (sign * need[c.segment] > 0 ? 0 : WRONG_SEGMENT_COST) +
+          (c.nearControl ? NEAR_CONTROL_COST : 0);
+        return extra === 0 ? c : { ...c, cost: c.cost + extra };
+      })
       .sort((x, y) => x.cost - y.cost);
   const byDirection = [ranked(-1), ranked(1)];
   const keptTravel = (splices: readonly Splice[]): number => {

@@ -194,3 +194,26 @@ describe('heading rate limit at a cusp of the edited curve', () => {
     expect(outMax).toBeLessThanOrEqual(srcMax + base.maxTurnStep + 1e-6);
   });
 });
+
+describe('whole-clip splice candidates', () => {
+  it('flag the ones that touch a control frame (chosen only when nothing else fits)', () => {
+    const analysis = shortWalk(400);
+    const base = editBase(analysis);
+    const cf = analysis.path.controlFrames;
+    expect(base.globalCandidates.length).toBeGreaterThan(0);
+    expect(base.globalCandidates.some((c) => c.nearControl)).toBe(true);
+    expect(base.globalCandidates.some((c) => !c.nearControl)).toBe(true);
+    for (const c of base.globalCandidates) {
+      const touches = cf.some((f) => f > c.start - 1 - base.margin && f < c.end + base.margin);
+      expect(c.nearControl).toBe(touches);
+    }
+    // A 20 % shorter path deletes a cycle that keeps clear of every control frame.
+    const r = applyEdit(analysis, editDoc(analysis, 'footpath', endPull(analysis, -0.2)));
+    const cut = r.report.splices.filter((s) => s.kind === 'deleted' && s.trim === undefined);
+    expect(cut.length).toBeGreaterThan(0);
+    for (const s of cut)
+      expect(
+        cf.some((f) => f > s.sourceStart - 1 - base.margin && f < s.sourceEnd + base.margin),
+      ).toBe(false);
+  });
+});
