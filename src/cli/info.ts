@@ -1,6 +1,8 @@
 /** `info <clip> [--json]`: skeleton, units, motion root, feet, contacts, cycles, path (design §6). */
 import { analyzeMotion } from '../core/analysis/analyze';
 import type { Analysis } from '../core/analysis/types';
+import { editBase } from '../core/edit/base';
+import { fitControls } from '../core/edit/fit';
 import { parseArgs, UsageError } from './args';
 import { loadClip, type Io } from './main';
 
@@ -60,7 +62,19 @@ export function infoReport(analysis: Analysis, warnings: readonly string[]) {
       to: Math.min(i + 1, N - 1),
       length: round(length),
     })),
+    splineFit: splineFit(analysis),
     warnings: [...warnings, ...analysis.warnings],
+  };
+}
+
+/** How far the walk strays from this N's spline, and the N `edit --controls auto` would use. */
+function splineFit(analysis: Analysis) {
+  if (analysis.path.controlFrames.length < 2 || analysis.motion.frameCount < 2) return null;
+  const fit = fitControls(analysis.motion, analysis.params);
+  return {
+    maxOffsetCm: round(editBase(analysis).maxSlowOffset * analysis.cmPerUnit, 1),
+    autoControls: fit.controls,
+    autoMaxOffsetCm: round(fit.maxOffsetCm, 1),
   };
 }
 
@@ -90,6 +104,9 @@ export function runInfo(argv: readonly string[], io: Io): void {
       : '  contacts: -',
     `  cycles: ${report.cycles.length} (${report.cycles.filter((c) => c.general).length} general), λ mean ${report.lambdaMean ?? '-'} units`,
     `  controls: ${report.controls.map((c) => c.frame).join(', ')}; segments: ${report.segments.map((s) => s.length).join(', ')}`,
+    report.splineFit
+      ? `  spline fit: root within ${report.splineFit.maxOffsetCm} cm of it; --controls auto → ${report.splineFit.autoControls} (within ${report.splineFit.autoMaxOffsetCm} cm)`
+      : '  spline fit: -',
     ...report.warnings.map((w) => `  warning: ${w}`),
   ];
   io.out(lines.join('\n') + '\n');

@@ -37,6 +37,10 @@ describe('cli', () => {
     expect(info.cycles.length).toBeGreaterThan(3);
     expect(info.lambdaMean).toBeGreaterThan(0);
     expect(info.contacts.left.length).toBeGreaterThan(3);
+    // The sample walks along its 4-point spline: auto keeps 4, with the same offset.
+    expect(info.splineFit.autoControls).toBe(4);
+    expect(info.splineFit.maxOffsetCm).toBe(info.splineFit.autoMaxOffsetCm);
+    expect(info.splineFit.maxOffsetCm).toBeLessThan(0.2 * info.legLength * info.cmPerUnit);
   });
 
   it('a bad file exits 2 with one stderr line naming the file, line and reason', async () => {
