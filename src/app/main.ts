@@ -51,6 +51,7 @@ const panel = new ParamPanel($('.panel'), {
   setMethod: (m) => actions().setMethod(m),
   setCompare: (m) => actions().setCompare(m),
   setParams: (p) => actions().setParams(p),
+  fitHandles: () => void actions().fitHandles(),
 });
 const help = new HelpOverlay(() => toggleHelp(false));
 const timeline = new Timeline($<HTMLCanvasElement>('.timeline-canvas'), (f) => {

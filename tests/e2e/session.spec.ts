@@ -242,4 +242,25 @@ test.describe('around the edit', () => {
     expect(s.doc).toEqual(more.doc);
     expect(s.result!.checksum).toBe(more.result!.checksum);
   });
+
+  test('fit handles sets N to the fewest that follow the walk, as one undo step', async ({
+    page,
+  }) => {
+    await openEditor(page);
+    const n = page.getByRole('textbox', { name: 'handles N' });
+    await n.fill('9');
+    await n.press('Enter');
+    await settle(page);
+    expect((await state(page)).handles).toHaveLength(9);
+    const depth = (await state(page)).undoDepth;
+    await page.locator('.lil-gui button', { hasText: 'fit handles to the walk' }).click();
+    await settle(page);
+    const s = await state(page);
+    // The sample follows its 4-point spline (the paper's experiment).
+    expect(s.handles).toHaveLength(4);
+    expect(s.undoDepth).toBe(depth + 1);
+    await expect(page.getByTestId('message-text')).toContainText(
+      '4 handles: the walk stays within',
+    );
+  });
 });

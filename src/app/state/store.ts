@@ -25,7 +25,7 @@ import type { EditResult } from '../../core/edit/types';
 import { defaultSample } from '../worker/core-fns';
 import type { SampleClip } from '../worker/core-fns';
 import { createMainThreadEngine, paramsKey } from '../worker/engine';
-import type { ComputeEngine } from '../worker/engine';
+import type { ComputeEngine, HandleFit } from '../worker/engine';
 import { describeError } from './errors';
 import { loadPreferences, savePreferences } from './prefs';
 import type { KeyValueStorage } from './prefs';
@@ -552,6 +552,27 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
         setMethod: (method) => {
           if (!canEdit() || !METHODS.includes(method)) return;
           commit(withMethod(get().doc, method));
+        },
+
+        fitHandles: async () => {
+          const clip = get().session.clip;
+          if (!canEdit() || clip === null) return;
+          let fit: HandleFit;
+          try {
+            fit = (await engine.fit(clip.id, get().doc.params)).value;
+          } catch (error) {
+            setSession({ status: status('error', `Handles not fitted: ${describeError(error)}`) });
+            return;
+          }
+          if (get().session.clip !== clip || !canEdit()) return;
+          const text =
+            `${fit.controls} handles: the walk stays within ${fit.maxOffsetCm.toFixed(0)} cm of the spline` +
+            (fit.withinTolerance ? '' : ' (the closest fit up to 16 handles)');
+          if (fit.controls !== get().doc.params.controls) {
+            // One undo step, like moving the N slider (the handle moves reset with N).
+            commit(withParams(get().doc, { controls: fit.controls }));
+          }
+          setSession({ status: status('info', text) });
         },
 
         setParams: (partial) => {

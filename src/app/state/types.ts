@@ -127,6 +127,8 @@ export interface EditorActions {
   cancelDrag(): void;
   setMethod(method: Method): void;
   setParams(partial: Partial<AnalysisParams>): void;
+  /** Sets N to the fewest handles whose spline the walk follows (core edit/fit.ts). */
+  fitHandles(): Promise<void>;
   setCompare(method: Method | null): void;
   setCompareView(view: 'ghost' | 'split'): void;
   setPrefs(partial: Partial<Preferences>): void;

@@ -13,6 +13,8 @@ export interface PanelActions {
   setMethod(method: Method): void;
   setCompare(method: Method | null): void;
   setParams(partial: Partial<AnalysisParams>): void;
+  /** Sets N to the fewest handles whose spline the walk follows. */
+  fitHandles(): void;
 }
 
 interface Model {
@@ -68,6 +70,7 @@ export class ParamPanel {
     add(this.gui.add(m, 'controls', 4, 16, 1).name('handles N')).onFinishChange((v: number) =>
       actions.setParams({ controls: Math.round(v) }),
     );
+    add(this.gui.add({ fit: () => actions.fitHandles() }, 'fit').name('fit handles to the walk'));
     add(this.gui.add(m, 'tension', -0.5, 0.9, 0.05).name('tension')).onFinishChange((v: number) =>
       actions.setParams({ tension: v }),
     );

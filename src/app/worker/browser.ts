@@ -13,7 +13,7 @@ import type { Motion } from '../../core/motion/types';
 import { defaultCoreFns, defaultSample } from './core-fns';
 import type { CoreFns, SampleClip } from './core-fns';
 import { ClipHolder } from './engine';
-import type { ComputeEngine, ParsedClip, Timed } from './engine';
+import type { ComputeEngine, HandleFit, ParsedClip, Timed } from './engine';
 import { RemoteError } from './protocol';
 import type { WorkerRequest, WorkerResponse } from './protocol';
 
@@ -257,6 +257,16 @@ export function createBrowserEngine(options: BrowserEngineOptions = {}): Browser
             await w.request((id) => ({ id, type: 'analyze', clipId, params })),
             'analysis',
           );
+          return { value: r.value, ms: r.ms };
+        },
+      ),
+
+    fit: (clipId, params: AnalysisParams): Promise<Timed<HandleFit>> =>
+      onRoute(
+        clipId,
+        () => holder.fit(clipId, params),
+        async (w) => {
+          const r = expect(await w.request((id) => ({ id, type: 'fit', clipId, params })), 'fit');
           return { value: r.value, ms: r.ms };
         },
       ),

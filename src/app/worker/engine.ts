@@ -12,6 +12,7 @@ import type { EditDocument } from '../../core/doc/types';
 import type { EditResult } from '../../core/edit/types';
 import type { AnalysisParams } from '../../core/gait/types';
 import type { Motion } from '../../core/motion/types';
+import { fitControls } from '../../core/edit/fit';
 import { defaultCoreFns } from './core-fns';
 import type { CoreFns, SampleClip } from './core-fns';
 import { reachableBuffers } from './transfer';
@@ -21,6 +22,13 @@ export interface ParsedClip {
   readonly motion: Motion;
   readonly warnings: readonly { readonly line: number; readonly message: string }[];
   readonly ms: number;
+}
+
+/** What `fit` answers: the handle count and how close its spline comes (cm). */
+export interface HandleFit {
+  readonly controls: number;
+  readonly maxOffsetCm: number;
+  readonly withinTolerance: boolean;
 }
 
 export interface Timed<T> {
@@ -35,6 +43,8 @@ export interface ComputeEngine {
   analyze(clipId: number, params: AnalysisParams): Promise<Timed<Analysis>>;
   /** Apply an edit document to a held clip's analysis for `doc.params`. */
   edit(clipId: number, doc: EditDocument): Promise<Timed<EditResult>>;
+  /** The fewest handles whose spline the clip's walk follows (core edit/fit.ts). */
+  fit(clipId: number, params: AnalysisParams): Promise<Timed<HandleFit>>;
   /** Forget a clip (its motion and analyses). */
   release(clipId: number): void;
   /** The built-in sample's text, made wherever the engine works (it takes ~1 s to generate). */
@@ -124,6 +134,20 @@ export class ClipHolder {
     return { value: result, ms: this.now() - t0 };
   }
 
+  fit(clipId: number, params: AnalysisParams): Timed<HandleFit> {
+    const clip = this.get(clipId);
+    const t0 = this.now();
+    const fit = fitControls(clip.motion, params);
+    return {
+      value: {
+        controls: fit.controls,
+        maxOffsetCm: fit.maxOffsetCm,
+        withinTolerance: fit.withinTolerance,
+      },
+      ms: this.now() - t0,
+    };
+  }
+
   release(clipId: number): void {
     this.clips.delete(clipId);
   }
@@ -171,6 +195,7 @@ export function createMainThreadEngine(
     parse: (text, onProgress) => run(() => holder.parse(text, onProgress)),
     analyze: (clipId, params) => run(() => holder.analyze(clipId, params)),
     edit: (clipId, doc) => run(() => holder.edit(clipId, doc)),
+    fit: (clipId, params) => run(() => holder.fit(clipId, params)),
     release: (clipId) => holder.release(clipId),
   };
 }

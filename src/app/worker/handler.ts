@@ -66,6 +66,11 @@ export function createWorkerHandler(
           post({ id: request.id, type: 'result', value, ms }, transfer);
           return;
         }
+        case 'fit': {
+          const { value, ms } = holder.fit(request.clipId, request.params);
+          post({ id: request.id, type: 'fit', value, ms });
+          return;
+        }
         case 'sample': {
           const clip = sample();
           post({

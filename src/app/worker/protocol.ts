@@ -5,6 +5,7 @@ import type { EditDocument } from '../../core/doc/types';
 import type { EditResult } from '../../core/edit/types';
 import type { AnalysisParams } from '../../core/gait/types';
 import type { Motion } from '../../core/motion/types';
+import type { HandleFit } from './engine';
 
 export type WorkerRequest =
   | { readonly id: number; readonly type: 'parse'; readonly clipId: number; readonly text: string }
@@ -25,6 +26,12 @@ export type WorkerRequest =
       readonly type: 'edit';
       readonly clipId: number;
       readonly doc: EditDocument;
+    }
+  | {
+      readonly id: number;
+      readonly type: 'fit';
+      readonly clipId: number;
+      readonly params: AnalysisParams;
     }
   | { readonly id: number; readonly type: 'release'; readonly clipId: number }
   | { readonly id: number; readonly type: 'sample' };
@@ -60,6 +67,7 @@ export type WorkerResponse =
       readonly value: EditResult;
       readonly ms: number;
     }
+  | { readonly id: number; readonly type: 'fit'; readonly value: HandleFit; readonly ms: number }
   | { readonly id: number; readonly type: 'ok' }
   | {
       readonly id: number;

@@ -373,6 +373,32 @@ describe('editor store: drag and history', () => {
     expect(store.getState().session.analysis!.params.tension).toBe(0);
   });
 
+  it('fit handles: N becomes the fitted count in one undo step, with a message', async () => {
+    const { store, settle } = await loaded();
+    store.getState().setParams({ controls: 9 });
+    await settle();
+    const past = store.getState().history.past.length;
+    await store.getState().fitHandles();
+    await settle();
+    const s = store.getState();
+    // The fake clip walks a straight line: its 4-point spline already fits.
+    expect(s.doc.params.controls).toBe(4);
+    expect(s.history.past).toHaveLength(past + 1);
+    expect(s.session.status?.kind).toBe('info');
+    expect(s.session.status?.text).toMatch(
+      /^4 handles: the walk stays within \d+ cm of the spline/,
+    );
+    store.getState().undo();
+    await settle();
+    expect(store.getState().doc.params.controls).toBe(9);
+    // Already fitted: no new undo step.
+    store.getState().redo();
+    await settle();
+    const again = store.getState().history.past.length;
+    await store.getState().fitHandles();
+    expect(store.getState().history.past).toHaveLength(again);
+  });
+
   it('out-of-bounds parameters are refused with a message and no undo step', async () => {
     const { store } = await loaded();
     const doc = store.getState().doc;

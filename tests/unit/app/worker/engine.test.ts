@@ -57,6 +57,7 @@ describe('worker handler', () => {
     handle({ id: 2, type: 'analyze', clipId: 7, params: DEFAULT_ANALYSIS_PARAMS });
     handle({ id: 3, type: 'edit', clipId: 7, doc: defaultDocument({ kind: 'sample', id: 's' }) });
     handle({ id: 4, type: 'parse', clipId: 8, text: 'junk' });
+    handle({ id: 7, type: 'fit', clipId: 7, params: DEFAULT_ANALYSIS_PARAMS });
     handle({ id: 5, type: 'release', clipId: 7 });
     handle({ id: 6, type: 'edit', clipId: 7, doc: defaultDocument({ kind: 'sample', id: 's' }) });
     const finals = out.filter((m) => m.type !== 'progress');
@@ -65,9 +66,12 @@ describe('worker handler', () => {
       [2, 'analysis'],
       [3, 'result'],
       [4, 'error'],
+      [7, 'fit'],
       [5, 'ok'],
       [6, 'error'],
     ]);
+    const fit = finals[4]!;
+    expect(fit.type === 'fit' && fit.value.controls).toBeGreaterThanOrEqual(4);
     const error = finals[3]!;
     expect(error.type === 'error' && error.error).toMatchObject({
       line: 3,
