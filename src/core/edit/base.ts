@@ -87,7 +87,7 @@ export interface EditBase {
   readonly candidates: readonly (readonly SpliceCandidate[])[];
   /** The same over the whole clip, ignoring segment boundaries (footpath), cheapest first. */
   readonly globalCandidates: readonly SpliceCandidate[];
-  /** How far the clip's ends may be trimmed (footpath): output frames within [headTo, tailFrom). */
+  /** How far the clip's ends may be trimmed (footpath): the output keeps source frames within [headTo, tailFrom). */
   readonly trim: { readonly headTo: number; readonly tailFrom: number };
 }
 
@@ -308,6 +308,23 @@ export function joinCost(base: EditBase, x: number, y: number): number {
 /** Longest run of consecutive cycles one splice may delete. */
 export const MAX_SPAN_CYCLES = 4;
 
+/** The clip's λ, its general cycles and their median duration (frames); null without them. */
+function cycleNorms(
+  analysis: Analysis,
+): { lambda: number; typical: number; general: Cycle[] } | null {
+  const lambda = analysis.lambda;
+  if (lambda === null || !(lambda > 0)) return null;
+  const general = analysis.cycles.filter((c) => c.general);
+  if (general.length === 0) return null;
+  const durations = general.map((c) => c.end - c.start).sort((a, b) => a - b);
+  return { lambda, typical: durations[durations.length >> 1], general };
+}
+
+/** A general cycle whose λ is within the clip's usual range (never a hop or a stumble). */
+function steadyCycle(c: Cycle, lambda: number): boolean {
+  return c.general && c.lambda >= 0.5 * lambda && c.lambda <= 1.6 * lambda;
+}
+
 /**
  * Splice candidates (design §2.3–4): runs of 1 … MAX_SPAN_CYCLES consecutive general cycles
  * whose λ and duration are within a factor of the clip's typical ones (so a hop or a stumble
@@ -327,23 +344,16 @@ function findCandidates(base: EditBase): {
   const perSegment: SpliceCandidate[][] = [];
   for (let k = 0; k < S; k++) perSegment.push([]);
   const global: SpliceCandidate[] = [];
-  const lambda = analysis.lambda;
-  if (lambda === null || !(lambda > 0)) return { perSegment, global };
-  const general = analysis.cycles.filter((c) => c.general);
-  if (general.length === 0) return { perSegment, global };
-  const durations = general.map((c) => c.end - c.start).sort((a, b) => a - b);
-  const typical = durations[durations.length >> 1];
+  const norms = cycleNorms(analysis);
+  if (norms === null) return { perSegment, global };
+  const { lambda, typical } = norms;
   const fps = 1 / analysis.motion.frameTime;
   const before = Math.max(1, Math.round(0.05 * fps));
   const after = Math.max(2, Math.round(0.25 * fps));
   const arc = analysis.path.arcLength;
   const cycles = analysis.cycles;
   const usable = (c: Cycle): boolean =>
-    c.general &&
-    c.lambda >= 0.5 * lambda &&
-    c.lambda <= 1.6 * lambda &&
-    c.end - c.start >= 0.5 * typical &&
-    c.end - c.start <= 1.6 * typical;
+    steadyCycle(c, lambda) && c.end - c.start >= 0.5 * typical && c.end - c.start <= 1.6 * typical;
   // Splices starting at cycle i inside frames [lo, hi] (hi = last frame a splice may touch).
   const collect = (i: number, lo: number, hi: number, into: SpliceCandidate[], seg: number) => {
     const E = cycles[i].start;
@@ -408,17 +418,13 @@ function trimLimits(
 } {
   const none = { headTo: 0, tailFrom: F };
   const cycles = analysis.cycles;
-  const lambda = analysis.lambda;
-  if (lambda === null || !(lambda > 0) || cycles.length < 2 || F < 4) return none;
-  const general = cycles.filter((c) => c.general);
-  if (general.length === 0) return none;
-  const durations = general.map((c) => c.end - c.start).sort((a, b) => a - b);
-  const typical = durations[durations.length >> 1];
+  const norms = cycleNorms(analysis);
+  if (norms === null || cycles.length < 2 || F < 4) return none;
+  const { lambda, typical, general } = norms;
   const speeds = general.map((c) => c.lambda / Math.max(1, c.end - c.start)).sort((a, b) => a - b);
   const speed = speeds[speeds.length >> 1];
   const arc = analysis.path.arcLength;
-  const steady = (c: Cycle): boolean =>
-    c.general && c.lambda >= 0.5 * lambda && c.lambda <= 1.6 * lambda;
+  const steady = (c: Cycle): boolean => steadyCycle(c, lambda);
   const maxTrim = Math.floor(F / 3);
   let tailFrom = F;
   const lastEnd = Math.max(...cycles.map((c) => c.end));

@@ -24,7 +24,7 @@ import { nodePositions } from '../motion/fk';
 import type { NodeRef, Pose } from '../motion/types';
 import { fromYaw, multiply, conjugate, rotateVec3, slerp } from '../math/quat';
 import type { FootJoints } from '../gait/types';
-import { editBase, type EditBase } from './base';
+import { editBase, type EditBase, type SpliceCandidate } from './base';
 import { buildCurve, pointAtFraction, type EditCurve } from './curve';
 import { EditError } from './errors';
 import { buildOutputMotion, type OutputFlags } from './output';
@@ -168,6 +168,7 @@ export function applyEdit(analysis: Analysis, doc: EditDocument): EditResult {
   let placed: Placed;
   let carried: Float64Array | null = null;
   let plants: PlantResult = { unreachable: 0, maxMiss: 0, maxDrop: 0 };
+  let feetStale: Uint8Array | null = null;
 
   if (method === 'paper') {
     const deletions: PaperDeletion[] = [];
@@ -240,7 +241,7 @@ export function applyEdit(analysis: Analysis, doc: EditDocument): EditResult {
     if (method === 'footpath') {
       plants = footpathPlants(base, tl, placed.pose, placed.xf, placed.flags, anyMoved);
       // F': the frames rate limiting changes after the plants computed the feet.
-      const feetStale = staleScratch(tl.count);
+      feetStale = staleScratch(tl.count);
       if (anyMoved) limitRates(base, placed, inputMetrics(analysis).poseMaxDeltaDeg, feetStale);
     }
     stage('plants');
@@ -321,13 +322,7 @@ export function applyEdit(analysis: Analysis, doc: EditDocument): EditResult {
   }
   const editedCurve = S > 0 ? (carried ?? carriedFinePath(base, edited)) : moved.slice();
   const footPositions = base.legs
-    ? outputFeet(
-        base,
-        pose,
-        base.legs,
-        plants.feet,
-        plants.feet ? _stale.subarray(0, tl.count) : null,
-      )
+    ? outputFeet(base, pose, base.legs, plants.feet, plants.feet ? feetStale : null)
     : undefined;
   const frameMap: number[] = [];
   for (let o = 0; o < tl.count; o++) frameMap.push(tl.nearest[o]);
@@ -443,8 +438,11 @@ function planGlobal(base: EditBase, carriedArc: Float64Array, warnings: string[]
   const gap = 2 * base.blendHalf;
   // Splices away from the handles' control frames first (issue 4: "away from the segment
   // ends"), then in segments that changed the same way; the others only when nothing else fits.
-  const ranked = (sign: number) =>
-    base.globalCandidates
+  // Ranked per direction on first use only (this runs on every drag frame).
+  const byDirection: (SpliceCandidate[] | null)[] = [null, null];
+  const ranked = (sign: 1 | -1): SpliceCandidate[] => {
+    const i = sign > 0 ? 1 : 0;
+    byDirection[i] ??= base.globalCandidates
       .map((c) => {
         const extra =
           (sign * need[c.segment] > 0 ? 0 : WRONG_SEGMENT_COST) +
@@ -452,18 +450,17 @@ function planGlobal(base: EditBase, carriedArc: Float64Array, warnings: string[]
         return extra === 0 ? c : { ...c, cost: c.cost + extra };
       })
       .sort((x, y) => x.cost - y.cost);
-  const byDirection = [ranked(-1), ranked(1)];
-  const keptTravel = (splices: readonly Splice[]): number => {
-    let kept = sumL;
-    for (const sp of splices) kept += sp.kind === 'inserted' ? sp.travel * sp.copies : -sp.travel;
-    return kept;
+    return byDirection[i];
   };
+  const spans = wholeClipSpan(base);
+  const keptTravel = (splices: readonly Splice[]): number =>
+    keptTotals(base, 0, splices, spans).travel;
   const choose = (total: number): Splice[] => {
     if (total === 0 || lambda === null) return [];
-    let chosen = pickSplices(byDirection[total > 0 ? 1 : 0], total, gap);
+    let chosen = pickSplices(ranked(total > 0 ? 1 : -1), total, gap);
     // Never delete so much that the clip loses most of its travel or its ends.
     while (chosen.length > 0 && total > 0) {
-      const kt = keptTotals(base, 0, chosen, wholeClipSpan(base));
+      const kt = keptTotals(base, 0, chosen, spans);
       if (kt.frames >= 2 * base.margin + 2 && kt.travel > 0.1 * sumL) break;
       chosen = chosen.slice(0, -1);
     }
