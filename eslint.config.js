@@ -26,6 +26,7 @@ export default tseslint.config(
   {
     ignores: [
       'dist/**',
+      'bench/out/**',
       'node_modules/**',
       'test-results/**',
       'playwright-report/**',

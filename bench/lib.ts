@@ -3,7 +3,22 @@ import { existsSync } from 'node:fs';
 import { dirname, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
 
-export const REPO = resolve(dirname(fileURLToPath(import.meta.url)), '..');
+/** The repository root: the nearest folder up with a package.json (bench/ or its build, bench/out/). */
+function repoRoot(): string {
+  let dir = dirname(fileURLToPath(import.meta.url));
+  while (!existsSync(resolve(dir, 'package.json')) && dirname(dir) !== dir) dir = dirname(dir);
+  return dir;
+}
+
+export const REPO = repoRoot();
+
+/**
+ * Arguments that re-run this very script in a child node process: the same loader flags (tsx
+ * when run from source) and the same file (bench/run.ts, or its build bench/out/run.js).
+ */
+export function selfArgs(...extra: string[]): string[] {
+  return [...process.execArgv, process.argv[1], ...extra];
+}
 export const MOCAP = resolve(REPO, '../shared/mocap');
 export const hasMocap = existsSync(MOCAP);
 

@@ -3,6 +3,11 @@
  * edit-recompute throughput (the edit rows in a fresh child process with --edit-fresh-process), each
  * against a peer measured in the same run (three.js BVHLoader / AnimationMixer), plus stress
  * files generated in a temp folder. Prints a table, or one JSON object with --json.
+ *
+ * The script measures the core as the browser runs it: `npm run bench` first bundles it (vite
+ * SSR build into bench/out/, one module scope like the app's bundle), then runs the build.
+ * Run from source (`npx tsx bench/run.ts`), every cross-module call goes through the export
+ * getter tsx's module transform adds; that costs ~13 % on the edit recompute (14.2 vs 16.4 ms).
  */
 import { execFileSync } from 'node:child_process';
 import { mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
@@ -20,7 +25,7 @@ import { poseFromMotion } from '../src/core/motion/pose';
 import { sampleBvhText } from '../src/core/sample/walk';
 import type { EditDocument } from '../src/core/doc/types';
 import type { Motion } from '../src/core/motion/types';
-import { MOCAP, REPO, hasMocap, median, percentile, round, sample, table } from './lib';
+import { MOCAP, REPO, hasMocap, median, percentile, round, sample, selfArgs, table } from './lib';
 
 const args = new Set(process.argv.slice(2));
 const quick = args.has('--quick');
@@ -156,7 +161,7 @@ if (process.argv[2] === '--child-edit') {
       try {
         const out = execFileSync(
           process.execPath,
-          ['--expose-gc', '--import', 'tsx', resolve(REPO, 'bench/run.ts'), '--child-parse', path],
+          ['--expose-gc', ...selfArgs('--child-parse', path)],
           { cwd: REPO, encoding: 'utf8', maxBuffer: 1 << 20 },
         );
         const r = JSON.parse(out) as { ms: number; peakExtra: number; channelBytes: number };
@@ -350,13 +355,7 @@ function editRecompute(out: Result, outRows: (string | number)[][]): void {
   if (args.has('--edit-fresh-process')) {
     const outText = execFileSync(
       process.execPath,
-      [
-        '--import',
-        'tsx',
-        resolve(REPO, 'bench/run.ts'),
-        '--child-edit',
-        ...(quick ? ['--quick'] : []),
-      ],
+      selfArgs('--child-edit', ...(quick ? ['--quick'] : [])),
       { cwd: REPO, encoding: 'utf8', maxBuffer: 1 << 20 },
     );
     child = JSON.parse(outText) as { result: Result; rows: (string | number)[][] };

@@ -7,6 +7,7 @@
  * tangents on the original and the edited spline (identity edits stay exact).
  */
 import { CardinalSpline } from '../math/spline';
+import { len2 } from '../math/vec';
 
 /** Chord samples per segment for the arc-length table. */
 export const TABLE_STEPS = 64;
@@ -65,7 +66,7 @@ export function buildCurve(points: Float64Array, tension: number, reuse?: EditCu
     tables[k * W] = 0;
     for (let s = 1; s <= TABLE_STEPS; s++) {
       spline.evaluateSegment(_p, k, s / TABLE_STEPS);
-      total += Math.hypot(_p[0] - px, _p[1] - pz);
+      total += len2(_p[0] - px, _p[1] - pz);
       px = _p[0];
       pz = _p[1];
       tables[k * W + s] = total;

@@ -272,7 +272,7 @@ export function buildOutputMotion(
         // Every channel belongs to exactly one Euler joint's write: the row of fa (the lerp of
         // a constant channel), the moving channels lerped (all but the root's and the legs'
         // when those are converted anyway), then the joints that need the conversion.
-        data.set(src.subarray(arow, arow + C), row);
+        for (let c = 0; c < C; c++) data[row + c] = src[arow + c];
         const lerp = rootOut && legL && legR ? movingRest : moving;
         for (let k = 0; k < lerp.length; k++) {
           const c = lerp[k];

@@ -22,6 +22,7 @@ import { computeMetrics, cycleAveragedPath } from '../metrics/metrics';
 import type { MotionMetrics } from '../metrics/types';
 import { nodePositions } from '../motion/fk';
 import type { NodeRef, Pose } from '../motion/types';
+import { len2 } from '../math/vec';
 import { fromYaw, multiply, conjugate, rotateVec3, slerp } from '../math/quat';
 import type { FootJoints } from '../gait/types';
 import { editBase, type EditBase, type SpliceCandidate } from './base';
@@ -627,8 +628,11 @@ let _cumKept = new Float64Array(0);
 function cumulativeArc(xz: Float64Array): Float64Array {
   const F = xz.length >> 1;
   const out = new Float64Array(F);
-  for (let f = 1; f < F; f++)
-    out[f] = out[f - 1] + Math.hypot(xz[f * 2] - xz[f * 2 - 2], xz[f * 2 + 1] - xz[f * 2 - 1]);
+  for (let f = 1; f < F; f++) {
+    const dx = xz[f * 2] - xz[f * 2 - 2],
+      dz = xz[f * 2 + 1] - xz[f * 2 - 1];
+    out[f] = out[f - 1] + len2(dx, dz);
+  }
   return out;
 }
 
@@ -875,8 +879,9 @@ function assemblePose(base: EditBase, tl: Timeline): { pose: Pose; raw: Uint8Arr
     }
     const pa = a * J3,
       pb = b * J3;
-    // Translations constant over the clip (the bones' offsets) are copied, the rest lerped.
-    lpos.set(srcPos.subarray(pa, pa + J3), po);
+    // Translations constant over the clip (the bones' offsets) are copied, the rest lerped
+    // (a loop, not set(subarray): no view allocated per frame).
+    for (let i = 0; i < J3; i++) lpos[po + i] = srcPos[pa + i];
     for (let k = 0; k < moving.length; k++) {
       const i = moving[k];
       lpos[po + i] = srcPos[pa + i] + w * (srcPos[pb + i] - srcPos[pa + i]);
@@ -1125,7 +1130,10 @@ function placeFootpath(
         rootWorld[o * 3] = base.rootPos[a * 3];
         rootWorld[o * 3 + 1] = base.rootPos[a * 3 + 1];
         rootWorld[o * 3 + 2] = base.rootPos[a * 3 + 2];
-        rootRotW.set(base.rootRot.subarray(a * 4, a * 4 + 4), o * 4);
+        rootRotW[o * 4] = base.rootRot[a * 4];
+        rootRotW[o * 4 + 1] = base.rootRot[a * 4 + 1];
+        rootRotW[o * 4 + 2] = base.rootRot[a * 4 + 2];
+        rootRotW[o * 4 + 3] = base.rootRot[a * 4 + 3];
         continue;
       }
       placeDelta(

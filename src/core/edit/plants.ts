@@ -11,6 +11,7 @@
  * paper: in each landing run, the foot position of its first frame is held for all its frames
  * by per-frame IK (§3.6), nothing else.
  */
+import { len3 } from '../math/vec';
 import { fromYaw, multiply, transformPoint } from '../math/quat';
 import type { FootJoints } from '../gait/types';
 import { jointChainPositions } from '../motion/fk';
@@ -622,7 +623,7 @@ export function paperPlants(
       _target[2] = fkPos[a + 2];
       for (let o = r0 + 1; o < runs[r + 1]; o++) {
         const fi = slotOf(o, s, SLOT_ANKLE) * 3;
-        const moved = Math.hypot(
+        const moved = len3(
           fkPos[fi] - _target[0],
           fkPos[fi + 1] - _target[1],
           fkPos[fi + 2] - _target[2],

@@ -21,6 +21,7 @@
  */
 
 import { headingOf } from './angle';
+import { len2 } from './vec';
 
 export type SplineErrorKind = 'noPoints' | 'badPoints' | 'badTension';
 
@@ -219,7 +220,7 @@ export class CardinalSpline {
   /** |p'(u)| of segment k. */
   private speed(k: number, u: number): number {
     this.derivativeSegment(_d, k, u);
-    return Math.hypot(_d[0], _d[1]);
+    return len2(_d[0], _d[1]);
   }
 
   /** 8-point Gauss–Legendre ∫ |p'| over [a, b] of segment k. */
