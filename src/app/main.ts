@@ -233,8 +233,8 @@ store.subscribe(
 store.subscribe(
   (s) => s.session.result,
   () => {
-    const t = actions().session.timing;
-    latency.resultArrived(t.docAt, t.editMs, t.recomputeMs);
+    const { timing: t, result } = actions().session;
+    latency.resultArrived(t.docAt, t.editMs, t.recomputeMs, result?.report.metrics.output === null);
   },
 );
 store.subscribe((s, prev) => {
@@ -414,6 +414,8 @@ async function copyLink(): Promise<void> {
 }
 
 async function exportAction(kind: 'bvh' | 'report' | 'glb'): Promise<void> {
+  // The result of the current document, with its metrics (never a drag preview's).
+  await actions().idle();
   const s = actions();
   const clip = s.session.clip;
   const result = s.session.result;

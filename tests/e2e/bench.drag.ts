@@ -110,6 +110,9 @@ test('drag a handle on cmu_01_01: recompute and move→frame latency', async ({ 
     moves,
     wallMs: wall,
     recomputeMs: stats(perf.recomputes),
+    /** Drag previews (no output metrics) and full results among them. */
+    previewRecomputeMs: stats(perf.recomputes.filter((_, i) => perf.previews[i])),
+    fullRecomputeMs: stats(perf.recomputes.filter((_, i) => !perf.previews[i])),
     requestToResultMs: stats(perf.requestToResult),
     applyMainMs: stats(perf.applyMs),
     moveToFrameMs: stats(perf.latencies),
@@ -131,6 +134,7 @@ test('drag a handle on cmu_01_01: recompute and move→frame latency', async ({ 
   console.log(
     `BENCH summary (median/p95 ms): ${[
       line('recompute', report.recomputeMs),
+      `(previews ${report.previewRecomputeMs.n}: ${report.previewRecomputeMs.median}/${report.previewRecomputeMs.p95}, full ${report.fullRecomputeMs.n}: ${report.fullRecomputeMs.median}/${report.fullRecomputeMs.p95})`,
       line('request→result', report.requestToResultMs),
       line('applyMain', report.applyMainMs),
       line('move→frame', report.moveToFrameMs),

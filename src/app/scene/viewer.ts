@@ -7,7 +7,7 @@
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import type { Analysis } from '../../core/analysis/types';
-import type { EditResult } from '../../core/edit/types';
+import type { AnyEditResult } from '../../core/edit/types';
 import type { FootJoints } from '../../core/gait/types';
 import type { Motion } from '../../core/motion/types';
 import { COLORS } from './colors';
@@ -350,7 +350,7 @@ export class Viewer {
   }
 
   /** The edited result (and optional compare result as a ghost). */
-  setResult(result: EditResult | null, compare: EditResult | null): void {
+  setResult(result: AnyEditResult | null, compare: AnyEditResult | null): void {
     const analysis = this.analysis;
     if (result === null || analysis === null) {
       this.path.setEditedPath(null, 0, null, 0);
@@ -401,7 +401,7 @@ export class Viewer {
     this.setCompare(compare);
   }
 
-  private setCompare(compare: EditResult | null): void {
+  private setCompare(compare: AnyEditResult | null): void {
     this.compareFrames = compare ? new FramePositions(compare.motion) : null;
     if (this.ghost) this.ghost.group.visible = compare !== null;
     this.path.setComparePath(

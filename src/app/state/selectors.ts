@@ -1,6 +1,6 @@
 /** Derived values read by the UI and the scene; pure functions of the state. */
 
-import type { EditResult } from '../../core/edit/types';
+import type { AnyEditResult } from '../../core/edit/types';
 import type { EditorData } from './types';
 
 /** Original handle positions N×2 (x, z), i = k*2: the fine path at the control frames. */
@@ -48,8 +48,8 @@ export function canRedo(state: EditorData): boolean {
  * shown before (so the character stays put when cycles are deleted or inserted upstream).
  */
 export function followPlayhead(
-  previous: EditResult | null,
-  next: EditResult,
+  previous: AnyEditResult | null,
+  next: AnyEditResult,
   playhead: number,
 ): number {
   const count = next.report.framesOut;

@@ -21,7 +21,7 @@ import {
 import type { EditDocument, Method, SourceRef } from '../../core/doc/types';
 import { validateParams } from '../../core/doc/validate';
 import { METHODS } from '../../core/doc/types';
-import type { EditResult } from '../../core/edit/types';
+import type { AnyEditResult } from '../../core/edit/types';
 import { defaultSample } from '../worker/core-fns';
 import type { SampleClip } from '../worker/core-fns';
 import { createMainThreadEngine, paramsKey } from '../worker/engine';
@@ -67,6 +67,17 @@ export const HISTORY_LIMIT = 200;
 const COMPARE_DEFER_MS = 16;
 /** Edit results kept for instant undo/redo. */
 const RESULT_CACHE = 8;
+/**
+ * While dragging, the output metrics are computed at most this often (ms): the other drag
+ * frames are previews (the same motion, no output metrics — ~15 % of an edit), since the
+ * metrics panel follows a drag only every 250 ms anyway. The drag's end always gets them.
+ */
+export const DRAG_METRICS_MS = 250;
+
+/** A drag preview: computed without the output metrics. */
+function isPreview(result: AnyEditResult): boolean {
+  return result.report.metrics.output === null;
+}
 
 const PLACEHOLDER_SOURCE: SourceRef = { kind: 'sample', id: 'none' };
 
@@ -151,7 +162,10 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
   let loadsInFlight = 0;
   let playClock = 0;
   let compareDeferred = false;
-  const results = new Map<string, EditResult>();
+  /** When the last result with output metrics was shown during the current drag. */
+  let metricsAt = 0;
+  let metricsTimer: ReturnType<typeof setTimeout> | null = null;
+  const results = new Map<string, AnyEditResult>();
   /** resultKey of session.result (what a drag's end keeps in the cache). */
   let shownKey = '';
   let idleWaiters: (() => void)[] = [];
@@ -178,7 +192,7 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
         for (const resolve of waiters) resolve();
       };
 
-      const rememberResult = (key: string, result: EditResult): void => {
+      const rememberResult = (key: string, result: AnyEditResult): void => {
         results.delete(key);
         results.set(key, result);
         while (results.size > RESULT_CACHE) {
@@ -208,16 +222,27 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
         clipId: number,
         doc: EditDocument,
         method: Method,
-      ): Promise<{ result: EditResult; ms: number }> => {
+        preview: boolean,
+      ): Promise<{ result: AnyEditResult; ms: number }> => {
         const key = resultKey(clipId, doc, method);
         const cached = results.get(key);
         if (cached !== undefined) return { result: cached, ms: 0 };
         const target = method === doc.method ? doc : withMethod(doc, method);
-        const { value, ms } = await engine.edit(clipId, target);
+        const { value, ms } = await engine.edit(clipId, target, preview);
         // Mid-drag results are never asked for again (undo goes to the drag's start or end):
         // keeping them would hold ~2.5 MB each on long clips and feed the garbage collector.
-        if (get().session.drag === null) rememberResult(key, value);
+        if (get().session.drag === null && !isPreview(value)) rememberResult(key, value);
         return { result: value, ms };
+      };
+
+      /** A drag left still for DRAG_METRICS_MS on a preview gets its metrics then. */
+      const refreshMetricsLater = (): void => {
+        if (metricsTimer !== null) clearTimeout(metricsTimer);
+        metricsTimer = setTimeout(() => {
+          metricsTimer = null;
+          const { session: s } = get();
+          if (s.drag !== null && s.result !== null && isPreview(s.result)) requestRecompute();
+        }, DRAG_METRICS_MS);
       };
 
       const recompute = async (): Promise<void> => {
@@ -236,18 +261,19 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
             analysis = analysed.value;
             analyzeMs = analysed.ms;
           }
-          const main = await editFor(clip.id, doc, doc.method);
+          const preview = get().session.drag !== null && now() - metricsAt < DRAG_METRICS_MS;
+          const main = await editFor(clip.id, doc, doc.method, preview);
           const compareMethod = prefs.compare;
           // While dragging, a slow edit (> one frame) defers the second method to the drag's
           // end so the dragged path keeps up; the ghost shows its last result meanwhile.
           const deferCompare = get().session.drag !== null && main.ms > COMPARE_DEFER_MS;
-          let compare: { result: EditResult } | null = null;
+          let compare: { result: AnyEditResult } | null = null;
           if (compareMethod !== null && compareMethod !== doc.method) {
             if (deferCompare) {
               compareDeferred = true;
               compare = session.compareResult === null ? null : { result: session.compareResult };
             } else {
-              compare = await editFor(clip.id, doc, compareMethod);
+              compare = await editFor(clip.id, doc, compareMethod, preview);
             }
           }
           // A newer clip replaced this one while we computed: drop the result.
@@ -255,6 +281,10 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
           const s = get().session;
           const playhead = followPlayhead(s.result, main.result, s.playhead);
           shownKey = resultKey(clip.id, doc, doc.method);
+          if (s.drag !== null) {
+            if (isPreview(main.result)) refreshMetricsLater();
+            else metricsAt = now();
+          }
           setSession({
             analysis,
             result: main.result,
@@ -339,8 +369,8 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
           }
 
           let analysis: Analysis | null = null;
-          let result: EditResult | null = null;
-          let compareResult: EditResult | null = null;
+          let result: AnyEditResult | null = null;
+          let compareResult: AnyEditResult | null = null;
           let analyzeMs = 0;
           let editMs = 0;
           const editable = motion.frameCount >= 2;
@@ -348,12 +378,12 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
             const analysed = await engine.analyze(clipId, doc.params);
             analysis = analysed.value;
             analyzeMs = analysed.ms;
-            const main = await editFor(clipId, doc, doc.method);
+            const main = await editFor(clipId, doc, doc.method, false);
             result = main.result;
             editMs = main.ms;
             const compareMethod = get().prefs.compare;
             if (compareMethod !== null && compareMethod !== doc.method) {
-              compareResult = (await editFor(clipId, doc, compareMethod)).result;
+              compareResult = (await editFor(clipId, doc, compareMethod, false)).result;
             }
           }
           if (seq !== loadSeq) {
@@ -487,6 +517,7 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
           if (!Number.isInteger(index) || index < 0 || index >= analysis.path.controlFrames.length)
             return;
           if (analysis.path.controlFrames.length !== doc.params.controls) return;
+          metricsAt = now(); // the result on screen has its metrics
           setSession({ drag: { index, startDoc: doc }, playing: false });
         },
 
@@ -525,19 +556,21 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
           }
           const past = [...history.past, drag.startDoc];
           if (past.length > HISTORY_LIMIT) past.splice(0, past.length - HISTORY_LIMIT);
-          // The drag's last result is an undo/redo target: keep it (mid-drag ones are not).
+          // The drag's last result is an undo/redo target: keep it (mid-drag ones are not);
+          // a preview is recomputed with its metrics instead.
+          let stale = compareDeferred;
           if (session.clip !== null && session.result !== null) {
             const key = resultKey(session.clip.id, doc, doc.method);
-            if (key === shownKey) rememberResult(key, session.result);
+            if (key !== shownKey || isPreview(session.result)) stale = true;
+            else rememberResult(key, session.result);
           }
+          if (session.compareResult !== null && isPreview(session.compareResult)) stale = true;
           set({
             history: { past, future: [] },
             session: { ...session, drag: null, dragCount: session.dragCount + 1 },
           });
-          if (compareDeferred) {
-            compareDeferred = false;
-            requestRecompute();
-          }
+          compareDeferred = false;
+          if (stale) requestRecompute();
         },
 
         cancelDrag: () => {

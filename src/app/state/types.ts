@@ -2,7 +2,7 @@
 
 import type { Analysis } from '../../core/analysis/types';
 import type { EditDocument, Method, SourceRef } from '../../core/doc/types';
-import type { EditResult } from '../../core/edit/types';
+import type { AnyEditResult } from '../../core/edit/types';
 import type { AnalysisParams } from '../../core/gait/types';
 import type { Motion } from '../../core/motion/types';
 
@@ -90,8 +90,8 @@ export interface Session {
   readonly clip: LoadedClip | null;
   /** The analysis for (clip, doc.params); lags doc.params while a re-analysis runs. */
   readonly analysis: Analysis | null;
-  readonly result: EditResult | null;
-  readonly compareResult: EditResult | null;
+  readonly result: AnyEditResult | null;
+  readonly compareResult: AnyEditResult | null;
   /** Output frame of `result` (0 when there is none). */
   readonly playhead: number;
   readonly playing: boolean;
@@ -174,9 +174,9 @@ export interface EditorSnapshot {
   readonly result: {
     readonly method: Method;
     readonly framesOut: number;
-    readonly segments: EditResult['report']['segments'];
-    readonly splices: EditResult['report']['splices'];
-    readonly metrics: EditResult['report']['metrics'];
+    readonly segments: AnyEditResult['report']['segments'];
+    readonly splices: AnyEditResult['report']['splices'];
+    readonly metrics: AnyEditResult['report']['metrics'];
     /** Root (x, z) of the first, middle and last output frames. */
     readonly rootSamples: readonly (readonly [number, number])[];
     /** Sum of the output channel data: a cheap fingerprint of the edited motion. */

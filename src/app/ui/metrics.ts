@@ -3,7 +3,7 @@
  * per-segment lengths before/after with cycles removed/added, and the recompute time.
  * Rebuilt (as text nodes) whenever the result changes.
  */
-import type { EditResult } from '../../core/edit/types';
+import type { AnyEditResult } from '../../core/edit/types';
 import type { MotionMetrics } from '../../core/metrics/types';
 import { el } from './dom';
 import { fixed } from './format';
@@ -53,23 +53,26 @@ function table(
 
 export class MetricsPanel {
   private readonly root: HTMLElement;
-  private shown: EditResult | null | undefined;
+  private shown: AnyEditResult | null | undefined;
 
   constructor(root: HTMLElement) {
     this.root = root;
   }
 
   /** cmPerUnit converts the segment lengths (clip units) to metres. */
-  show(result: EditResult | null, cmPerUnit: number, recomputeMs: number): void {
+  show(result: AnyEditResult | null, cmPerUnit: number, recomputeMs: number): void {
     if (result === this.shown) return;
+    const output = result === null ? null : result.report.metrics.output;
+    // A drag preview has no output metrics: the tables keep the last full result's.
+    if (result !== null && output === null) return;
     this.shown = result;
     this.root.replaceChildren();
-    if (result === null) {
+    if (result === null || output === null) {
       this.root.appendChild(el('p', '', 'No edit yet: the clip has no editable path.'));
       return;
     }
     const { report } = result;
-    const { input, output } = report.metrics;
+    const { input } = report.metrics;
     this.root.appendChild(el('h3', '', `Metrics · ${report.method}`));
     const rows = metricRows(input, output);
     this.root.appendChild(

@@ -46,6 +46,8 @@ export class LatencyProbe {
   readonly latencies: number[] = [];
   /** Engine-side applyEdit time per result, ms. */
   readonly recomputes: number[] = [];
+  /** Per result (as recomputes): true for a drag preview (no output metrics). */
+  readonly previews: boolean[] = [];
   /** Store-side request → result in the store (queueing + worker round trip + edit). */
   readonly requestToResult: number[] = [];
   /** Main-thread time of the frames that applied a result: view update + draw calls, ms. */
@@ -79,7 +81,7 @@ export class LatencyProbe {
   }
 
   /** A new result is in the store, computed from the document as it was at `docAt`. */
-  resultArrived(docAt: number, editMs: number, requestToResultMs: number): void {
+  resultArrived(docAt: number, editMs: number, requestToResultMs: number, preview = false): void {
     if (this.pending.length === 0) return;
     const keep: Move[] = [];
     const now = performance.now();
@@ -94,6 +96,7 @@ export class LatencyProbe {
     }
     this.pending = keep;
     this.recomputes.push(editMs);
+    this.previews.push(preview);
     this.requestToResult.push(requestToResultMs);
   }
 
@@ -102,6 +105,7 @@ export class LatencyProbe {
     this.covered = [];
     this.latencies.length = 0;
     this.recomputes.length = 0;
+    this.previews.length = 0;
     this.requestToResult.length = 0;
     this.applyMs.length = 0;
     for (const list of Object.values(this.stages) as number[][]) list.length = 0;
@@ -119,6 +123,7 @@ export interface EditorHook {
   perf(): {
     latencies: number[];
     recomputes: number[];
+    previews: boolean[];
     requestToResult: number[];
     applyMs: number[];
     stages: LatencyStages;
@@ -189,6 +194,7 @@ export function installTestHook(store: EditorStore, viewer: Viewer, latency: Lat
     perf: () => ({
       latencies: [...latency.latencies],
       recomputes: [...latency.recomputes],
+      previews: [...latency.previews],
       requestToResult: [...latency.requestToResult],
       applyMs: [...latency.applyMs],
       stages: structuredClone(latency.stages),

@@ -10,7 +10,7 @@
  */
 import type { Analysis } from '../../core/analysis/types';
 import type { Cycle } from '../../core/gait/types';
-import type { EditResult } from '../../core/edit/types';
+import type { AnyEditResult } from '../../core/edit/types';
 import { cssColor } from '../scene/colors';
 
 function cycleIndex(cycles: readonly Cycle[], frame: number): number {
@@ -30,7 +30,7 @@ export class Timeline {
   private readonly canvas: HTMLCanvasElement;
   private readonly cache = document.createElement('canvas');
   private analysis: Analysis | null = null;
-  private result: EditResult | null = null;
+  private result: AnyEditResult | null = null;
   private framesOut = 0;
   private framesIn = 0;
   private dirty = true;
@@ -63,7 +63,7 @@ export class Timeline {
     }).observe(canvas);
   }
 
-  setData(analysis: Analysis | null, result: EditResult | null, framesIn: number): void {
+  setData(analysis: Analysis | null, result: AnyEditResult | null, framesIn: number): void {
     if (analysis === this.analysis && result === this.result && framesIn === this.framesIn) return;
     this.analysis = analysis;
     this.result = result;

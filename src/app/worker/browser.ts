@@ -7,7 +7,7 @@
 
 import type { Analysis } from '../../core/analysis/types';
 import type { EditDocument } from '../../core/doc/types';
-import type { EditResult } from '../../core/edit/types';
+import type { AnyEditResult } from '../../core/edit/types';
 import type { AnalysisParams } from '../../core/gait/types';
 import type { Motion } from '../../core/motion/types';
 import { defaultCoreFns, defaultSample } from './core-fns';
@@ -271,12 +271,15 @@ export function createBrowserEngine(options: BrowserEngineOptions = {}): Browser
         },
       ),
 
-    async edit(clipId, doc: EditDocument): Promise<Timed<EditResult>> {
+    async edit(clipId, doc: EditDocument, preview = false): Promise<Timed<AnyEditResult>> {
       const result = await onRoute(
         clipId,
-        () => holder.edit(clipId, doc),
+        () => holder.edit(clipId, doc, preview),
         async (w) => {
-          const r = expect(await w.request((id) => ({ id, type: 'edit', clipId, doc })), 'result');
+          const r = expect(
+            await w.request((id) => ({ id, type: 'edit', clipId, doc, preview })),
+            'result',
+          );
           return { value: r.value, ms: r.ms };
         },
       );

@@ -5,12 +5,12 @@
 
 import type { Analysis } from '../../core/analysis/types';
 import type { EditDocument } from '../../core/doc/types';
-import type { EditResult } from '../../core/edit/types';
+import type { AnyEditResult } from '../../core/edit/types';
 import type { AnalysisParams } from '../../core/gait/types';
 import type { Motion } from '../../core/motion/types';
 import { parseBvh } from '../../core/bvh/parse';
 import { analyzeMotion } from '../../core/analysis/analyze';
-import { applyEdit } from '../../core/edit/pipeline';
+import { applyEdit, type ApplyEditOptions } from '../../core/edit/pipeline';
 import { SAMPLE_ID, sampleBvhText } from '../../core/sample/walk';
 
 export interface ParseOutput {
@@ -21,14 +21,14 @@ export interface ParseOutput {
 export interface CoreFns {
   parse(text: string, onProgress?: (fraction: number) => void): ParseOutput;
   analyze(motion: Motion, params: AnalysisParams): Analysis;
-  applyEdit(analysis: Analysis, doc: EditDocument): EditResult;
+  applyEdit(analysis: Analysis, doc: EditDocument, options?: ApplyEditOptions): AnyEditResult;
 }
 
 /** The real core functions. */
 export const defaultCoreFns: CoreFns = {
   parse: (text, onProgress) => parseBvh(text, onProgress === undefined ? {} : { onProgress }),
   analyze: (motion, params) => analyzeMotion(motion, params),
-  applyEdit: (analysis, doc) => applyEdit(analysis, doc),
+  applyEdit: (analysis, doc, options) => applyEdit(analysis, doc, options ?? {}),
 };
 
 export interface SampleClip {

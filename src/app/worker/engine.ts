@@ -9,7 +9,7 @@
 
 import type { Analysis } from '../../core/analysis/types';
 import type { EditDocument } from '../../core/doc/types';
-import type { EditResult } from '../../core/edit/types';
+import type { AnyEditResult } from '../../core/edit/types';
 import type { AnalysisParams } from '../../core/gait/types';
 import type { Motion } from '../../core/motion/types';
 import { fitControls } from '../../core/edit/fit';
@@ -41,8 +41,11 @@ export interface ComputeEngine {
   parse(text: string, onProgress?: (fraction: number) => void): Promise<ParsedClip>;
   /** Analyse a held clip (memoised on the params). */
   analyze(clipId: number, params: AnalysisParams): Promise<Timed<Analysis>>;
-  /** Apply an edit document to a held clip's analysis for `doc.params`. */
-  edit(clipId: number, doc: EditDocument): Promise<Timed<EditResult>>;
+  /**
+   * Apply an edit document to a held clip's analysis for `doc.params`. `preview`: skip the
+   * output metrics (report.metrics.output = null).
+   */
+  edit(clipId: number, doc: EditDocument, preview?: boolean): Promise<Timed<AnyEditResult>>;
   /** The fewest handles whose spline the clip's walk follows (core edit/fit.ts). */
   fit(clipId: number, params: AnalysisParams): Promise<Timed<HandleFit>>;
   /** Forget a clip (its motion and analyses). */
@@ -127,10 +130,10 @@ export class ClipHolder {
     return { value: analysis, ms };
   }
 
-  edit(clipId: number, doc: EditDocument): Timed<EditResult> {
+  edit(clipId: number, doc: EditDocument, preview = false): Timed<AnyEditResult> {
     const analysis = this.analyze(clipId, doc.params).value;
     const t0 = this.now();
-    const result = this.fns.applyEdit(analysis, doc);
+    const result = this.fns.applyEdit(analysis, doc, { outputMetrics: !preview });
     return { value: result, ms: this.now() - t0 };
   }
 
@@ -194,7 +197,7 @@ export function createMainThreadEngine(
   return {
     parse: (text, onProgress) => run(() => holder.parse(text, onProgress)),
     analyze: (clipId, params) => run(() => holder.analyze(clipId, params)),
-    edit: (clipId, doc) => run(() => holder.edit(clipId, doc)),
+    edit: (clipId, doc, preview) => run(() => holder.edit(clipId, doc, preview)),
     fit: (clipId, params) => run(() => holder.fit(clipId, params)),
     release: (clipId) => holder.release(clipId),
   };

@@ -61,7 +61,7 @@ export function createWorkerHandler(
           return;
         }
         case 'edit': {
-          const { value, ms } = holder.edit(request.clipId, request.doc);
+          const { value, ms } = holder.edit(request.clipId, request.doc, request.preview === true);
           const transfer = resultTransferables(value, holder.heldBuffers(request.clipId));
           post({ id: request.id, type: 'result', value, ms }, transfer);
           return;

@@ -2,7 +2,7 @@
 
 import type { Analysis } from '../../core/analysis/types';
 import type { EditDocument } from '../../core/doc/types';
-import type { EditResult } from '../../core/edit/types';
+import type { AnyEditResult } from '../../core/edit/types';
 import type { AnalysisParams } from '../../core/gait/types';
 import type { Motion } from '../../core/motion/types';
 import type { HandleFit } from './engine';
@@ -26,6 +26,8 @@ export type WorkerRequest =
       readonly type: 'edit';
       readonly clipId: number;
       readonly doc: EditDocument;
+      /** Skip the output metrics (a drag frame between metric refreshes). */
+      readonly preview?: boolean;
     }
   | {
       readonly id: number;
@@ -64,7 +66,7 @@ export type WorkerResponse =
   | {
       readonly id: number;
       readonly type: 'result';
-      readonly value: EditResult;
+      readonly value: AnyEditResult;
       readonly ms: number;
     }
   | { readonly id: number; readonly type: 'fit'; readonly value: HandleFit; readonly ms: number }

@@ -7,7 +7,7 @@
  * under the worker's feet. So a buffer is moved only when it is exactly one view's whole
  * buffer and is not reachable from anything the worker keeps.
  */
-import type { EditResult } from '../../core/edit/types';
+import type { AnyEditResult } from '../../core/edit/types';
 
 /** Every ArrayBuffer reachable from a value (typed arrays, nested objects and arrays). */
 export function reachableBuffers(
@@ -44,7 +44,7 @@ export function reachableBuffers(
  * subarray), not in `held` (what the worker keeps), each once.
  */
 export function resultTransferables(
-  result: EditResult,
+  result: AnyEditResult,
   held: ReadonlySet<ArrayBufferLike>,
 ): ArrayBuffer[] {
   const out: ArrayBuffer[] = [];

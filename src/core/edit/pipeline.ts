@@ -52,7 +52,14 @@ import {
   type Splice,
   type Timeline,
 } from './timeline';
-import type { ControlReport, EditReport, EditResult, SegmentReport, SpliceReport } from './types';
+import type {
+  AnyEditResult,
+  ControlReport,
+  EditReport,
+  EditResult,
+  SegmentReport,
+  SpliceReport,
+} from './types';
 
 /** Largest time-warp factor per segment; beyond it the stride changes instead. */
 export const MAX_TIME_SCALE = 1.25;
@@ -125,8 +132,27 @@ interface Placed {
   readonly flags: OutputFlags;
 }
 
+export interface ApplyEditOptions {
+  /**
+   * False: skip the output metrics (report.metrics.output = null) and the output foot
+   * positions only they use — a drag preview; the motion and everything else are the same.
+   */
+  readonly outputMetrics?: boolean;
+}
+
 /** Applies an edit document to an analysed clip. Pure: neither input is modified. */
-export function applyEdit(analysis: Analysis, doc: EditDocument): EditResult {
+export function applyEdit(analysis: Analysis, doc: EditDocument): EditResult;
+export function applyEdit(
+  analysis: Analysis,
+  doc: EditDocument,
+  options: ApplyEditOptions,
+): AnyEditResult;
+export function applyEdit(
+  analysis: Analysis,
+  doc: EditDocument,
+  options: ApplyEditOptions = {},
+): AnyEditResult {
+  const withMetrics = options.outputMetrics !== false;
   const t0 = performance.now();
   _stageT = t0;
   if (doc.params.controls !== analysis.params.controls) {
@@ -322,22 +348,25 @@ export function applyEdit(analysis: Analysis, doc: EditDocument): EditResult {
     rootPath[o * 2 + 1] = rootWorld[o * 3 + 2];
   }
   const editedCurve = S > 0 ? (carried ?? carriedFinePath(base, edited)) : moved.slice();
-  const footPositions = base.legs
-    ? outputFeet(base, pose, base.legs, plants.feet, plants.feet ? feetStale : null)
-    : undefined;
+  const footPositions =
+    withMetrics && base.legs
+      ? outputFeet(base, pose, base.legs, plants.feet, plants.feet ? feetStale : null)
+      : undefined;
   const frameMap: number[] = [];
   for (let o = 0; o < tl.count; o++) frameMap.push(tl.nearest[o]);
   stage('feet');
   const metricsIn = inputMetrics(analysis);
-  const metricsOut = computeMetrics({
-    motion,
-    pose,
-    analysis,
-    frameMap,
-    targetCurve: S > 0 ? swayFree(editedCurve, analysis) : editedCurve,
-    footPositions,
-    reach: { frames: plants.unreachable, maxMiss: plants.maxMiss },
-  });
+  const metricsOut = withMetrics
+    ? computeMetrics({
+        motion,
+        pose,
+        analysis,
+        frameMap,
+        targetCurve: S > 0 ? swayFree(editedCurve, analysis) : editedCurve,
+        footPositions,
+        reach: { frames: plants.unreachable, maxMiss: plants.maxMiss },
+      })
+    : null;
   stage('metrics');
   if (plants.unreachable > 0) {
     warnings.push(`${plants.unreachable} leg-frames could not reach their foot target`);
@@ -351,7 +380,7 @@ export function applyEdit(analysis: Analysis, doc: EditDocument): EditResult {
       after: [moved[i * 2], moved[i * 2 + 1]],
     });
   }
-  const report: EditReport = {
+  const report: EditReport<MotionMetrics | null> = {
     method,
     framesIn: base.frames,
     framesOut: tl.count,

@@ -42,7 +42,11 @@ export interface SpliceReport {
   readonly outputFrame: number;
 }
 
-export interface EditReport {
+/**
+ * `Out` is the output metrics' type: MotionMetrics for every full edit, null for a preview
+ * (applyEdit with `outputMetrics: false`: the editor's drag frames between metric refreshes).
+ */
+export interface EditReport<Out extends MotionMetrics | null = MotionMetrics> {
   readonly method: Method;
   readonly framesIn: number;
   readonly framesOut: number;
@@ -51,15 +55,18 @@ export interface EditReport {
   readonly controls: readonly ControlReport[];
   readonly segments: readonly SegmentReport[];
   readonly splices: readonly SpliceReport[];
-  readonly metrics: { readonly input: MotionMetrics; readonly output: MotionMetrics };
+  readonly metrics: { readonly input: MotionMetrics; readonly output: Out };
   readonly warnings: readonly string[];
   readonly ms: number;
 }
 
-export interface EditResult {
+export interface EditResult<Out extends MotionMetrics | null = MotionMetrics> {
   readonly motion: Motion;
-  readonly report: EditReport;
+  readonly report: EditReport<Out>;
   /** Output root (x, z) per output frame, F'×2, and the edited spline sampled densely, M×2. */
   readonly rootPath: Float64Array;
   readonly editedCurve: Float64Array;
 }
+
+/** A full result or a preview's (output metrics skipped). */
+export type AnyEditResult = EditResult<MotionMetrics | null>;

@@ -88,7 +88,7 @@ export function fakeCore(): FakeCore {
         warnings: motion.frameCount === 13 ? ['no feet found: editing moves the root only'] : [],
       } as unknown as Analysis;
     },
-    applyEdit(analysis, doc) {
+    applyEdit(analysis, doc, options) {
       calls.applyEdit++;
       core.lastEditDoc = doc;
       if (core.failEdits) throw new Error('the edit blew up');
@@ -122,7 +122,8 @@ export function fakeCore(): FakeCore {
           controls: [],
           segments: [],
           splices: [],
-          metrics: { input: {}, output: {} },
+          // Like the core: a preview (outputMetrics false) has no output metrics.
+          metrics: { input: {}, output: options?.outputMetrics === false ? null : {} },
           warnings: [],
           ms: 0,
         },

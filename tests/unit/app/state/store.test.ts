@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { createEditorStore } from '../../../../src/app/state/store';
+import { DRAG_METRICS_MS, createEditorStore } from '../../../../src/app/state/store';
 import type { EditorStore } from '../../../../src/app/state/store';
 import { handlePositions, sourceFrameAt } from '../../../../src/app/state/selectors';
 import { createMainThreadEngine } from '../../../../src/app/worker/engine';
@@ -440,10 +440,69 @@ describe('editor store: drag and history', () => {
     store.getState().redo();
     await settle();
     expect(core.calls.applyEdit).toBe(edits);
-    // A new drag to the position the first one passed through computes it again.
+    // A new drag to the position the first one passed through computes it again: a preview
+    // while dragging, then the same document with its metrics at the drag's end.
     await drag(store, settle, 1, [[40, 4]]);
-    expect(core.calls.applyEdit).toBe(edits + 1);
+    expect(core.calls.applyEdit).toBe(edits + 2);
     expect(store.getState().session.result!.rootPath[1]).toBe(4);
+    expect(store.getState().session.result!.report.metrics.output).not.toBeNull();
+  });
+
+  it('drag frames are previews between metric refreshes; the drag end gets the metrics', async () => {
+    const core = fakeCore();
+    const asked: boolean[] = []; // per applyEdit: were the output metrics asked for?
+    const applyEdit = core.applyEdit;
+    core.applyEdit = (analysis, doc, options) => {
+      asked.push(options?.outputMetrics !== false);
+      return applyEdit(analysis, doc, options);
+    };
+    let clock = 1000;
+    const scheduler = manualScheduler();
+    const store = createEditorStore({
+      engine: createMainThreadEngine(core),
+      scheduler,
+      prefsStorage: null,
+      sample: () => ({ text: fakeClipText(100), id: 'fake-walk', name: 'Sample walk' }),
+      now: () => clock,
+    });
+    const step = async (): Promise<void> => {
+      scheduler.flush();
+      await store.getState().idle();
+    };
+    await store.getState().loadSample();
+    expect(asked).toEqual([true]);
+    store.getState().beginDrag(1);
+    for (const z of [5, 10, 15]) {
+      clock += 50;
+      store.getState().dragTo(40, z);
+      await step();
+    }
+    // Within DRAG_METRICS_MS of the drag's start: previews, the panel keeps its metrics.
+    expect(asked).toEqual([true, false, false, false]);
+    expect(store.getState().session.result!.report.metrics.output).toBeNull();
+    clock += DRAG_METRICS_MS;
+    store.getState().dragTo(40, 20);
+    await step();
+    expect(asked.at(-1)).toBe(true);
+    expect(store.getState().session.result!.report.metrics.output).not.toBeNull();
+    clock += 10;
+    store.getState().dragTo(40, 25);
+    await step();
+    expect(asked.at(-1)).toBe(false);
+    store.getState().endDrag();
+    await step();
+    // The last drag frame was a preview: the drag's end recomputes it with the metrics, and
+    // that one is kept for undo/redo (the preview never is).
+    expect(asked).toEqual([true, false, false, false, true, false, true]);
+    const end = store.getState().session.result!;
+    expect(end.rootPath[1]).toBe(25);
+    expect(end.report.metrics.output).not.toBeNull();
+    store.getState().undo();
+    await step();
+    store.getState().redo();
+    await step();
+    expect(asked).toHaveLength(7); // undo reused the load's result, redo the drag's end
+    expect(store.getState().session.result).toBe(end);
   });
 
   it('method changes are undo steps; compare computes a second result', async () => {

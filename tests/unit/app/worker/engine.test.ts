@@ -46,6 +46,24 @@ describe('main-thread engine', () => {
 });
 
 describe('worker handler', () => {
+  it('passes a preview request on: the result comes back without output metrics', () => {
+    const out: WorkerResponse[] = [];
+    const handle = createWorkerHandler(
+      (m) => out.push(m),
+      fakeCore(),
+      () => 0,
+    );
+    const doc = defaultDocument({ kind: 'sample', id: 's' });
+    handle({ id: 1, type: 'parse', clipId: 7, text: fakeClipText(12) });
+    handle({ id: 2, type: 'edit', clipId: 7, doc, preview: true });
+    handle({ id: 3, type: 'edit', clipId: 7, doc });
+    const results = out.filter((m) => m.type === 'result');
+    expect(results.map((m) => m.type === 'result' && m.value.report.metrics.output)).toEqual([
+      null,
+      {},
+    ]);
+  });
+
   it('answers every request with its id, errors as data', () => {
     const out: WorkerResponse[] = [];
     const handle = createWorkerHandler(

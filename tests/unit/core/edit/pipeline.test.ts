@@ -76,6 +76,26 @@ describe('applyEdit — identity and purity', () => {
     const b = applyEdit(analysis, doc);
     expect(b.motion.data).toEqual(a.motion.data);
   });
+
+  it.each(METHODS)(
+    '%s preview (outputMetrics false): the same edit without the output metrics',
+    (method) => {
+      const doc = editDoc(analysis, method, bend(analysis, 0.1));
+      const full = applyEdit(analysis, doc);
+      const preview = applyEdit(analysis, doc, { outputMetrics: false });
+      expect(full.report.metrics.output).not.toBeNull();
+      expect(preview.report.metrics.output).toBeNull();
+      expect(preview.motion.data).toEqual(full.motion.data);
+      expect(preview.rootPath).toEqual(full.rootPath);
+      expect(preview.editedCurve).toEqual(full.editedCurve);
+      const { metrics: fullMetrics, ms: fullMs, ...fullRest } = full.report;
+      const { metrics: previewMetrics, ms: previewMs, ...previewRest } = preview.report;
+      expect(previewRest).toEqual(fullRest);
+      expect(previewMetrics.input).toEqual(fullMetrics.input);
+      expect(previewMs).toBeGreaterThan(0);
+      expect(fullMs).toBeGreaterThan(0);
+    },
+  );
 });
 
 describe('applyEdit — placement', () => {
