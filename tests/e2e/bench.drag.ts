@@ -9,7 +9,9 @@
  *   moveToFrame      — the pointer event's timeStamp → the animation frame after the render
  *                      that drew the first result computed from a document containing that
  *                      move (see LatencyProbe);
- * the main-thread long tasks (PerformanceObserver 'longtask': count, max) during the drag,
+ * the main-thread long tasks (PerformanceObserver 'longtask': count, max) during the drag up to
+ * its final result, and those in the 1.5 s after it (the full-resolution restore on a CPU
+ * rasteriser, Viewer.setInteractive),
  * and a floor: pointer move → the same two frames for a trivial DOM change on an idle page
  * (what the headless compositor alone costs on this machine).
  * Run: npm run bench:browser
@@ -65,10 +67,10 @@ test('drag a handle on cmu_01_01: recompute and move→frame latency', async ({ 
   const loaded = await state(page);
   const timing = await page.evaluate(() => window.__editor!.getState().timing);
   await page.evaluate(() => {
-    const w = window as unknown as { __longTasks: number[] };
+    const w = window as unknown as { __longTasks: [number, number][] };
     w.__longTasks = [];
     new PerformanceObserver((list) => {
-      for (const e of list.getEntries()) w.__longTasks.push(e.duration);
+      for (const e of list.getEntries()) w.__longTasks.push([e.startTime, e.duration]);
     }).observe({ type: 'longtask' });
     window.__editor!.resetPerf();
   });
@@ -84,13 +86,18 @@ test('drag a handle on cmu_01_01: recompute and move→frame latency', async ({ 
     // ~60 Hz pointer, like a real hand.
     await page.waitForTimeout(16);
   }
+  const upAt = await page.evaluate(() => performance.now());
   await page.mouse.up();
   await settle(page);
   const wall = Date.now() - started;
+  const settledAt = await page.evaluate(() => performance.now());
+  await page.waitForTimeout(1500);
   const perf = await page.evaluate(() => window.__editor!.perf());
-  const longTasks = await page.evaluate(
-    () => (window as unknown as { __longTasks: number[] }).__longTasks,
+  const tasks = await page.evaluate(
+    () => (window as unknown as { __longTasks: [number, number][] }).__longTasks,
   );
+  const longTasks = tasks.filter(([at]) => at < settledAt).map(([, d]) => d);
+  const afterTasks = tasks.filter(([at]) => at >= settledAt).map(([, d]) => d);
   const end = await state(page);
   const round = (x: number) => Math.round(x * 10) / 10;
   const stats = (values: number[]) => ({
@@ -125,6 +132,10 @@ test('drag a handle on cmu_01_01: recompute and move→frame latency', async ({ 
       over50ms: longTasks.filter((d) => d > 50).length,
       maxMs: round(Math.max(0, ...longTasks)),
     },
+    longTasksAfterDrag: { count: afterTasks.length, maxMs: round(Math.max(0, ...afterTasks)) },
+    /** Every long task: [start, ms after pointer-up (negative: during the drag); duration]. */
+    longTaskTimes: tasks.map(([at, d]) => [round(at - upAt), round(d)]),
+    settledMsAfterUp: round(settledAt - upAt),
     floorMoveToFrameMs: stats(floor),
     framesOut: end.result?.framesOut ?? null,
     renderedFrames: end.renderCount - loaded.renderCount,
@@ -144,7 +155,7 @@ test('drag a handle on cmu_01_01: recompute and move→frame latency', async ({ 
       line('floor', report.floorMoveToFrameMs),
     ].join(
       ' · ',
-    )} · long tasks ${report.longTasks.count} (max ${report.longTasks.maxMs} ms) · load ${report.loadAverage[0]}`,
+    )} · long tasks ${report.longTasks.count} (max ${report.longTasks.maxMs} ms; after the drag ${report.longTasksAfterDrag.count}, max ${report.longTasksAfterDrag.maxMs}) · load ${report.loadAverage[0]}`,
   );
   console.log(`BENCH drag ${JSON.stringify(report, null, 1)}`);
 });

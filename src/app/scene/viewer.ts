@@ -23,6 +23,8 @@ const _plane = new THREE.Plane(new THREE.Vector3(0, 1, 0), 0);
 const _ray = new THREE.Raycaster();
 const _box = new THREE.Box3();
 
+/** After a drag on a CPU rasteriser, full resolution returns this long after it ends (ms). */
+const RESTORE_RESOLUTION_MS = 800;
 /** renderNow draws at once only if the last frame is at least this old (ms): ~one frame. */
 const RENDER_NOW_GAP_MS = 14;
 
@@ -143,7 +145,9 @@ export class Viewer {
   /** WebGL runs on a CPU rasteriser (SwiftShader, llvmpipe): every frame costs CPU. */
   readonly software: boolean;
   private readonly basePixelRatio: number;
-  private interactive = false;
+  /** Drawing at half resolution (a drag on a CPU rasteriser, and a moment after it). */
+  private lowRes = false;
+  private restoreTimer = 0;
   /** Frames rendered since start (tests and the benchmark read it). */
   renderCount = 0;
   /** Main-thread ms of the last frame: before-render callbacks (state → view) + draw calls. */
@@ -229,13 +233,34 @@ export class Viewer {
 
   /**
    * While a handle is dragged on a CPU rasteriser, draw at half resolution (a quarter of the
-   * pixels) so the frames keep up with the pointer; full resolution again on release.
+   * pixels) so the frames keep up with the pointer. Full resolution returns
+   * RESTORE_RESOLUTION_MS after the drag, not at pointer-up: resizing a WebGL canvas is a
+   * synchronous reallocation (~85 ms on SwiftShader at 810×584), which at pointer-up would
+   * block the drag's final result; a drag started meanwhile keeps the low resolution.
    */
   setInteractive(on: boolean): void {
-    if (on === this.interactive || !this.software) return;
-    this.interactive = on;
-    this.renderer.setPixelRatio(on ? this.basePixelRatio * 0.5 : this.basePixelRatio);
-    this.resize();
+    if (!this.software) return;
+    if (on) {
+      window.clearTimeout(this.restoreTimer);
+      this.restoreTimer = 0;
+      if (!this.lowRes) this.setLowResolution(true);
+    } else if (this.lowRes && this.restoreTimer === 0) {
+      this.restoreTimer = window.setTimeout(() => {
+        this.restoreTimer = 0;
+        this.setLowResolution(false);
+      }, RESTORE_RESOLUTION_MS);
+    }
+  }
+
+  /** One drawing-buffer resize (setPixelRatio then setSize would resize the canvas twice). */
+  private setLowResolution(on: boolean): void {
+    this.lowRes = on;
+    this.renderer.setDrawingBufferSize(
+      Math.max(1, this.container.clientWidth),
+      Math.max(1, this.container.clientHeight),
+      on ? this.basePixelRatio * 0.5 : this.basePixelRatio,
+    );
+    this.invalidate();
   }
 
   private resize(): void {
