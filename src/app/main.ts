@@ -329,7 +329,17 @@ canvas.addEventListener(
   },
   { capture: true },
 );
+// A drag follows Chrome's pointerrawupdate where there is one: it reaches the page as the input
+// arrives, while pointermove waits for the next animation frame (rAF-aligned input) — a frame
+// or more of latency, several on a software compositor. Hover stays on pointermove.
+const rawMoves = 'onpointerrawupdate' in window;
+if (rawMoves) {
+  canvas.addEventListener('pointerrawupdate', (e) => {
+    if (drag.state.phase === 'dragging') drag.pointerMove(toInput(e as PointerEvent));
+  });
+}
 canvas.addEventListener('pointermove', (e) => {
+  if (rawMoves && drag.state.phase === 'dragging') return;
   // Coalesced events would only repeat work: the store recomputes once per frame anyway.
   drag.pointerMove(toInput(e));
 });
