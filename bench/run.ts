@@ -82,10 +82,10 @@ const cmuPath = resolve(MOCAP, 'cmu_01_01.bvh');
 const cmuText = hasMocap ? readFileSync(cmuPath, 'utf8') : null;
 const parseText = cmuText ?? tiledClip(sampleText, 2752);
 const parseName = cmuText ? 'cmu_01_01.bvh' : 'sample tiled to 2752 frames';
-if (process.argv[2] === '--child-edit') {
+if (process.argv[2] === '--child-edit' || process.argv[2] === '--child-edit-clip') {
   const childResult: Result = {};
   const childRows: (string | number)[][] = [];
-  editRecompute(childResult, childRows);
+  editRecompute(childResult, childRows, process.argv[2] === '--child-edit-clip');
   process.stdout.write(JSON.stringify({ result: childResult, rows: childRows }));
   process.exit(0);
 }
@@ -277,6 +277,8 @@ const fkPose = poseFromMotion(fkMotion);
 }
 
 // ---- edit recompute vs three.js AnimationMixer evaluation ----------------------------------------
+/** Fresh processes that repeat the clip's edit-recompute row (see below). */
+const EDIT_PROCESSES = 3;
 function bendDocument(motion: Motion): EditDocument {
   const analysis = analyzeMotion(motion);
   const pts = analysis.path.controlPoints;
@@ -319,11 +321,12 @@ function threeEvaluateAllFrames(text: string): () => void {
  * benchmarks leave behind (measured at load ≈ 2: 13.2 ms in-process vs 12.8 ms fresh, so it
  * matters little; the 52 ms seen once in-process was the machine's load, not the heap).
  */
-function editRecompute(out: Result, outRows: (string | number)[][]): void {
-  for (const [name, text] of [
-    [parseName, parseText],
-    ['100k frames', tiledClip(cmuText ?? sampleText, quick ? 20_000 : 100_000)],
-  ] as const) {
+function editRecompute(out: Result, outRows: (string | number)[][], clipOnly = false): void {
+  const inputs: [string, string][] = [[parseName, parseText]];
+  if (!clipOnly) {
+    inputs.push(['100k frames', tiledClip(cmuText ?? sampleText, quick ? 20_000 : 100_000)]);
+  }
+  for (const [name, text] of inputs) {
     const motion = parseBvh(text).motion;
     const analysis = analyzeMotion(motion);
     const doc = bendDocument(motion);
@@ -365,6 +368,29 @@ function editRecompute(out: Result, outRows: (string | number)[][]): void {
     for (const row of child.rows)
       rows.push([row[0], row[1], row[2], row[3], `${row[4]}; fresh process`]);
   } else editRecompute(result, rows);
+  // This VM runs a whole process at one of two speeds (~12 or ~17–20 ms for the same edit,
+  // every function alike): the same row in fresh processes shows which one this run got.
+  const processes = quick ? 0 : EDIT_PROCESSES;
+  const medians: number[] = [];
+  for (let i = 0; i < processes; i++) {
+    const outText = execFileSync(process.execPath, selfArgs('--child-edit-clip'), {
+      cwd: REPO,
+      encoding: 'utf8',
+      maxBuffer: 1 << 20,
+    });
+    const r = (JSON.parse(outText) as { result: Result }).result.recompute as { medianMs: number };
+    medians.push(r.medianMs);
+  }
+  if (medians.length > 0) {
+    result.recomputeProcesses = { medianMs: medians, medianOfMedians: round(median(medians)) };
+    rows.push([
+      `edit recompute ${parseName}, ${medians.length} fresh processes (ms)`,
+      medians.join(' / '),
+      '-',
+      '-',
+      `median ${round(median(medians))}; target ≤ 10 ms median`,
+    ]);
+  }
 }
 
 if (args.has('--json')) {
