@@ -263,4 +263,25 @@ test.describe('around the edit', () => {
       '4 handles: the walk stays within',
     );
   });
+
+  test('on software GL a drag draws at half resolution, full again only after it', async ({
+    page,
+  }) => {
+    await openEditor(page);
+    const gl = await page.evaluate(() => window.__editor!.glInfo());
+    test.skip(!/swiftshader|llvmpipe|software/i.test(gl.renderer), `hardware GL: ${gl.renderer}`);
+    const width = () => page.evaluate(() => document.querySelector('canvas')!.width);
+    const full = await width();
+    const h = await handleAt(page, 1);
+    await page.mouse.move(h.x, h.y);
+    await page.mouse.down();
+    await page.mouse.move(h.x + 40, h.y - 20, { steps: 4 });
+    expect(await width()).toBe(Math.floor(full / 2));
+    await page.mouse.up();
+    await settle(page);
+    // Not at pointer-up: the reallocation would block the drag's final result.
+    expect(await width()).toBe(Math.floor(full / 2));
+    await expect.poll(width, { timeout: 3000 }).toBe(full);
+    expect((await state(page)).undoDepth).toBe(1);
+  });
 });
