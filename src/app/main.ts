@@ -185,7 +185,6 @@ function sync(s: EditorState): void {
   panel.sync(doc, prefs, clip !== null && clip.frameCount >= 2 && session.drag === null);
   messages.show(session.status);
   help.show(prefs.panels.help);
-  document.body.dataset.busy = String(session.busy);
   playback(session.playing);
 }
 /**

@@ -57,7 +57,12 @@ export class Timeline {
     };
     canvas.addEventListener('pointerup', stop);
     canvas.addEventListener('pointercancel', stop);
-    new ResizeObserver(() => {
+    this.cssWidth = canvas.clientWidth;
+    this.cssHeight = canvas.clientHeight;
+    new ResizeObserver((entries) => {
+      const box = entries[entries.length - 1].contentRect;
+      this.cssWidth = box.width;
+      this.cssHeight = box.height;
       this.dirty = true;
       this.draw(this.lastPlayhead, this.lastSource);
     }).observe(canvas);
@@ -74,6 +79,13 @@ export class Timeline {
 
   private lastPlayhead = 0;
   private lastSource = 0;
+  /**
+   * The canvas's CSS size, kept by the ResizeObserver: draw runs in every frame's sync, after
+   * DOM writes, where reading clientWidth would force a style and layout pass (~7–10 ms per
+   * frame measured on the software compositor while dragging).
+   */
+  private cssWidth = 0;
+  private cssHeight = 0;
 
   draw(playhead: number, sourceFrame: number): void {
     if (
@@ -86,8 +98,8 @@ export class Timeline {
     this.lastPlayhead = playhead;
     this.lastSource = sourceFrame;
     const dpr = Math.min(window.devicePixelRatio || 1, 2);
-    const width = Math.max(1, Math.round(this.canvas.clientWidth * dpr));
-    const height = Math.max(1, Math.round(this.canvas.clientHeight * dpr));
+    const width = Math.max(1, Math.round(this.cssWidth * dpr));
+    const height = Math.max(1, Math.round(this.cssHeight * dpr));
     if (this.canvas.width !== width || this.canvas.height !== height) {
       this.canvas.width = width;
       this.canvas.height = height;
@@ -113,8 +125,8 @@ export class Timeline {
   private sized(): boolean {
     const dpr = Math.min(window.devicePixelRatio || 1, 2);
     return (
-      this.canvas.width === Math.max(1, Math.round(this.canvas.clientWidth * dpr)) &&
-      this.canvas.height === Math.max(1, Math.round(this.canvas.clientHeight * dpr))
+      this.canvas.width === Math.max(1, Math.round(this.cssWidth * dpr)) &&
+      this.canvas.height === Math.max(1, Math.round(this.cssHeight * dpr))
     );
   }
 
