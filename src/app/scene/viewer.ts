@@ -25,8 +25,6 @@ const _box = new THREE.Box3();
 
 /** After a drag on a CPU rasteriser, full resolution returns this long after it ends (ms). */
 const RESTORE_RESOLUTION_MS = 800;
-/** renderNow draws at once only if the last frame is at least this old (ms): ~one frame. */
-const RENDER_NOW_GAP_MS = 14;
 
 export interface ScreenPoint {
   x: number;
@@ -194,16 +192,14 @@ export class Viewer {
   }
 
   /**
-   * Renders at once instead of at the next animation frame, unless a frame was drawn in the
-   * last RENDER_NOW_GAP_MS (then as invalidate). For a new edit result: on a CPU rasteriser
-   * the GPU process then executes the draw calls while the page waits for its next frame,
-   * instead of after it.
+   * Renders at once instead of at the next animation frame. For a new edit result: on a CPU
+   * rasteriser the GPU process then executes the draw calls while the page waits for its next
+   * frame, instead of after it. Always at once, even just after another frame: deferring to the
+   * next animation frame then (as this once did within 14 ms of the last frame) cost 50–80 ms
+   * in a fifth of the drag's results, the rAF waiting for the slow compositor (browser bench,
+   * move→frame p95 192–208 → 141–189 ms).
    */
   renderNow(): void {
-    if (performance.now() - this.lastRenderAt < RENDER_NOW_GAP_MS) {
-      this.invalidate();
-      return;
-    }
     if (this.frameRequested) {
       cancelAnimationFrame(this.frameId);
       this.frameRequested = false;
