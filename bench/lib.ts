@@ -1,4 +1,5 @@
 /** Small timing helpers shared by the benchmarks. Node only. */
+import { execFileSync } from 'node:child_process';
 import { existsSync } from 'node:fs';
 import { dirname, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -13,11 +14,16 @@ function repoRoot(): string {
 export const REPO = repoRoot();
 
 /**
- * Arguments that re-run this very script in a child node process: the same loader flags (tsx
- * when run from source) and the same file (bench/run.ts, or its build bench/out/run.js).
+ * Re-runs this very script in a child node process — the same loader flags (tsx when run
+ * from source) and the same file (bench/run.ts, or its build bench/out/run.js) — with `args`,
+ * after the node flags `nodeFlags`; returns its stdout.
  */
-export function selfArgs(...extra: string[]): string[] {
-  return [...process.execArgv, process.argv[1], ...extra];
+export function runSelf(nodeFlags: readonly string[], ...args: string[]): string {
+  return execFileSync(
+    process.execPath,
+    [...nodeFlags, ...process.execArgv, process.argv[1], ...args],
+    { cwd: REPO, encoding: 'utf8', maxBuffer: 1 << 20 },
+  );
 }
 export const MOCAP = resolve(REPO, '../shared/mocap');
 export const hasMocap = existsSync(MOCAP);

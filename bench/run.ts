@@ -9,7 +9,6 @@
  * Run from source (`npx tsx bench/run.ts`), every cross-module call goes through the export
  * getter tsx's module transform adds; that costs ~13 % on the edit recompute (14.2 vs 16.4 ms).
  */
-import { execFileSync } from 'node:child_process';
 import { mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join, resolve } from 'node:path';
@@ -25,7 +24,7 @@ import { poseFromMotion } from '../src/core/motion/pose';
 import { sampleBvhText } from '../src/core/sample/walk';
 import type { EditDocument } from '../src/core/doc/types';
 import type { Motion } from '../src/core/motion/types';
-import { MOCAP, REPO, hasMocap, median, percentile, round, sample, selfArgs, table } from './lib';
+import { MOCAP, hasMocap, median, percentile, round, sample, runSelf, table } from './lib';
 
 const args = new Set(process.argv.slice(2));
 const quick = args.has('--quick');
@@ -159,11 +158,7 @@ if (process.argv[2] === '--child-edit' || process.argv[2] === '--child-edit-clip
       writeFileSync(path, file.text);
       let row: Result;
       try {
-        const out = execFileSync(
-          process.execPath,
-          ['--expose-gc', ...selfArgs('--child-parse', path)],
-          { cwd: REPO, encoding: 'utf8', maxBuffer: 1 << 20 },
-        );
+        const out = runSelf(['--expose-gc'], '--child-parse', path);
         const r = JSON.parse(out) as { ms: number; peakExtra: number; channelBytes: number };
         row = {
           file: file.name,
@@ -356,11 +351,7 @@ function editRecompute(out: Result, outRows: (string | number)[][], clipOnly = f
 {
   let child: { result: Result; rows: (string | number)[][] } | null = null;
   if (args.has('--edit-fresh-process')) {
-    const outText = execFileSync(
-      process.execPath,
-      selfArgs('--child-edit', ...(quick ? ['--quick'] : [])),
-      { cwd: REPO, encoding: 'utf8', maxBuffer: 1 << 20 },
-    );
+    const outText = runSelf([], '--child-edit', ...(quick ? ['--quick'] : []));
     child = JSON.parse(outText) as { result: Result; rows: (string | number)[][] };
   }
   if (child) {
@@ -373,11 +364,7 @@ function editRecompute(out: Result, outRows: (string | number)[][], clipOnly = f
   const processes = quick ? 0 : EDIT_PROCESSES;
   const medians: number[] = [];
   for (let i = 0; i < processes; i++) {
-    const outText = execFileSync(process.execPath, selfArgs('--child-edit-clip'), {
-      cwd: REPO,
-      encoding: 'utf8',
-      maxBuffer: 1 << 20,
-    });
+    const outText = runSelf([], '--child-edit-clip');
     const r = (JSON.parse(outText) as { result: Result }).result.recompute as { medianMs: number };
     medians.push(r.medianMs);
   }
