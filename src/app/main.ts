@@ -97,6 +97,22 @@ let panelsAnalysis: EditorState['session']['analysis'] | undefined;
 let panelsShownAt = -Infinity;
 let panelsTimer = 0;
 
+/** The results the viewer draws (it reads their channel data at every frame). */
+let shown: EditorState['session']['result'][] = [];
+
+/**
+ * Results the viewer no longer draws go back to the store, which recycles their channel
+ * buffers unless it keeps them (see EditorActions.releaseResult). The panels read only
+ * reports, never channel data, so a stale panelsResult is safe.
+ */
+function releaseUnshown(...now: EditorState['session']['result'][]): void {
+  const before = shown;
+  shown = now;
+  for (const result of before) {
+    if (result !== null && !now.includes(result)) actions().releaseResult(result);
+  }
+}
+
 function sync(s: EditorState): void {
   const { session, prefs, doc } = s;
   const clip = session.clip;
@@ -116,6 +132,7 @@ function sync(s: EditorState): void {
     seen.result = session.result;
     seen.compare = session.compareResult;
     seen.playhead = undefined;
+    releaseUnshown(session.result, session.compareResult);
   }
   if (
     doc !== seen.doc ||

@@ -793,6 +793,14 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
             settleIdle();
           }),
 
+        releaseResult: (result) => {
+          const { session } = get();
+          if (session.clip === null || result === session.result) return;
+          if (result === session.compareResult) return;
+          for (const kept of results.values()) if (kept === result) return;
+          engine.recycle?.(session.clip.id, result);
+        },
+
         snapshot: () => makeSnapshot(get()),
       };
     }),

@@ -149,6 +149,12 @@ export interface EditorActions {
   setStatus(kind: StatusMessage['kind'], text: string): void;
   clearStatus(): void;
   idle(): Promise<void>;
+  /**
+   * The view has stopped showing `result`. Unless the store still keeps it (the session's
+   * result or compare result, the undo cache), its channel buffer goes back to the engine for
+   * reuse: nothing may read `result.motion.data` afterwards.
+   */
+  releaseResult(result: AnyEditResult): void;
   snapshot(): EditorSnapshot;
 }
 

@@ -31,7 +31,7 @@ export const SLOW_EDIT_MS = 16;
 
 /** The part of a Worker the client uses (a fake in tests). */
 export interface WorkerLike {
-  postMessage(message: WorkerRequest): void;
+  postMessage(message: WorkerRequest, transfer?: Transferable[]): void;
   onmessage: ((event: { data: WorkerResponse }) => void) | null;
   onerror: ((event: unknown) => void) | null;
   terminate(): void;
@@ -75,6 +75,12 @@ export class WorkerClient {
         reject(error instanceof Error ? error : new Error(String(error)));
       }
     });
+  }
+
+  /** A one-way message (no response), moving `transfer` to the worker. */
+  send(message: WorkerRequest, transfer: Transferable[] = []): void {
+    if (this.dead !== null) return;
+    this.worker.postMessage(message, transfer);
   }
 
   terminate(): void {
@@ -289,6 +295,19 @@ export function createBrowserEngine(options: BrowserEngineOptions = {}): Browser
         if (route.slow >= 1) await moveToWorker(clipId, route);
       }
       return result;
+    },
+
+    recycle(clipId, result) {
+      const route = routes.get(clipId);
+      if (route === undefined) return;
+      if (route.route === 'main') {
+        holder.recycle(result);
+        return;
+      }
+      const buffer = result.motion.data.buffer;
+      const w = worker();
+      if (w === null || !(buffer instanceof ArrayBuffer) || buffer.byteLength === 0) return;
+      w.send({ id: 0, type: 'recycle', buffers: [buffer] }, [buffer]);
     },
 
     release(clipId) {

@@ -15,6 +15,7 @@ import type { Motion } from '../../core/motion/types';
 import { fitControls } from '../../core/edit/fit';
 import { defaultCoreFns } from './core-fns';
 import type { CoreFns, SampleClip } from './core-fns';
+import { OutputPool } from './outputPool';
 import { reachableBuffers } from './transfer';
 
 export interface ParsedClip {
@@ -50,6 +51,11 @@ export interface ComputeEngine {
   fit(clipId: number, params: AnalysisParams): Promise<Timed<HandleFit>>;
   /** Forget a clip (its motion and analyses). */
   release(clipId: number): void;
+  /**
+   * The page no longer uses this result of `edit` on the clip: its channel data buffer may be
+   * reused by a later edit (it is detached or overwritten, so nothing may read it afterwards).
+   */
+  recycle?(clipId: number, result: AnyEditResult): void;
   /** The built-in sample's text, made wherever the engine works (it takes ~1 s to generate). */
   sample?(): Promise<SampleClip>;
 }
@@ -84,6 +90,8 @@ interface HeldClip {
 export class ClipHolder {
   private readonly clips = new Map<number, HeldClip>();
   private nextId = 1;
+  /** Output channel buffers of results the page has finished with (see outputPool.ts). */
+  readonly pool = new OutputPool();
 
   constructor(
     private readonly fns: CoreFns,
@@ -133,7 +141,10 @@ export class ClipHolder {
   edit(clipId: number, doc: EditDocument, preview = false): Timed<AnyEditResult> {
     const analysis = this.analyze(clipId, doc.params).value;
     const t0 = this.now();
-    const result = this.fns.applyEdit(analysis, doc, { outputMetrics: !preview });
+    const result = this.fns.applyEdit(analysis, doc, {
+      outputMetrics: !preview,
+      outputData: (length) => this.pool.take(length),
+    });
     return { value: result, ms: this.now() - t0 };
   }
 
@@ -153,6 +164,12 @@ export class ClipHolder {
 
   release(clipId: number): void {
     this.clips.delete(clipId);
+  }
+
+  /** A result of `edit` the page is done with: its channel buffer goes back to the pool. */
+  recycle(result: AnyEditResult): void {
+    const buffer = result.motion.data.buffer;
+    if (buffer instanceof ArrayBuffer && this.pool.issuedBuffer(buffer)) this.pool.give(buffer);
   }
 
   /**
@@ -200,5 +217,6 @@ export function createMainThreadEngine(
     edit: (clipId, doc, preview) => run(() => holder.edit(clipId, doc, preview)),
     fit: (clipId, params) => run(() => holder.fit(clipId, params)),
     release: (clipId) => holder.release(clipId),
+    recycle: (_clipId, result) => holder.recycle(result),
   };
 }

@@ -62,7 +62,9 @@ export function createWorkerHandler(
         }
         case 'edit': {
           const { value, ms } = holder.edit(request.clipId, request.doc, request.preview === true);
-          const transfer = resultTransferables(value, holder.heldBuffers(request.clipId));
+          const transfer = resultTransferables(value, holder.heldBuffers(request.clipId), (b) =>
+            holder.pool.issuedBuffer(b),
+          );
           post({ id: request.id, type: 'result', value, ms }, transfer);
           return;
         }
@@ -85,6 +87,10 @@ export function createWorkerHandler(
         case 'release':
           holder.release(request.clipId);
           post({ id: request.id, type: 'ok' });
+          return;
+        case 'recycle':
+          // One-way: buffers of results the page has dropped, for the next edits' output.
+          for (const buffer of request.buffers) holder.pool.give(buffer);
           return;
       }
     } catch (error) {

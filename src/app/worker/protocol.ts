@@ -36,6 +36,8 @@ export type WorkerRequest =
       readonly params: AnalysisParams;
     }
   | { readonly id: number; readonly type: 'release'; readonly clipId: number }
+  /** One-way (no response): transferred channel buffers of results the page has dropped. */
+  | { readonly id: number; readonly type: 'recycle'; readonly buffers: readonly ArrayBuffer[] }
   | { readonly id: number; readonly type: 'sample' };
 
 /** An error as plain data (Error objects lose their fields crossing the boundary). */

@@ -41,17 +41,20 @@ export function reachableBuffers(
 
 /**
  * The buffers of `result` that are safe to transfer: whole-buffer views (no scratch behind a
- * subarray), not in `held` (what the worker keeps), each once.
+ * subarray) or buffers the output pool handed out (`pooled`: nothing else lives in them), not
+ * in `held` (what the worker keeps), each once.
  */
 export function resultTransferables(
   result: AnyEditResult,
   held: ReadonlySet<ArrayBufferLike>,
+  pooled: (buffer: ArrayBufferLike) => boolean = () => false,
 ): ArrayBuffer[] {
   const out: ArrayBuffer[] = [];
   for (const view of [result.motion.data, result.rootPath, result.editedCurve]) {
     const buffer = view.buffer;
     if (!(buffer instanceof ArrayBuffer)) continue; // SharedArrayBuffer: never moved
-    if (view.byteOffset !== 0 || view.byteLength !== buffer.byteLength) continue;
+    const whole = view.byteOffset === 0 && view.byteLength === buffer.byteLength;
+    if (!whole && !pooled(buffer)) continue;
     if (buffer.byteLength === 0 || held.has(buffer) || out.includes(buffer)) continue;
     out.push(buffer);
   }

@@ -205,13 +205,25 @@ export function buildOutputMotion(
   legJoints: readonly (readonly number[])[],
   motionRoot: number,
   timing: OutputTiming,
+  allocate?: (length: number) => Float64Array,
 ): Motion {
   const { skeleton } = template;
   const C = layout.channelCount;
   const J = layout.jointCount;
   const Fo = pose.frameCount;
   const src = template.data;
-  const data = new Float64Array(Fo * C); // F'×C, i = o*C + c, degrees for rotations
+  const rowWritable = everyChannelWritten(skeleton, layout);
+  let data: Float64Array; // F'×C, i = o*C + c, degrees for rotations
+  if (allocate === undefined) data = new Float64Array(Fo * C);
+  else {
+    data = allocate(Fo * C);
+    if (data.length !== Fo * C) {
+      throw new RangeError(`outputData gave ${data.length} elements, ${Fo * C} wanted`);
+    }
+    // A channel no joint write covers (a repeated one: only a skeleton built in code can have
+    // it, the parser refuses them) must read 0, as in a fresh array.
+    if (!rowWritable) data.fill(0);
+  }
   const angles = new Float64Array(J * 3); // J×3: last written angles (radians)
   const written = new Int32Array(J).fill(-2); // output frame each joint was last written at
   const chStart = new Int32Array(J),
@@ -223,7 +235,6 @@ export function buildOutputMotion(
   const legSide = new Uint8Array(J); // 1 left leg joint, 2 right
   legJoints.forEach((list, s) => list.forEach((j) => (legSide[j] = s + 1)));
   const farStep = farSteps(template, layout);
-  const rowWritable = everyChannelWritten(skeleton, layout);
   // Moving channels, and those outside the motion root and the leg joints (the usual set to
   // lerp on a time-warped frame: those joints are converted from the pose there).
   const moving = movingChannels(template);

@@ -138,6 +138,13 @@ export interface ApplyEditOptions {
    * positions only they use — a drag preview; the motion and everything else are the same.
    */
   readonly outputMetrics?: boolean;
+  /**
+   * Where the output channel data goes: returns a Float64Array of exactly `length` elements,
+   * whose old contents are all overwritten. The editor's worker hands back buffers the page is
+   * done with — fresh memory costs a page fault per 4 KiB on first touch (≈ 11 ms for
+   * cmu_01_01's 2.6 MB on this VM, where Chromium maps every large buffer anew).
+   */
+  readonly outputData?: (length: number) => Float64Array;
 }
 
 /** Applies an edit document to an analysed clip. Pure: neither input is modified. */
@@ -340,6 +347,7 @@ export function applyEdit(
     legJoints,
     base.motionRoot,
     tl,
+    options.outputData,
   );
   stage('write');
   const rootPath = new Float64Array(tl.count * 2); // F'×2, i = o*2

@@ -104,7 +104,9 @@ export function fakeCore(): FakeCore {
       const framesOut = frames - dropped;
       const frameMap: number[] = [];
       for (let f = 0; f < framesOut; f++) frameMap.push(f < framesOut / 2 ? f : f + dropped);
-      const data = new Float64Array(framesOut * 6);
+      // Like the core: the channel data goes where outputData says, every value written.
+      const data = options?.outputData?.(framesOut * 6) ?? new Float64Array(framesOut * 6);
+      data.fill(0);
       const rootPath = new Float64Array(framesOut * 2);
       for (let f = 0; f < framesOut; f++) {
         data[f * 6] = frameMap[f]! + shiftX;

@@ -505,6 +505,41 @@ describe('editor store: drag and history', () => {
     expect(store.getState().session.result).toBe(end);
   });
 
+  it('releaseResult recycles only what the store no longer keeps', async () => {
+    const core = fakeCore();
+    const engine = createMainThreadEngine(core);
+    const recycled: unknown[] = [];
+    const scheduler = manualScheduler();
+    const store = createEditorStore({
+      engine: { ...engine, recycle: (_clipId, result) => recycled.push(result) },
+      scheduler,
+      prefsStorage: null,
+      sample: () => ({ text: fakeClipText(100), id: 'fake-walk', name: 'Sample walk' }),
+      now: () => 0,
+    });
+    const settle = async (): Promise<void> => {
+      scheduler.flush();
+      await store.getState().idle();
+    };
+    await store.getState().loadSample();
+    const loadedResult = store.getState().session.result!;
+    store.getState().beginDrag(1);
+    store.getState().dragTo(40, 4);
+    await settle();
+    const midDrag = store.getState().session.result!;
+    // Still shown: kept.
+    store.getState().releaseResult(midDrag);
+    expect(recycled).toEqual([]);
+    store.getState().dragTo(40, 8);
+    await settle();
+    store.getState().endDrag();
+    await settle();
+    // The load's result is in the undo cache: kept; the mid-drag one is nobody's now.
+    store.getState().releaseResult(loadedResult);
+    store.getState().releaseResult(midDrag);
+    expect(recycled).toEqual([midDrag]);
+  });
+
   it('method changes are undo steps; compare computes a second result', async () => {
     const { store, settle } = await loaded();
     store.getState().setMethod('paper');

@@ -15,9 +15,9 @@ function fakeWorker(core = fakeCore(), sampleFrames = 40) {
   const worker: WorkerLike & { crash(): void } = {
     onmessage: null,
     onerror: null,
-    postMessage(message) {
+    postMessage(message, transfer) {
       received.push(message.type);
-      const copy = structuredClone(message);
+      const copy = structuredClone(message, { transfer: transfer ?? [] });
       setTimeout(() => {
         if (!terminated) handle(copy);
       }, 0);
@@ -77,6 +77,41 @@ describe('browser engine', () => {
     expect(fake.core.calls.applyEdit).toBe(1);
     const local = fakeCore().applyEdit(fakeCore().analyze(parsed.motion, doc.params), doc);
     expect(Array.from(remote.value.motion.data)).toEqual(Array.from(local.motion.data));
+  });
+
+  it('recycles a dropped result: moved back to the worker, or kept for the main thread', async () => {
+    const fake = fakeWorker();
+    const firstValues: number[] = []; // per worker edit: the output buffer's first value when taken
+    const workerEdit = fake.core.applyEdit;
+    fake.core.applyEdit = (analysis, doc, options) =>
+      workerEdit(analysis, doc, {
+        ...options,
+        outputData: (length) => {
+          const data = options!.outputData!(length);
+          firstValues.push(data[0]!);
+          return data;
+        },
+      });
+    const engine = createBrowserEngine({
+      createWorker: () => fake.worker,
+      fns: fakeCore(),
+      longClipFrames: 500,
+    });
+    const long = await engine.parse(fakeClipText(800));
+    const a = await engine.edit(long.clipId, withMove(defaultDocument(SOURCE), 1, 3, 4));
+    a.value.motion.data.fill(7.5); // what the page leaves in it
+    engine.recycle!(long.clipId, a.value);
+    expect(fake.received.at(-1)).toBe('recycle');
+    expect(a.value.motion.data.length).toBe(0); // moved, not copied
+    await engine.edit(long.clipId, withMove(defaultDocument(SOURCE), 1, 5, 4));
+    expect(firstValues).toEqual([0, 7.5]); // a fresh buffer, then the recycled one
+
+    const short = await engine.parse(fakeClipText(100));
+    expect(engine.routeOf(short.clipId)).toBe('main');
+    const b = await engine.edit(short.clipId, withMove(defaultDocument(SOURCE), 1, 3, 4));
+    engine.recycle!(short.clipId, b.value);
+    const c = await engine.edit(short.clipId, withMove(defaultDocument(SOURCE), 1, 6, 4));
+    expect(c.value.motion.data.buffer).toBe(b.value.motion.data.buffer);
   });
 
   it('parses big texts in the worker with progress', async () => {

@@ -5,7 +5,7 @@ import { buildCurve, sampleCurve } from '../../../../src/core/edit/curve';
 import { editBase } from '../../../../src/core/edit/base';
 import { parseBvh } from '../../../../src/core/bvh/parse';
 import { writeBvh } from '../../../../src/core/bvh/write';
-import { poseFromMotion } from '../../../../src/core/motion/pose';
+import { channelLayout, poseFromMotion } from '../../../../src/core/motion/pose';
 import { jointChainPositions } from '../../../../src/core/motion/fk';
 import { yawOf } from '../../../../src/core/math/quat';
 import type { Analysis } from '../../../../src/core/analysis/types';
@@ -38,6 +38,65 @@ function bend(analysis: Analysis, fraction: number) {
 
 describe('applyEdit — identity and purity', () => {
   const { analysis } = sample();
+
+  it.each(METHODS)(
+    '%s into a reused outputData buffer: every value written, as into a fresh array',
+    (method) => {
+      const doc = editDoc(analysis, method, bend(analysis, 0.1));
+      const fresh = applyEdit(analysis, doc);
+      const asked: number[] = [];
+      const reused = applyEdit(analysis, doc, {
+        outputData: (length) => {
+          asked.push(length);
+          return new Float64Array(length + 64).fill(Number.NaN).subarray(0, length);
+        },
+      });
+      expect(asked).toEqual([fresh.motion.data.length]);
+      expect(reused.motion.data).toEqual(fresh.motion.data);
+      expect(() =>
+        applyEdit(analysis, doc, { outputData: (n) => new Float64Array(n - 1) }),
+      ).toThrow(RangeError);
+    },
+  );
+
+  it('a reused buffer is fully overwritten on a clip with a generic (2-rotation) joint too', () => {
+    // One upper-body joint keeps two of its three rotations: not an Euler joint, so the
+    // output takes the per-channel paths instead of whole rows.
+    const motion = analysis.motion;
+    const legs = new Set<number>();
+    for (const foot of [analysis.feet!.left, analysis.feet!.right]) {
+      for (const j of [foot.hip, foot.knee, foot.ankle, foot.toe]) legs.add(j);
+    }
+    const j = motion.skeleton.joints.findIndex(
+      (joint, i) => i !== analysis.motionRoot && !legs.has(i) && joint.channels.length === 3,
+    );
+    const joint = motion.skeleton.joints[j]!;
+    const lines = writeBvh(motion).split('\n');
+    const at = lines.findIndex((l) => new RegExp(`JOINT\\s+${joint.name}$`).test(l.trim()));
+    const ch = lines.findIndex((l, i) => i > at && l.trim().startsWith('CHANNELS'));
+    const kept = lines[ch]!.trim().split(/\s+/).slice(2, 4);
+    lines[ch] = lines[ch]!.replace(/CHANNELS 3 .*$/, `CHANNELS 2 ${kept.join(' ')}`);
+    const first = lines.findIndex((l) => l.startsWith('Frame Time')) + 1;
+    for (let i = first; i < lines.length; i++) {
+      if (lines[i]!.trim() === '') continue;
+      const values = lines[i]!.trim().split(/\s+/);
+      values.splice(joint.channelStart + 2, 1);
+      lines[i] = values.join(' ');
+    }
+    const generic = analyzeMotion(parseBvh(lines.join('\n')).motion);
+    const N = generic.path.controlPoints.length >> 1;
+    expect(generic.motion.skeleton.joints[j]!.channels).toHaveLength(2);
+    expect(channelLayout(generic.motion.skeleton).euler[j]).toBe(0); // the generic path
+    expect(N).toBeGreaterThanOrEqual(4);
+    const doc = editDoc(generic, 'footpath', bend(generic, 0.1));
+    const fresh = applyEdit(generic, doc);
+    const reused = applyEdit(generic, doc, {
+      outputData: (length) => new Float64Array(length).fill(Number.NaN),
+    });
+    expect(fresh.report.framesOut).toBeGreaterThan(0);
+    expect(fresh.motion.data.some(Number.isNaN)).toBe(false);
+    expect(reused.motion.data).toEqual(fresh.motion.data);
+  });
 
   it.each(['footpath', 'naive'] as Method[])(
     '%s with no move returns the input exactly',
