@@ -19,6 +19,7 @@ import { parseBvh } from '../src/core/bvh/parse';
 import { writeBvh } from '../src/core/bvh/write';
 import { DEFAULT_ANALYSIS_PARAMS } from '../src/core/gait/types';
 import { applyEdit } from '../src/core/edit/pipeline';
+import { OutputPool } from '../src/app/worker/outputPool';
 import { forwardKinematics } from '../src/core/motion/fk';
 import { poseFromMotion } from '../src/core/motion/pose';
 import { sampleBvhText } from '../src/core/sample/walk';
@@ -344,6 +345,30 @@ function editRecompute(out: Result, outRows: (string | number)[][], clipOnly = f
       `${round(peer)} (three mixer, all frames)`,
       round(ours / peer, 3),
       name === parseName ? 'target ≤ 10 ms median' : 'linear scaling',
+    ]);
+    // As the editor's worker runs it: the output written into the buffer of the result the
+    // page dropped (src/app/worker/outputPool.ts) instead of fresh memory.
+    const pool = new OutputPool();
+    const recycled = sample(
+      () => {
+        const r = applyEdit(analysis, doc, { outputData: (n) => pool.take(n) });
+        pool.give(r.motion.data.buffer as ArrayBuffer);
+      },
+      5,
+      name === parseName ? 2000 : 3000,
+      name === parseName ? 100 : 20,
+    );
+    out[name === parseName ? 'recomputeRecycled' : 'recomputeLongRecycled'] = {
+      medianMs: round(median(recycled)),
+      p95Ms: round(percentile(recycled, 95)),
+      ratioToThree: round(median(recycled) / peer, 3),
+    };
+    outRows.push([
+      `edit recompute ${name}, recycled output buffer (ms)`,
+      `${round(median(recycled))} (p95 ${round(percentile(recycled, 95))})`,
+      `${round(peer)} (three mixer, all frames)`,
+      round(median(recycled) / peer, 3),
+      name === parseName ? "as the editor's worker runs it" : 'linear scaling',
     ]);
   }
 }

@@ -241,6 +241,10 @@ export function buildOutputMotion(
   const owner = new Int32Array(C); // channel → joint
   for (let j = 0; j < J; j++) owner.fill(j, chStart[j], chEnd[j]);
   const movingRest = moving.filter((c) => owner[c] !== motionRoot && legSide[owner[c]] === 0);
+  const isMoving = new Uint8Array(C);
+  for (let k = 0; k < moving.length; k++) isMoving[moving[k]] = 1;
+  const constant: number[] = [];
+  for (let c = 0; c < C; c++) if (isMoving[c] === 0) constant.push(c);
   const writeOne = (o: number, j: number, row: number): void => {
     if (written[j] === o - 1) {
       // The previous frame's angles are the branch reference (read before being overwritten).
@@ -280,10 +284,10 @@ export function buildOutputMotion(
       const legL = flags.legChanged[o * 2] === 1,
         legR = flags.legChanged[o * 2 + 1] === 1;
       if (rowWritable) {
-        // Every channel belongs to exactly one Euler joint's write: the row of fa (the lerp of
-        // a constant channel), the moving channels lerped (all but the root's and the legs'
-        // when those are converted anyway), then the joints that need the conversion.
-        for (let c = 0; c < C; c++) data[row + c] = src[arow + c];
+        // Every channel belongs to exactly one Euler joint's write: the constant channels
+        // copied (their lerp), the moving ones lerped (all but the root's and the legs' when
+        // those are converted anyway), then the joints that need the conversion.
+        for (let k = 0; k < constant.length; k++) data[row + constant[k]] = src[arow + constant[k]];
         const lerp = rootOut && legL && legR ? movingRest : moving;
         for (let k = 0; k < lerp.length; k++) {
           const c = lerp[k];
