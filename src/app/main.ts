@@ -153,7 +153,6 @@ function sync(s: EditorState): void {
     seen.doc = doc;
     seen.hover = session.hover;
     seen.drag = session.drag;
-    viewer.setInteractive(session.drag !== null);
   }
   if (session.playhead !== seen.playhead) {
     viewer.setFrame(session.playhead);
@@ -244,6 +243,13 @@ progress.show(actions().session.loading);
 store.subscribe(
   (s) => s.session.loading,
   (loading) => progress.show(loading),
+);
+// The drag's drawing resolution changes in the task that starts or ends the drag, not inside
+// the next frame: on a CPU rasteriser the canvas reallocation (15–38 ms) and that frame's
+// render then stay two tasks instead of one long one (52–58 ms measured at drag start).
+store.subscribe(
+  (s) => s.session.drag !== null,
+  (dragging) => viewer.setInteractive(dragging),
 );
 // Before the render subscription: a result drawn at once must already be in the probe.
 store.subscribe(
