@@ -388,19 +388,33 @@ function editRecompute(out: Result, outRows: (string | number)[][], clipOnly = f
   // every function alike): the same row in fresh processes shows which one this run got.
   const processes = quick ? 0 : EDIT_PROCESSES;
   const medians: number[] = [];
+  const recycledMedians: number[] = [];
   for (let i = 0; i < processes; i++) {
     const outText = runSelf([], '--child-edit-clip');
-    const r = (JSON.parse(outText) as { result: Result }).result.recompute as { medianMs: number };
-    medians.push(r.medianMs);
+    const child = (JSON.parse(outText) as { result: Result }).result;
+    medians.push((child.recompute as { medianMs: number }).medianMs);
+    recycledMedians.push((child.recomputeRecycled as { medianMs: number }).medianMs);
   }
   if (medians.length > 0) {
-    result.recomputeProcesses = { medianMs: medians, medianOfMedians: round(median(medians)) };
+    result.recomputeProcesses = {
+      medianMs: medians,
+      medianOfMedians: round(median(medians)),
+      recycledMedianMs: recycledMedians,
+      recycledMedianOfMedians: round(median(recycledMedians)),
+    };
     rows.push([
       `edit recompute ${parseName}, ${medians.length} fresh processes (ms)`,
       medians.join(' / '),
       '-',
       '-',
       `median ${round(median(medians))}; target ≤ 10 ms median`,
+    ]);
+    rows.push([
+      `  same processes, recycled output buffer (ms)`,
+      recycledMedians.join(' / '),
+      '-',
+      '-',
+      `median ${round(median(recycledMedians))}`,
     ]);
   }
 }
