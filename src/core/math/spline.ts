@@ -129,7 +129,11 @@ export class CardinalSpline {
     const b1 = (2 - s) * u3 + (s - 3) * u2 + 1;
     const b2 = (s - 2) * u3 + (3 - 2 * s) * u2 + s * u;
     const b3 = s * u3 - s * u2;
-    this.blend(out, o, k, b0, b1, b2, b3);
+    _basis[0] = b0;
+    _basis[1] = b1;
+    _basis[2] = b2;
+    _basis[3] = b3;
+    this.blend(out, o, k);
     return out;
   }
 
@@ -146,20 +150,24 @@ export class CardinalSpline {
     const b1 = 3 * (2 - s) * u2 + 2 * (s - 3) * u;
     const b2 = 3 * (s - 2) * u2 + 2 * (3 - 2 * s) * u + s;
     const b3 = 3 * s * u2 - 2 * s * u;
-    this.blend(out, o, k, b0, b1, b2, b3);
+    _basis[0] = b0;
+    _basis[1] = b1;
+    _basis[2] = b2;
+    _basis[3] = b3;
+    this.blend(out, o, k);
     return out;
   }
 
-  /** out = b0·p_{k−1} + b1·p_k + b2·p_{k+1} + b3·p_{k+2}, phantoms by reflection at the ends. */
-  private blend(
-    out: Float64Array,
-    o: number,
-    k: number,
-    b0: number,
-    b1: number,
-    b2: number,
-    b3: number,
-  ): void {
+  /**
+   * out = b0·p_{k−1} + b1·p_k + b2·p_{k+1} + b3·p_{k+2} with b = _basis, phantoms by reflection
+   * at the ends. The weights come in a scratch array, not as arguments: a call the compiler
+   * does not inline boxes every double argument (~0.75 MB of garbage per cmu_01_01 edit here).
+   */
+  private blend(out: Float64Array, o: number, k: number): void {
+    const b0 = _basis[0],
+      b1 = _basis[1],
+      b2 = _basis[2],
+      b3 = _basis[3];
     const P = this.points;
     const last = this.count - 1;
     const i1 = k * 2,
@@ -381,6 +389,7 @@ export class CardinalSpline {
 }
 
 const _d = new Float64Array(2);
+const _basis = new Float64Array(4); // the blend weights b0..b3 of evaluateSegment / derivativeSegment
 
 function clamp01(u: number): number {
   return u < 0 ? 0 : u > 1 ? 1 : u;
