@@ -12,6 +12,8 @@
  * the main-thread long tasks (PerformanceObserver 'longtask': count, max) during the drag up to
  * its final result, and those in the 1.5 s after it (the full-resolution restore on a CPU
  * rasteriser, Viewer.setInteractive),
+ * how many of the worker's edits wrote into a recycled output buffer (and how many into fresh
+ * memory, a page fault per 4 KiB on this VM),
  * and a floor: pointer move → the same two frames for a trivial DOM change on an idle page
  * (what the headless compositor alone costs on this machine).
  * Run: npm run bench:browser
@@ -93,6 +95,16 @@ test('drag a handle on cmu_01_01: recompute and move→frame latency', async ({ 
   const settledAt = await page.evaluate(() => performance.now());
   await page.waitForTimeout(1500);
   const perf = await page.evaluate(() => window.__editor!.perf());
+  // Edits that wrote into a recycled output buffer vs fresh memory (src/app/worker/outputPool.ts).
+  let outputBuffers: { reused: number; fresh: number } | null = null;
+  for (const worker of page.workers()) {
+    const counts = await worker.evaluate(() => {
+      const pool = (self as unknown as { __footpathPool?: { reused: number; fresh: number } })
+        .__footpathPool;
+      return pool ? { reused: pool.reused, fresh: pool.fresh } : null;
+    });
+    if (counts) outputBuffers = counts;
+  }
   const tasks = await page.evaluate(
     () => (window as unknown as { __longTasks: [number, number][] }).__longTasks,
   );
@@ -136,6 +148,8 @@ test('drag a handle on cmu_01_01: recompute and move→frame latency', async ({ 
     /** Every long task: [start, ms after pointer-up (negative: during the drag); duration]. */
     longTaskTimes: tasks.map(([at, d]) => [round(at - upAt), round(d)]),
     settledMsAfterUp: round(settledAt - upAt),
+    /** Since the page loaded: the clip's first edits, the drag's and the drag end's. */
+    outputBuffers,
     floorMoveToFrameMs: stats(floor),
     framesOut: end.result?.framesOut ?? null,
     renderedFrames: end.renderCount - loaded.renderCount,
@@ -155,7 +169,7 @@ test('drag a handle on cmu_01_01: recompute and move→frame latency', async ({ 
       line('floor', report.floorMoveToFrameMs),
     ].join(
       ' · ',
-    )} · long tasks ${report.longTasks.count} (max ${report.longTasks.maxMs} ms; after the drag ${report.longTasksAfterDrag.count}, max ${report.longTasksAfterDrag.maxMs}) · load ${report.loadAverage[0]}`,
+    )} · output buffers reused ${outputBuffers?.reused ?? '?'}, fresh ${outputBuffers?.fresh ?? '?'} · long tasks ${report.longTasks.count} (max ${report.longTasks.maxMs} ms; after the drag ${report.longTasksAfterDrag.count}, max ${report.longTasksAfterDrag.maxMs}) · load ${report.loadAverage[0]}`,
   );
   console.log(`BENCH drag ${JSON.stringify(report, null, 1)}`);
 });

@@ -13,3 +13,7 @@ const handle = createWorkerHandler(
   () => performance.now(),
 );
 scope.onmessage = (event: MessageEvent<WorkerRequest>) => handle(event.data);
+// The browser benchmark reads how many edits reused a recycled output buffer (test/dev only).
+if (import.meta.env.MODE !== 'production') {
+  (scope as unknown as { __footpathPool?: unknown }).__footpathPool = handle.pool;
+}

@@ -6,6 +6,7 @@
 import { defaultSample } from './core-fns';
 import type { CoreFns, SampleClip } from './core-fns';
 import { ClipHolder } from './engine';
+import type { OutputPool } from './outputPool';
 import { toWireError } from './protocol';
 import type { WorkerRequest, WorkerResponse } from './protocol';
 import { resultTransferables } from './transfer';
@@ -16,6 +17,9 @@ import { resultTransferables } from './transfer';
  */
 const PROGRESS_INTERVAL_MS = 16;
 
+/** Handles one request; `pool` is the output-buffer pool (its counters feed the benchmark). */
+export type WorkerHandler = ((request: WorkerRequest) => void) & { readonly pool: OutputPool };
+
 /**
  * `post(message, transfer)`: transfer lists only the fresh buffers of an edit result (see
  * transfer.ts); everything else is structured-cloned.
@@ -25,9 +29,9 @@ export function createWorkerHandler(
   fns: CoreFns,
   now: () => number,
   sample: () => SampleClip = defaultSample,
-): (request: WorkerRequest) => void {
+): WorkerHandler {
   const holder = new ClipHolder(fns, now);
-  return (request) => {
+  const handle = (request: WorkerRequest): void => {
     try {
       switch (request.type) {
         case 'parse': {
@@ -97,4 +101,5 @@ export function createWorkerHandler(
       post({ id: request.id, type: 'error', error: toWireError(error) });
     }
   };
+  return Object.assign(handle, { pool: holder.pool });
 }
