@@ -10,7 +10,6 @@ import type { Motion } from '../../core/motion/types';
 export interface Preferences {
   /** Second method shown beside the document's, or null for none. */
   readonly compare: Method | null;
-  readonly compareView: 'ghost' | 'split';
   readonly followCamera: boolean;
   /** Playback speed multiplier, [MIN_SPEED, MAX_SPEED]. */
   readonly speed: number;
@@ -28,7 +27,6 @@ export const MAX_SPEED = 4;
 
 export const DEFAULT_PREFERENCES: Preferences = {
   compare: null,
-  compareView: 'ghost',
   followCamera: false,
   speed: 1,
   loop: true,
@@ -130,7 +128,6 @@ export interface EditorActions {
   /** Sets N to the fewest handles whose spline the walk follows (core edit/fit.ts). */
   fitHandles(): Promise<void>;
   setCompare(method: Method | null): void;
-  setCompareView(view: 'ghost' | 'split'): void;
   setPrefs(partial: Partial<Preferences>): void;
   undo(): void;
   redo(): void;
