@@ -50,6 +50,7 @@ const metrics = new MetricsPanel($('.metrics'));
 const panel = new ParamPanel($('.panel'), {
   setMethod: (m) => actions().setMethod(m),
   setCompare: (m) => actions().setCompare(m),
+  setCompareView: (v) => actions().setCompareView(v),
   setParams: (p) => actions().setParams(p),
   fitHandles: () => void actions().fitHandles(),
 });
@@ -69,6 +70,9 @@ const undoButton = $<HTMLButtonElement>('[data-action="undo"]');
 const redoButton = $<HTMLButtonElement>('[data-action="redo"]');
 const speedSelect = $<HTMLSelectElement>('[data-testid="speed"]');
 const loopBox = $<HTMLInputElement>('[data-testid="loop"]');
+const splitLabels = $('.split-labels');
+const splitMain = $('.split-main');
+const splitCompare = $('.split-compare');
 
 function toggleHelp(on?: boolean): void {
   const s = actions();
@@ -133,6 +137,13 @@ function sync(s: EditorState): void {
     seen.compare = session.compareResult;
     seen.playhead = undefined;
     releaseUnshown(session.result, session.compareResult);
+  }
+  viewer.setSplit(prefs.compareView === 'split');
+  const split = viewer.splitShown();
+  if (splitLabels.hidden === split) splitLabels.hidden = !split;
+  if (split) {
+    setText(splitMain, doc.method);
+    setText(splitCompare, `${prefs.compare ?? ''} (compare)`);
   }
   if (
     doc !== seen.doc ||
@@ -344,7 +355,9 @@ const toInput = (e: PointerEvent): PointerInput => {
 canvas.addEventListener(
   'pointerdown',
   (e) => {
-    if (drag.pointerDown(toInput(e))) {
+    const input = toInput(e);
+    viewer.holdPointerHalf(input.x); // split view: this press works in the half it hit
+    if (drag.pointerDown(input)) {
       e.stopImmediatePropagation();
       e.preventDefault();
     }
@@ -365,8 +378,14 @@ canvas.addEventListener('pointermove', (e) => {
   // Coalesced events would only repeat work: the store recomputes once per frame anyway.
   drag.pointerMove(toInput(e));
 });
-canvas.addEventListener('pointerup', (e) => drag.pointerUp(toInput(e)));
-canvas.addEventListener('pointercancel', (e) => drag.pointerCancel(toInput(e)));
+canvas.addEventListener('pointerup', (e) => {
+  drag.pointerUp(toInput(e));
+  viewer.holdPointerHalf(null);
+});
+canvas.addEventListener('pointercancel', (e) => {
+  drag.pointerCancel(toInput(e));
+  viewer.holdPointerHalf(null);
+});
 canvas.addEventListener('pointerleave', () => drag.pointerLeave());
 
 // ---- keyboard ----

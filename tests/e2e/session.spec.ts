@@ -284,4 +284,46 @@ test.describe('around the edit', () => {
     await expect.poll(width, { timeout: 3000 }).toBe(full);
     expect((await state(page)).undoDepth).toBe(1);
   });
+
+  test('split compare: the edit on the left, the compare method on the right, handles drag in either half', async ({
+    page,
+  }) => {
+    await openEditor(page);
+    await page.locator('.lil-gui select').nth(1).selectOption('naive');
+    await page.locator('.lil-gui select').nth(2).selectOption('split');
+    await settle(page);
+    await expect(page.getByTestId('split-labels')).toBeVisible();
+    await expect(page.getByTestId('split-labels')).toContainText('footpath');
+    await expect(page.getByTestId('split-labels')).toContainText('naive (compare)');
+    expect((await state(page)).compare?.method).toBe('naive');
+    await key(page, 'f');
+    const count = (hex: 'bone' | 'ghost', tolerance: number, half: 'left' | 'right') =>
+      page.evaluate(
+        ([h, t, side]) =>
+          window.__editor!.countPixels(window.__editor!.colors[h], t, side as 'left' | 'right'),
+        [hex, tolerance, half] as const,
+      );
+    // The opaque skeleton (exact bone colour) only on the left; the translucent ghost on the right.
+    expect(await count('bone', 10, 'left')).toBeGreaterThan(20);
+    expect(await count('bone', 10, 'right')).toBe(0);
+    expect(await count('ghost', 90, 'right')).toBeGreaterThan(20);
+
+    // The same camera in both halves: a handle sits half a viewport to the right there too.
+    await page.evaluate(() => window.__editor!.frameAll());
+    await settle(page);
+    const box = (await page.getByTestId('viewport').boundingBox())!;
+    const left = await handleAt(page, 2);
+    const right = { x: left.x + Math.floor(box.width / 2), y: left.y };
+    await dragMouse(page, right, { x: right.x + 30, y: right.y - 40 });
+    await settle(page);
+    const s = await state(page);
+    expect(s.doc.moves.map((m) => m.index)).toEqual([2]);
+    expect(s.undoDepth).toBeGreaterThanOrEqual(1);
+    expect(s.compare?.method).toBe('naive');
+
+    // Back to the ghost: one full-width view, no labels.
+    await page.locator('.lil-gui select').nth(2).selectOption('ghost');
+    await settle(page);
+    await expect(page.getByTestId('split-labels')).toBeHidden();
+  });
 });

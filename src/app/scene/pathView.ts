@@ -5,6 +5,7 @@
 import * as THREE from 'three';
 import { CardinalSpline } from '../../core/math/spline';
 import { COLORS } from './colors';
+import { LAYER_COMPARE, LAYER_MAIN } from './layers';
 import { Ribbon } from './ribbon';
 
 const _matrix = new THREE.Matrix4();
@@ -29,7 +30,12 @@ class FootprintSet {
   private readonly material: THREE.MeshBasicMaterial;
   private readonly geometry = new THREE.BoxGeometry(1, 1, 1);
 
-  constructor(color: number, opacity: number) {
+  /** layer: the three.js layer of the mesh, kept when it is rebuilt bigger. */
+  constructor(
+    color: number,
+    opacity: number,
+    private readonly layer = 0,
+  ) {
     this.material = new THREE.MeshBasicMaterial({
       color,
       transparent: true,
@@ -44,6 +50,7 @@ class FootprintSet {
     mesh.frustumCulled = false;
     mesh.count = 0;
     mesh.renderOrder = 2;
+    mesh.layers.set(this.layer);
     return mesh;
   }
 
@@ -91,7 +98,7 @@ export class PathView {
   private readonly deleted: Ribbon[] = [];
   private readonly inserted: Ribbon[] = [];
   private readonly originalPrints = new FootprintSet(COLORS.originalFootprint, 0.55);
-  private readonly editedPrints = new FootprintSet(COLORS.editedFootprint, 0.75);
+  private readonly editedPrints = new FootprintSet(COLORS.editedFootprint, 0.75, LAYER_MAIN);
   private handles: THREE.InstancedMesh;
   private readonly handleMaterial = new THREE.MeshLambertMaterial({ color: 0xffffff });
   private readonly handleGeometry = new THREE.SphereGeometry(1, 20, 14);
@@ -113,6 +120,10 @@ export class PathView {
     );
     this.originalHandles.count = 0;
     this.originalHandles.frustumCulled = false;
+    // Split view: the edited path, target band and splice marks are the document's method's,
+    // the compare ribbon the second method's; the rest is shared.
+    for (const mesh of [this.editedPath.mesh, this.editedCurve.mesh]) mesh.layers.set(LAYER_MAIN);
+    this.compareCurve.mesh.layers.set(LAYER_COMPARE);
     this.group.add(
       this.originalPath.mesh,
       this.editedCurve.mesh,
@@ -248,6 +259,7 @@ export class PathView {
   ): void {
     while (pool.length < ranges.length) {
       const ribbon = new Ribbon(color, 1, 4);
+      ribbon.mesh.layers.set(LAYER_MAIN);
       pool.push(ribbon);
       this.group.add(ribbon.mesh);
     }

@@ -13,6 +13,7 @@ import type { Motion } from '../../core/motion/types';
 import { COLORS } from './colors';
 import { plantedFrames } from './footprints';
 import { FramePositions } from './framePositions';
+import { LAYER_COMPARE, LAYER_MAIN, onLayer } from './layers';
 import { PathView, type FootprintPlacement } from './pathView';
 import { SkeletonView } from './skeletonView';
 
@@ -22,6 +23,7 @@ const _ndc = new THREE.Vector2();
 const _plane = new THREE.Plane(new THREE.Vector3(0, 1, 0), 0);
 const _ray = new THREE.Raycaster();
 const _box = new THREE.Box3();
+const _size = new THREE.Vector2();
 
 /** After a drag on a CPU rasteriser, full resolution returns this long after it ends (ms). */
 const RESTORE_RESOLUTION_MS = 800;
@@ -138,6 +140,10 @@ export class Viewer {
   private frameRequested = false;
   private frameId = 0;
   private lastRenderAt = -Infinity;
+  /** Split compare view asked for (drawn only while there is a compare result). */
+  private split = false;
+  /** Left edge (CSS px) of the half a pointer press landed in, kept until it is released. */
+  private pointerHalf: number | null = null;
   private readonly afterRender: ((time: number) => void)[] = [];
   private readonly beforeRender: (() => void)[] = [];
   /** WebGL runs on a CPU rasteriser (SwiftShader, llvmpipe): every frame costs CPU. */
@@ -211,11 +217,74 @@ export class Viewer {
   render(time = performance.now()): void {
     const t0 = performance.now();
     for (const callback of this.beforeRender) callback();
-    this.renderer.render(this.scene, this.camera);
+    if (this.splitShown()) this.renderSplit();
+    else {
+      this.camera.layers.enableAll();
+      this.renderer.render(this.scene, this.camera);
+    }
     this.lastRenderAt = performance.now();
     this.lastFrameMs = this.lastRenderAt - t0;
     this.renderCount++;
     for (const callback of this.afterRender) callback(time);
+  }
+
+  /**
+   * Split compare view: the document's method on the left half, the compare method on the
+   * right, one camera (each half has the half's aspect), the shared objects in both.
+   */
+  setSplit(on: boolean): void {
+    if (on === this.split) return;
+    this.split = on;
+    this.updateAspect();
+    this.invalidate();
+  }
+
+  /** True while the view is split (asked for, and a compare result is shown). */
+  splitShown(): boolean {
+    return this.split && this.compareFrames !== null;
+  }
+
+  private renderSplit(): void {
+    const { width, height } = this.renderer.getSize(_size);
+    const half = Math.floor(width / 2);
+    const r = this.renderer;
+    r.setScissorTest(true);
+    for (const [x, w, layer] of [
+      [0, half, LAYER_MAIN],
+      [half, width - half, LAYER_COMPARE],
+    ]) {
+      r.setViewport(x, 0, w, height);
+      r.setScissor(x, 0, w, height);
+      this.camera.layers.set(0);
+      this.camera.layers.enable(layer);
+      r.render(this.scene, this.camera);
+    }
+    r.setScissorTest(false);
+    r.setViewport(0, 0, width, height);
+  }
+
+  private updateAspect(): void {
+    const width = Math.max(1, this.container.clientWidth);
+    const height = Math.max(1, this.container.clientHeight);
+    this.camera.aspect = (this.splitShown() ? Math.floor(width / 2) : width) / height;
+    this.camera.updateProjectionMatrix();
+  }
+
+  /**
+   * The half of the split view a pointer press at canvas x landed in: picking and ground hits
+   * use it until `null` (the release), so a drag crossing the middle does not jump.
+   */
+  holdPointerHalf(x: number | null): void {
+    this.pointerHalf = x === null ? null : this.halfAt(x).left;
+  }
+
+  /** The viewport (CSS px, left edge and width) holding canvas x. */
+  private halfAt(x: number): { left: number; width: number } {
+    const width = Math.max(1, this.container.clientWidth);
+    if (!this.splitShown()) return { left: 0, width };
+    const half = Math.floor(width / 2);
+    const left = this.pointerHalf ?? (x < half ? 0 : half);
+    return { left, width: left === 0 ? half : width - half };
   }
 
   /** Runs right before each render: where the owner pushes its state into the view. */
@@ -263,8 +332,7 @@ export class Viewer {
     const width = Math.max(1, this.container.clientWidth);
     const height = Math.max(1, this.container.clientHeight);
     this.renderer.setSize(width, height, true);
-    this.camera.aspect = width / height;
-    this.camera.updateProjectionMatrix();
+    this.updateAspect();
     this.invalidate();
   }
 
@@ -290,6 +358,8 @@ export class Viewer {
     const style = { jointRadius: this.legLength * 0.035, boneRadius: this.legLength * 0.016 };
     this.skeleton = new SkeletonView(motion.skeleton, feetNodes, { ...style, ghost: false });
     this.ghost = new SkeletonView(motion.skeleton, feetNodes, { ...style, ghost: true });
+    onLayer(this.skeleton.group, LAYER_MAIN);
+    onLayer(this.ghost.group, LAYER_COMPARE);
     this.ghost.group.visible = false;
     this.scene.add(this.skeleton.group, this.ghost.group);
     this.path.setStyle({ groundY: this.groundY, legLength: this.legLength });
@@ -423,7 +493,9 @@ export class Viewer {
   }
 
   private setCompare(compare: AnyEditResult | null): void {
+    const wasSplit = this.splitShown();
     this.compareFrames = compare ? new FramePositions(compare.motion) : null;
+    if (this.splitShown() !== wasSplit) this.updateAspect();
     if (this.ghost) this.ghost.group.visible = compare !== null;
     this.path.setComparePath(
       compare ? compare.rootPath : null,
@@ -518,12 +590,16 @@ export class Viewer {
     this.invalidate();
   }
 
-  /** CSS px of a world point relative to the canvas; null when behind the camera. */
-  projectWorld(out: ScreenPoint, point: THREE.Vector3): ScreenPoint | null {
+  /**
+   * CSS px of a world point relative to the canvas, in the viewport holding canvas x `atX`
+   * (the left half when split); null when behind the camera.
+   */
+  projectWorld(out: ScreenPoint, point: THREE.Vector3, atX = 0): ScreenPoint | null {
     _v.copy(point).project(this.camera);
     if (_v.z > 1 || _v.z < -1) return null;
     const rect = this.canvas.getBoundingClientRect();
-    out.x = ((_v.x + 1) / 2) * rect.width;
+    const view = this.halfAt(atX);
+    out.x = view.left + ((_v.x + 1) / 2) * view.width;
     out.y = ((1 - _v.y) / 2) * rect.height;
     return out;
   }
@@ -536,12 +612,12 @@ export class Viewer {
     const screen = { x: 0, y: 0 };
     for (let k = 0; k < n; k++) {
       if (!this.path.handleCenter(_w, k)) continue;
-      if (!this.projectWorld(screen, _w)) continue;
+      if (!this.projectWorld(screen, _w, x)) continue;
       // On-screen radius: project a point one radius above the centre.
       const cx = screen.x,
         cy = screen.y;
       _w.y += this.path.handleRadius;
-      if (!this.projectWorld(screen, _w)) continue;
+      if (!this.projectWorld(screen, _w, x)) continue;
       const r = Math.hypot(screen.x - cx, screen.y - cy) + 6;
       const d = Math.hypot(x - cx, y - cy);
       if (d <= r && d < bestD) {
@@ -555,7 +631,8 @@ export class Viewer {
   /** Ground-plane point (y = ground) under canvas CSS px; false when the ray misses it. */
   groundAt(out: { x: number; z: number }, x: number, y: number): boolean {
     const rect = this.canvas.getBoundingClientRect();
-    _ndc.set((x / rect.width) * 2 - 1, -(y / rect.height) * 2 + 1);
+    const view = this.halfAt(x);
+    _ndc.set(((x - view.left) / view.width) * 2 - 1, -(y / rect.height) * 2 + 1);
     _ray.setFromCamera(_ndc, this.camera);
     _plane.constant = -this.groundY;
     if (_ray.ray.intersectPlane(_plane, _v) === null) return false;

@@ -44,6 +44,8 @@ export function parsePreferences(text: string | null): Preferences {
     typeof r.panels === 'object' && r.panels !== null ? (r.panels as Record<string, unknown>) : {};
   return {
     compare,
+    compareView:
+      r.compareView === 'split' || r.compareView === 'ghost' ? r.compareView : d.compareView,
     followCamera: bool(r.followCamera, d.followCamera),
     speed,
     loop: bool(r.loop, d.loop),

@@ -630,6 +630,10 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
           else requestRecompute();
         },
 
+        setCompareView: (view) => {
+          set((s) => ({ prefs: { ...s.prefs, compareView: view } }));
+        },
+
         setPrefs: (partial) => {
           const before = get().prefs.compare;
           set((s) => ({ prefs: { ...s.prefs, ...partial } }));

@@ -10,6 +10,7 @@ import type { Motion } from '../../core/motion/types';
 export interface Preferences {
   /** Second method shown beside the document's, or null for none. */
   readonly compare: Method | null;
+  readonly compareView: 'ghost' | 'split';
   readonly followCamera: boolean;
   /** Playback speed multiplier, [MIN_SPEED, MAX_SPEED]. */
   readonly speed: number;
@@ -27,6 +28,7 @@ export const MAX_SPEED = 4;
 
 export const DEFAULT_PREFERENCES: Preferences = {
   compare: null,
+  compareView: 'ghost',
   followCamera: false,
   speed: 1,
   loop: true,
@@ -128,6 +130,7 @@ export interface EditorActions {
   /** Sets N to the fewest handles whose spline the walk follows (core edit/fit.ts). */
   fitHandles(): Promise<void>;
   setCompare(method: Method | null): void;
+  setCompareView(view: 'ghost' | 'split'): void;
   setPrefs(partial: Partial<Preferences>): void;
   undo(): void;
   redo(): void;

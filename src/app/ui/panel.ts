@@ -1,5 +1,5 @@
 /**
- * The lil-gui panel: method, compare ghost, handles N, tension and the analysis parameters.
+ * The lil-gui panel: method, compare method and view (ghost / split), handles N, tension and the analysis parameters.
  * Each finished change is one store action (one undo step); the panel re-reads the document
  * after undo/redo so it always shows what the edit really uses.
  */
@@ -12,6 +12,7 @@ import type { Preferences } from '../state/types';
 export interface PanelActions {
   setMethod(method: Method): void;
   setCompare(method: Method | null): void;
+  setCompareView(view: 'ghost' | 'split'): void;
   setParams(partial: Partial<AnalysisParams>): void;
   /** Sets N to the fewest handles whose spline the walk follows. */
   fitHandles(): void;
@@ -20,6 +21,7 @@ export interface PanelActions {
 interface Model {
   method: Method;
   compare: string;
+  compareView: 'ghost' | 'split';
   controls: number;
   tension: number;
   contactHeight: number;
@@ -37,6 +39,7 @@ export class ParamPanel {
   private lambdaController: Controller;
   private lastDoc: EditDocument | null = null;
   private lastCompare: Method | null | undefined;
+  private lastCompareView: Preferences['compareView'] | undefined;
   private lastEnabled: boolean | undefined;
   /** Measured λ of the clip, used as the starting value when λ is switched to fixed. */
   measuredLambda: number | null = null;
@@ -47,6 +50,7 @@ export class ParamPanel {
     this.model = {
       method: 'footpath',
       compare: 'none',
+      compareView: 'ghost',
       controls: 4,
       tension: 0,
       contactHeight: 0.06,
@@ -64,8 +68,11 @@ export class ParamPanel {
     add(this.gui.add(m, 'method', [...METHODS]).name('method')).onChange((v: Method) =>
       actions.setMethod(v),
     );
-    add(this.gui.add(m, 'compare', ['none', ...METHODS]).name('compare (ghost)')).onChange(
-      (v: string) => actions.setCompare(v === 'none' ? null : (v as Method)),
+    add(this.gui.add(m, 'compare', ['none', ...METHODS]).name('compare')).onChange((v: string) =>
+      actions.setCompare(v === 'none' ? null : (v as Method)),
+    );
+    add(this.gui.add(m, 'compareView', ['ghost', 'split']).name('compare view')).onChange(
+      (v: 'ghost' | 'split') => actions.setCompareView(v),
     );
     add(this.gui.add(m, 'controls', 4, 16, 1).name('handles N')).onFinishChange((v: number) =>
       actions.setParams({ controls: Math.round(v) }),
@@ -108,14 +115,22 @@ export class ParamPanel {
         (Object.keys(doc.params) as (keyof AnalysisParams)[]).every(
           (k) => last.params[k] === doc.params[k],
         ));
-    if (same && prefs.compare === this.lastCompare && enabled === this.lastEnabled) return;
+    if (
+      same &&
+      prefs.compare === this.lastCompare &&
+      prefs.compareView === this.lastCompareView &&
+      enabled === this.lastEnabled
+    )
+      return;
     this.lastDoc = doc;
     this.lastEnabled = enabled;
     this.lastCompare = prefs.compare;
+    this.lastCompareView = prefs.compareView;
     const m = this.model;
     const p = doc.params;
     m.method = doc.method;
     m.compare = prefs.compare ?? 'none';
+    m.compareView = prefs.compareView;
     m.controls = p.controls;
     m.tension = p.tension;
     m.contactHeight = p.contactHeight;

@@ -117,7 +117,8 @@ export interface EditorHook {
   idle(): Promise<void>;
   glInfo(): { webgl2: boolean; renderer: string; vendor: string };
   /** Renders, then counts canvas pixels within `tolerance` of a colour (default: bone). */
-  countPixels(hex?: number, tolerance?: number): number;
+  /** Pixels of a colour in the drawn frame; `half`: only the left or right half of it. */
+  countPixels(hex?: number, tolerance?: number, half?: 'left' | 'right'): number;
   /** Page CSS px of a handle or a skeleton node (joints first, then End Sites). */
   project(kind: 'handle' | 'node', index: number): { x: number; y: number } | null;
   perf(): {
@@ -164,7 +165,7 @@ export function installTestHook(store: EditorStore, viewer: Viewer, latency: Lat
         ),
       };
     },
-    countPixels(hex = COLORS.bone, tolerance = 10) {
+    countPixels(hex = COLORS.bone, tolerance = 10, half) {
       viewer.render();
       const gl = viewer.renderer.getContext();
       const w = gl.drawingBufferWidth;
@@ -174,8 +175,12 @@ export function installTestHook(store: EditorStore, viewer: Viewer, latency: Lat
       const r = (hex >> 16) & 255,
         g = (hex >> 8) & 255,
         b = hex & 255;
+      const x0 = half === 'right' ? w >> 1 : 0;
+      const x1 = half === 'left' ? w >> 1 : w;
       let n = 0;
       for (let i = 0; i < pixels.length; i += 4) {
+        const x = (i >> 2) % w;
+        if (x < x0 || x >= x1) continue;
         if (
           Math.abs(pixels[i] - r) <= tolerance &&
           Math.abs(pixels[i + 1] - g) <= tolerance &&

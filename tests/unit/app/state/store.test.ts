@@ -686,7 +686,7 @@ describe('editor store: playback and preferences', () => {
     store.getState().setSpeed(9);
     expect(store.getState().prefs.speed).toBe(4);
     store.getState().setPrefs({ followCamera: true });
-    store.getState().setLoop(false);
+    store.getState().setCompareView('split');
     const again = createEditorStore({
       engine: createMainThreadEngine(fakeCore()),
       prefsStorage,
@@ -695,7 +695,7 @@ describe('editor store: playback and preferences', () => {
     expect(again.getState().prefs).toMatchObject({
       speed: 4,
       followCamera: true,
-      loop: false,
+      compareView: 'split',
     });
     prefsStorage.setItem(
       'footpath.prefs.v1',
