@@ -62,6 +62,38 @@ describe.skipIf(!existsSync(MOCAP))('applyEdit on real clips (../shared/mocap)',
   );
 });
 
+describe.skipIf(!existsSync(MOCAP))('drag previews on real clips (../shared/mocap)', () => {
+  // A preview assembles most joints' rotations only where the output converts them (seams,
+  // jumps, large channel steps): its motion must still be the full edit's, bit for bit.
+  it.each(ALL)('%s: a preview writes the same motion as the full edit', (name) => {
+    const analysis = load(name);
+    const [ux, uz] = travelDirection(analysis);
+    const total = analysis.path.segmentLengths.reduce((s, x) => s + x, 0);
+    const N = analysis.path.controlPoints.length >> 1;
+    const bend = Array.from({ length: N - 2 }, (_, i) => ({
+      index: i + 1,
+      dx: -uz * 0.15 * total,
+      dz: ux * 0.15 * total,
+    }));
+    const pull = (f: number) => [{ index: N - 1, dx: ux * f * total, dz: uz * f * total }];
+    for (const moves of [bend, pull(-0.2), pull(0.2)]) {
+      for (const method of ['footpath', 'naive', 'paper'] as const) {
+        const doc = editDoc(analysis, method, moves);
+        // Another edit first, so the preview cannot find this one's pose left in the scratch.
+        applyEdit(analysis, editDoc(analysis, 'footpath', pull(0.1)));
+        const preview = applyEdit(analysis, doc, { outputMetrics: false });
+        const full = applyEdit(analysis, doc);
+        expect(preview.report.framesOut).toBe(full.report.framesOut);
+        const a = preview.motion.data,
+          b = full.motion.data;
+        let differing = 0;
+        for (let i = 0; i < b.length; i++) if (!Object.is(a[i], b[i])) differing++;
+        expect(differing, `${method}: channel values that differ`).toBe(0);
+      }
+    }
+  });
+});
+
 describe.skipIf(!existsSync(MOCAP))('spline fit warning (../shared/mocap)', () => {
   it('warns where the root strays far from the 4-handle spline, not where it follows it', () => {
     const circle = load('mixamo_Walk-In-Circle.bvh');

@@ -136,12 +136,31 @@ describe('applyEdit — identity and purity', () => {
     expect(b.motion.data).toEqual(a.motion.data);
   });
 
+  it.each(METHODS)('%s preview across seams: the same motion as the full edit', (method) => {
+    // Shortening by ≈1.3 λ deletes a cycle (footpath, paper); lengthening inserts one.
+    const lambda = analysis.lambda!;
+    const [ux, uz] = travelDirection(analysis);
+    const N = analysis.path.controlPoints.length >> 1;
+    let splices = 0;
+    for (const d of [-1.3 * lambda, 1.3 * lambda]) {
+      const doc = editDoc(analysis, method, [{ index: N - 1, dx: ux * d, dz: uz * d }]);
+      // Another edit first, so the preview cannot find this one's pose left in the scratch.
+      applyEdit(analysis, editDoc(analysis, 'footpath', bend(analysis, -0.1)));
+      const preview = applyEdit(analysis, doc, { outputMetrics: false });
+      const full = applyEdit(analysis, doc);
+      expect(preview.motion.data).toEqual(full.motion.data);
+      splices += full.report.splices.length;
+    }
+    if (method !== 'naive') expect(splices).toBeGreaterThan(0);
+  });
+
   it.each(METHODS)(
     '%s preview (outputMetrics false): the same edit without the output metrics',
     (method) => {
       const doc = editDoc(analysis, method, bend(analysis, 0.1));
-      const full = applyEdit(analysis, doc);
+      applyEdit(analysis, editDoc(analysis, 'footpath', bend(analysis, -0.1)));
       const preview = applyEdit(analysis, doc, { outputMetrics: false });
+      const full = applyEdit(analysis, doc);
       expect(full.report.metrics.output).not.toBeNull();
       expect(preview.report.metrics.output).toBeNull();
       expect(preview.motion.data).toEqual(full.motion.data);
