@@ -16,7 +16,9 @@
  * memory, a page fault per 4 KiB on this VM),
  * and a floor: pointer move → the same two frames for a trivial DOM change on an idle page
  * (what the headless compositor alone costs on this machine).
- * Run: npm run bench:browser
+ * Run: npm run bench:browser. With INSTANT_ENGINE=1 the worker replays one edit's result for
+ * every request (src/app/worker/replayCore.ts): the same drag with an engine that takes no
+ * time, i.e. the floor the page, the worker round trip and the compositor set.
  */
 import { test, type Page } from '@playwright/test';
 import os from 'node:os';
@@ -56,7 +58,8 @@ async function frameFloor(page: Page, moves: number): Promise<number[]> {
 
 test('drag a handle on cmu_01_01: recompute and move→frame latency', async ({ page }) => {
   test.skip(!hasMocap, `shared clips not found at ${MOCAP}`);
-  await openEditor(page, '/');
+  const instant = process.env.INSTANT_ENGINE === '1';
+  await openEditor(page, instant ? '/?bench=instant-engine' : '/');
   await page.getByTestId('file-input').setInputFiles(path.join(MOCAP, 'cmu_01_01.bvh'));
   await page.waitForFunction(
     () => window.__editor!.getState().clip?.name === 'cmu_01_01.bvh',
@@ -120,6 +123,7 @@ test('drag a handle on cmu_01_01: recompute and move→frame latency', async ({ 
   });
   const report = {
     clip: loaded.clip!.name,
+    instantEngine: instant,
     frames: loaded.clip!.frameCount,
     load: {
       parseMs: round(timing.parseMs),
@@ -157,7 +161,7 @@ test('drag a handle on cmu_01_01: recompute and move→frame latency', async ({ 
   };
   const line = (name: string, v: { median: number; p95: number }) => `${name} ${v.median}/${v.p95}`;
   console.log(
-    `BENCH summary (median/p95 ms): ${[
+    `BENCH summary${instant ? ' [instant engine: one result replayed]' : ''} (median/p95 ms): ${[
       line('recompute', report.recomputeMs),
       `(previews ${report.previewRecomputeMs.n}: ${report.previewRecomputeMs.median}/${report.previewRecomputeMs.p95}, full ${report.fullRecomputeMs.n}: ${report.fullRecomputeMs.median}/${report.fullRecomputeMs.p95})`,
       line('request→result', report.requestToResultMs),

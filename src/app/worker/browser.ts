@@ -13,6 +13,7 @@ import type { Motion } from '../../core/motion/types';
 import { defaultCoreFns, defaultSample } from './core-fns';
 import type { CoreFns, SampleClip } from './core-fns';
 import { ClipHolder } from './engine';
+import { INSTANT_ENGINE_WORKER } from './replayCore';
 import type { ComputeEngine, HandleFit, ParsedClip, Timed } from './engine';
 import { RemoteError } from './protocol';
 import type { WorkerRequest, WorkerResponse } from './protocol';
@@ -131,9 +132,14 @@ export interface BrowserEngineOptions {
 
 function defaultCreateWorker(): WorkerLike | null {
   if (typeof Worker === 'undefined') return null;
+  // The browser benchmark's instant-engine floor (test/dev builds only, see replayCore.ts).
+  const instant =
+    import.meta.env.MODE !== 'production' &&
+    typeof location !== 'undefined' &&
+    new URLSearchParams(location.search).get('bench') === 'instant-engine';
   return new Worker(new URL('./engine.worker.ts', import.meta.url), {
     type: 'module',
-    name: 'footpath-compute',
+    name: instant ? INSTANT_ENGINE_WORKER : 'footpath-compute',
   }) as unknown as WorkerLike;
 }
 
