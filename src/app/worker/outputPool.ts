@@ -15,6 +15,11 @@
 const HEADROOM = 1.125;
 /** A free buffer more than this many times the asked size is not used (a much longer clip's). */
 const MAX_OVERSIZE = 2;
+/**
+ * Most bytes kept free: a 100k-frame clip's output is ~100 MB, so only two of those wait here
+ * (the newest buffer is always kept).
+ */
+export const MAX_FREE_BYTES = 256 * 1024 * 1024;
 
 export class OutputPool {
   private readonly free: ArrayBuffer[] = [];
@@ -24,8 +29,14 @@ export class OutputPool {
   reused = 0;
   fresh = 0;
 
-  /** capacity: free buffers kept (a drag's result and its compare, each one behind). */
-  constructor(private readonly capacity = 4) {}
+  /**
+   * capacity: free buffers kept (a drag's result and its compare, each one behind); maxBytes:
+   * their total size.
+   */
+  constructor(
+    private readonly capacity = 4,
+    private readonly maxBytes = MAX_FREE_BYTES,
+  ) {}
 
   /** A view of `length` doubles over a free buffer (contents unspecified) or a fresh one. */
   take(length: number): Float64Array {
@@ -53,12 +64,19 @@ export class OutputPool {
     return this.issued.has(buffer);
   }
 
-  /** Keep a buffer for a later take; the oldest goes when full. Detached or empty ones are ignored. */
+  /**
+   * Keep a buffer for a later take; the oldest go when there are more than `capacity` or more
+   * than `maxBytes`. Detached or empty ones are ignored.
+   */
   give(buffer: ArrayBuffer): void {
     if (buffer.byteLength === 0 || buffer.byteLength % Float64Array.BYTES_PER_ELEMENT !== 0) return;
     if (this.free.includes(buffer)) return;
     this.free.push(buffer);
-    if (this.free.length > this.capacity) this.free.shift();
+    let bytes = 0;
+    for (const b of this.free) bytes += b.byteLength;
+    while (this.free.length > 1 && (this.free.length > this.capacity || bytes > this.maxBytes)) {
+      bytes -= this.free.shift()!.byteLength;
+    }
   }
 
   /** Free buffers held. */

@@ -50,4 +50,21 @@ describe('OutputPool', () => {
     pool.give(new ArrayBuffer(12));
     expect(pool.size).toBe(0);
   });
+
+  it('keeps at most maxBytes free, always the newest buffer', () => {
+    const pool = new OutputPool(4, 1000);
+    const a = new ArrayBuffer(400);
+    const b = new ArrayBuffer(400);
+    const c = new ArrayBuffer(400);
+    pool.give(a);
+    pool.give(b);
+    expect(pool.size).toBe(2);
+    pool.give(c); // 1200 bytes: the oldest goes
+    expect(pool.size).toBe(2);
+    expect(pool.take(50).buffer).not.toBe(a);
+    const huge = new ArrayBuffer(8000);
+    pool.give(huge); // over the limit alone: kept, the rest dropped
+    expect(pool.size).toBe(1);
+    expect(pool.take(1000).buffer).toBe(huge);
+  });
 });
