@@ -5,7 +5,12 @@
 import { expect, test, type Page } from '@playwright/test';
 import { dragMouse, handleAt, openEditor, settle, state } from './helpers';
 
-type View = { camera: number[]; target: number[]; legLength: number };
+type View = {
+  camera: number[];
+  target: number[];
+  legLength: number;
+  prints: { edited: number; compare: number };
+};
 
 async function view(page: Page): Promise<View> {
   return page.evaluate(() => window.__editor!.debugScene());
@@ -307,6 +312,10 @@ test.describe('around the edit', () => {
     expect(await count('bone', 10, 'left')).toBeGreaterThan(20);
     expect(await count('bone', 10, 'right')).toBe(0);
     expect(await count('ghost', 90, 'right')).toBeGreaterThan(20);
+    // The compare method's footprints, in the right half only.
+    const prints = (await view(page)).prints;
+    expect(prints.compare).toBeGreaterThan(4);
+    expect(prints.edited).toBeGreaterThan(4);
 
     // The same camera in both halves: a handle sits half a viewport to the right there too.
     await page.evaluate(() => window.__editor!.frameAll());
@@ -325,5 +334,6 @@ test.describe('around the edit', () => {
     await page.locator('.lil-gui select').nth(2).selectOption('ghost');
     await settle(page);
     await expect(page.getByTestId('split-labels')).toBeHidden();
+    expect((await view(page)).prints.compare).toBe(0);
   });
 });

@@ -99,6 +99,8 @@ export class PathView {
   private readonly inserted: Ribbon[] = [];
   private readonly originalPrints = new FootprintSet(COLORS.originalFootprint, 0.55);
   private readonly editedPrints = new FootprintSet(COLORS.editedFootprint, 0.75, LAYER_MAIN);
+  /** The compare method's prints: drawn in the split view's right half only. */
+  private readonly comparePrints = new FootprintSet(COLORS.ghost, 0.7, LAYER_COMPARE);
   private handles: THREE.InstancedMesh;
   private readonly handleMaterial = new THREE.MeshLambertMaterial({ color: 0xffffff });
   private readonly handleGeometry = new THREE.SphereGeometry(1, 20, 14);
@@ -132,6 +134,7 @@ export class PathView {
       this.compareCurve.mesh,
       this.originalPrints.mesh,
       this.editedPrints.mesh,
+      this.comparePrints.mesh,
       this.handles,
       this.originalHandles,
     );
@@ -282,6 +285,14 @@ export class PathView {
     const y = this.style.groundY + t;
     this.originalPrints.set(this.group, original, y, w, t);
     this.editedPrints.set(this.group, edited, y + t, w * 0.8, t);
+  }
+
+  /** The compare method's footprints; `visible` false hides them (the ghost view). */
+  setComparePrints(prints: readonly FootprintPlacement[], visible: boolean): void {
+    const w = this.style.legLength * 0.09;
+    const t = this.style.legLength * 0.01;
+    this.comparePrints.set(this.group, prints, this.style.groundY + 2 * t, w * 0.8, t);
+    this.comparePrints.mesh.visible = visible;
   }
 
   /**

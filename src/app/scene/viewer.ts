@@ -39,6 +39,25 @@ function footNodes(foot: FootJoints, jointCount: number): [number, number] {
   return [foot.ankle, toe];
 }
 
+/** A footprint at the middle frame of every planted run of a result's output. */
+function printsOf(result: AnyEditResult, analysis: Analysis): FootprintPlacement[] {
+  const prints: FootprintPlacement[] = [];
+  if (!analysis.feet || !analysis.contacts) return prints;
+  const probe = new FramePositions(result.motion);
+  const J = result.motion.skeleton.joints.length;
+  const feet = [analysis.feet.left, analysis.feet.right];
+  const sides = [analysis.contacts.left, analysis.contacts.right];
+  const map = result.report.frameMap;
+  for (let s = 0; s < 2; s++) {
+    const [ankle, toe] = footNodes(feet[s], J);
+    for (const f of plantedFrames(sides[s].intervals, map, result.motion.frameCount)) {
+      const p = probe.evaluate(f);
+      prints.push(placement(p[ankle * 3], p[ankle * 3 + 2], p[toe * 3], p[toe * 3 + 2]));
+    }
+  }
+  return prints;
+}
+
 function placement(ax: number, az: number, tx: number, tz: number): FootprintPlacement {
   const dx = tx - ax;
   const dz = tz - az;
@@ -142,6 +161,8 @@ export class Viewer {
   private lastRenderAt = -Infinity;
   /** Split compare view asked for (drawn only while there is a compare result). */
   private split = false;
+  /** The compare result's footprints (shown in the split view's right half). */
+  private comparePrints: FootprintPlacement[] = [];
   /** Left edge (CSS px) of the half a pointer press landed in, kept until it is released. */
   private pointerHalf: number | null = null;
   private readonly afterRender: ((time: number) => void)[] = [];
@@ -236,6 +257,7 @@ export class Viewer {
     if (on === this.split) return;
     this.split = on;
     this.updateAspect();
+    this.path.setComparePrints(this.comparePrints, this.splitShown());
     this.invalidate();
   }
 
@@ -471,23 +493,7 @@ export class Viewer {
         ]);
     }
     this.path.setSplices(analysis.path.points, deleted, rootPath, inserted);
-    this.editedPrints = [];
-    if (analysis.feet && analysis.contacts) {
-      const probe = new FramePositions(result.motion);
-      const J = result.motion.skeleton.joints.length;
-      const feet = [analysis.feet.left, analysis.feet.right];
-      const sides = [analysis.contacts.left, analysis.contacts.right];
-      const map = result.report.frameMap;
-      for (let s = 0; s < 2; s++) {
-        const [ankle, toe] = footNodes(feet[s], J);
-        for (const f of plantedFrames(sides[s].intervals, map, result.motion.frameCount)) {
-          const p = probe.evaluate(f);
-          this.editedPrints.push(
-            placement(p[ankle * 3], p[ankle * 3 + 2], p[toe * 3], p[toe * 3 + 2]),
-          );
-        }
-      }
-    }
+    this.editedPrints = printsOf(result, analysis);
     this.path.setFootprints(this.originalPrints, this.editedPrints);
     this.setCompare(compare);
   }
@@ -496,6 +502,8 @@ export class Viewer {
     const wasSplit = this.splitShown();
     this.compareFrames = compare ? new FramePositions(compare.motion) : null;
     if (this.splitShown() !== wasSplit) this.updateAspect();
+    this.comparePrints = compare && this.analysis ? printsOf(compare, this.analysis) : [];
+    this.path.setComparePrints(this.comparePrints, this.splitShown());
     if (this.ghost) this.ghost.group.visible = compare !== null;
     this.path.setComparePath(
       compare ? compare.rootPath : null,
@@ -665,6 +673,8 @@ export class Viewer {
     groundY: number;
     camera: number[];
     target: number[];
+    /** Footprints drawn: the edit's, and the compare method's (0 unless split). */
+    prints: { edited: number; compare: number };
   } {
     const g = this.grid;
     return {
@@ -681,6 +691,10 @@ export class Viewer {
       groundY: this.groundY,
       camera: this.camera.position.toArray(),
       target: this.controls.target.toArray(),
+      prints: {
+        edited: this.editedPrints.length,
+        compare: this.splitShown() ? this.comparePrints.length : 0,
+      },
     };
   }
 
