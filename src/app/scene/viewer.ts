@@ -584,7 +584,11 @@ export class Viewer {
   private fitBox(box: THREE.Box3, margin: number): void {
     const center = box.getCenter(new THREE.Vector3());
     const radius = Math.max(box.getSize(new THREE.Vector3()).length() / 2, this.legLength);
-    const fov = (this.camera.fov * Math.PI) / 180;
+    // The narrower of the vertical and horizontal field of view: a tall viewport (a split half,
+    // a narrow window) would otherwise cut the sides off.
+    const vertical = (this.camera.fov * Math.PI) / 180;
+    const horizontal = 2 * Math.atan(Math.tan(vertical / 2) * this.camera.aspect);
+    const fov = Math.min(vertical, horizontal);
     const distance = (radius / Math.sin(fov / 2)) * margin;
     // View from the front-right and above, looking down ~35°.
     const dir = new THREE.Vector3(0.55, 0.62, 0.85).normalize();
