@@ -36,6 +36,14 @@ async function loaded(frames = 100) {
   return ctx;
 }
 
+/** One undo and one redo, each settled. */
+async function undoThenRedo(store: EditorStore, settle: () => Promise<void>) {
+  store.getState().undo();
+  await settle();
+  store.getState().redo();
+  await settle();
+}
+
 /** Drag handle `index` through the given absolute positions and release. */
 async function drag(
   store: EditorStore,
@@ -416,10 +424,7 @@ describe('editor store: drag and history', () => {
     const { store, settle, core } = await loaded();
     await drag(store, settle, 1, [[40, 4]]);
     const edits = core.calls.applyEdit;
-    store.getState().undo();
-    await settle();
-    store.getState().redo();
-    await settle();
+    await undoThenRedo(store, settle);
     expect(core.calls.applyEdit).toBe(edits);
     expect(store.getState().session.result!.rootPath[1]).toBe(4);
   });
@@ -435,10 +440,7 @@ describe('editor store: drag and history', () => {
     store.getState().endDrag();
     await settle();
     const edits = core.calls.applyEdit;
-    store.getState().undo();
-    await settle();
-    store.getState().redo();
-    await settle();
+    await undoThenRedo(store, settle);
     expect(core.calls.applyEdit).toBe(edits);
     // A new drag to the position the first one passed through computes it again: a preview
     // while dragging, then the same document with its metrics at the drag's end.

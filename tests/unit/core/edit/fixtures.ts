@@ -48,3 +48,15 @@ export function travelDirection(analysis: Analysis): [number, number] {
   const len = Math.hypot(dx, dz);
   return [dx / len, dz / len];
 }
+
+/** A bend: every interior handle sideways by `fraction` of the path length. */
+export function bend(analysis: Analysis, fraction: number): HandleMove[] {
+  const [ux, uz] = travelDirection(analysis);
+  const total = analysis.path.segmentLengths.reduce((a, b) => a + b, 0);
+  const N = analysis.path.controlPoints.length >> 1;
+  return Array.from({ length: N - 2 }, (_, i) => ({
+    index: i + 1,
+    dx: -uz * fraction * total,
+    dz: ux * fraction * total,
+  }));
+}

@@ -5,7 +5,7 @@ import { analyzeMotion } from '../../../../src/core/analysis/analyze';
 import { parseBvh } from '../../../../src/core/bvh/parse';
 import { writeBvh } from '../../../../src/core/bvh/write';
 import { applyEdit } from '../../../../src/core/edit/pipeline';
-import { editDoc, travelDirection } from './fixtures';
+import { bend, editDoc, travelDirection } from './fixtures';
 
 const MOCAP = path.resolve(__dirname, '../../../../../shared/mocap');
 const WALKS = ['cmu_16_11.bvh', 'bandai2_walk_normal_001.bvh', 'mixamo_Walk-In-Circle.bvh'];
@@ -43,14 +43,7 @@ describe.skipIf(!existsSync(MOCAP))('applyEdit on real clips (../shared/mocap)',
     '%s: a sideways bend keeps the skate near the input and far below naive',
     (name) => {
       const analysis = load(name);
-      const [ux, uz] = travelDirection(analysis);
-      const total = analysis.path.segmentLengths.reduce((s, x) => s + x, 0);
-      const N = analysis.path.controlPoints.length >> 1;
-      const moves = Array.from({ length: N - 2 }, (_, i) => ({
-        index: i + 1,
-        dx: -uz * 0.1 * total,
-        dz: ux * 0.1 * total,
-      }));
+      const moves = bend(analysis, 0.1);
       const fp = applyEdit(analysis, editDoc(analysis, 'footpath', moves)).report;
       const naive = applyEdit(analysis, editDoc(analysis, 'naive', moves)).report;
       expect(fp.metrics.output.skate.meanCm).toBeLessThanOrEqual(
@@ -63,20 +56,16 @@ describe.skipIf(!existsSync(MOCAP))('applyEdit on real clips (../shared/mocap)',
 });
 
 describe.skipIf(!existsSync(MOCAP))('drag previews on real clips (../shared/mocap)', () => {
-  // A preview assembles most joints' rotations only where the output converts them (seams,
-  // jumps, large channel steps): its motion must still be the full edit's, bit for bit.
+  // A preview skips only the output metrics (and the foot positions they use): its motion
+  // must be the full edit's, bit for bit, through seams, trims and insertions.
   it.each(ALL)('%s: a preview writes the same motion as the full edit', (name) => {
     const analysis = load(name);
     const [ux, uz] = travelDirection(analysis);
     const total = analysis.path.segmentLengths.reduce((s, x) => s + x, 0);
     const N = analysis.path.controlPoints.length >> 1;
-    const bend = Array.from({ length: N - 2 }, (_, i) => ({
-      index: i + 1,
-      dx: -uz * 0.15 * total,
-      dz: ux * 0.15 * total,
-    }));
+    const bent = bend(analysis, 0.15);
     const pull = (f: number) => [{ index: N - 1, dx: ux * f * total, dz: uz * f * total }];
-    for (const moves of [bend, pull(-0.2), pull(0.2)]) {
+    for (const moves of [bent, pull(-0.2), pull(0.2)]) {
       for (const method of ['footpath', 'naive', 'paper'] as const) {
         const doc = editDoc(analysis, method, moves);
         // Another edit first, so the preview cannot find this one's pose left in the scratch.

@@ -11,7 +11,7 @@ import { yawOf } from '../../../../src/core/math/quat';
 import type { Analysis } from '../../../../src/core/analysis/types';
 import type { Method } from '../../../../src/core/doc/types';
 import { analyzeMotion } from '../../../../src/core/analysis/analyze';
-import { editDoc, sample, translateAll, travelDirection } from './fixtures';
+import { bend, editDoc, sample, translateAll, travelDirection } from './fixtures';
 
 const METHODS: Method[] = ['footpath', 'paper', 'naive'];
 
@@ -22,18 +22,6 @@ function rootWorld(analysis: Analysis, motion: Parameters<typeof poseFromMotion>
     rot = new Float64Array(F * 4);
   jointChainPositions(motion.skeleton, pose, Int32Array.of(analysis.motionRoot), 0, F, pos, rot);
   return { pos, rot, F };
-}
-
-/** A bend: every interior handle sideways by `fraction` of the path length. */
-function bend(analysis: Analysis, fraction: number) {
-  const [ux, uz] = travelDirection(analysis);
-  const total = analysis.path.segmentLengths.reduce((a, b) => a + b, 0);
-  const N = analysis.path.controlPoints.length >> 1;
-  return Array.from({ length: N - 2 }, (_, i) => ({
-    index: i + 1,
-    dx: -uz * fraction * total,
-    dz: ux * fraction * total,
-  }));
 }
 
 describe('applyEdit — identity and purity', () => {
