@@ -4,7 +4,9 @@ const TWO_PI = 2 * Math.PI;
 
 /** Signed smallest difference a − b of two angles, in (−π, π] (a turn across ±π stays small). */
 export function angleDifference(a: number, b: number): number {
-  let d = (a - b) % TWO_PI;
+  let d = a - b;
+  // x % 2π is x itself for |x| < 2π; skipping it (a runtime call, not inlined) is the common case.
+  if (!(d < TWO_PI && d > -TWO_PI)) d %= TWO_PI;
   if (d > Math.PI) d -= TWO_PI;
   else if (d <= -Math.PI) d += TWO_PI;
   return d;

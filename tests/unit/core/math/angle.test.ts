@@ -22,6 +22,35 @@ describe('angleDifference', () => {
       }
     }
   });
+
+  it('gives the bits of the plain remainder formula, also at and beyond ±2π', () => {
+    // The remainder is skipped below 2π in magnitude; the result must not change.
+    const reference = (a: number, b: number): number => {
+      let d = (a - b) % (2 * Math.PI);
+      if (d > Math.PI) d -= 2 * Math.PI;
+      else if (d <= -Math.PI) d += 2 * Math.PI;
+      return d;
+    };
+    const tau = 2 * Math.PI;
+    const values = [
+      0,
+      -0,
+      1e-300,
+      Math.PI,
+      -Math.PI,
+      tau,
+      -tau,
+      tau - 1e-15,
+      7,
+      -13.5,
+      1e6,
+      Infinity,
+      NaN,
+    ];
+    for (const a of values) {
+      for (const b of values) expect(Object.is(angleDifference(a, b), reference(a, b))).toBe(true);
+    }
+  });
 });
 
 describe('headingOf', () => {
