@@ -111,15 +111,21 @@ export interface OutputTiming {
   readonly w: Float64Array;
 }
 
-const farStepCache = new WeakMap<Float64Array, Uint8Array>();
-
 /**
- * Per source frame f and joint j (F×J, i = f*J + j): 1 when a time-warped frame between f
- * and f + 1 must convert the joint from its slerped quaternion rather than lerp its raw
- * channels (not a 3-axis Euler joint, a channel step above EULER_LERP_MAX_DEG, or near
- * gimbal lock). Depends on the source data alone: cached per data array.
+ * Per source frame f, the joints a time-warped frame between f and f + 1 must convert from
+ * its slerped quaternion rather than lerp its raw channels (not a 3-axis Euler joint, a
+ * channel step above EULER_LERP_MAX_DEG, or near gimbal lock), ascending: joints[start[f] ..
+ * start[f + 1]). A CSR list, not an F×J flag grid, so a warped frame visits its few such
+ * joints instead of testing every joint. Depends on the source data alone: cached per array.
  */
-function farSteps(template: Motion, layout: ChannelLayout): Uint8Array {
+interface FarSteps {
+  readonly start: Int32Array; // F + 1
+  readonly joints: Int32Array;
+}
+
+const farStepCache = new WeakMap<Float64Array, FarSteps>();
+
+function farSteps(template: Motion, layout: ChannelLayout): FarSteps {
   const src = template.data;
   const cached = farStepCache.get(src);
   if (cached) return cached;
@@ -127,8 +133,10 @@ function farSteps(template: Motion, layout: ChannelLayout): Uint8Array {
   const J = layout.jointCount;
   const C = layout.channelCount;
   const { euler, rotCol } = layout;
-  const out = new Uint8Array(F * J); // F×J, i = f*J + j
+  const start = new Int32Array(F + 1);
+  const joints: number[] = [];
   for (let f = 0; f < F; f++) {
+    start[f] = joints.length;
     const arow = f * C,
       brow = Math.min(F - 1, f + 1) * C;
     for (let j = 0; j < J; j++) {
@@ -143,11 +151,23 @@ function farSteps(template: Motion, layout: ChannelLayout): Uint8Array {
           Math.abs(src[brow + c2] - src[arow + c2]) <= EULER_LERP_MAX_DEG &&
           Math.abs(src[arow + c1]) <= EULER_LERP_GIMBAL_DEG;
       }
-      out[f * J + j] = close ? 0 : 1;
+      if (!close) joints.push(j);
     }
   }
+  start[F] = joints.length;
+  const out = { start, joints: Int32Array.from(joints) };
   farStepCache.set(src, out);
   return out;
+}
+
+/** [start, end) pairs of the runs of consecutive channels in an ascending list. */
+function channelRuns(list: ArrayLike<number>): Int32Array {
+  const runs: number[] = [];
+  for (let k = 0; k < list.length; k++) {
+    if (k > 0 && list[k] === list[k - 1] + 1) runs[runs.length - 1]++;
+    else runs.push(list[k], list[k] + 1);
+  }
+  return Int32Array.from(runs);
 }
 
 const movingCache = new WeakMap<Float64Array, Int32Array>();
@@ -234,17 +254,22 @@ export function buildOutputMotion(
   }
   const legSide = new Uint8Array(J); // 1 left leg joint, 2 right
   legJoints.forEach((list, s) => list.forEach((j) => (legSide[j] = s + 1)));
-  const farStep = farSteps(template, layout);
+  const far = farSteps(template, layout);
   // Moving channels, and those outside the motion root and the leg joints (the usual set to
-  // lerp on a time-warped frame: those joints are converted from the pose there).
+  // lerp on a time-warped frame: those joints are converted from the pose there), as runs of
+  // consecutive channels; the constant ones are copied (their lerp is the value itself).
   const moving = movingChannels(template);
   const owner = new Int32Array(C); // channel → joint
   for (let j = 0; j < J; j++) owner.fill(j, chStart[j], chEnd[j]);
-  const movingRest = moving.filter((c) => owner[c] !== motionRoot && legSide[owner[c]] === 0);
+  const movingRuns = channelRuns(moving);
+  const movingRestRuns = channelRuns(
+    moving.filter((c) => owner[c] !== motionRoot && legSide[owner[c]] === 0),
+  );
   const isMoving = new Uint8Array(C);
   for (let k = 0; k < moving.length; k++) isMoving[moving[k]] = 1;
   const constant: number[] = [];
   for (let c = 0; c < C; c++) if (isMoving[c] === 0) constant.push(c);
+  const constantRuns = channelRuns(constant);
   const writeOne = (o: number, j: number, row: number): void => {
     if (written[j] === o - 1) {
       // The previous frame's angles are the branch reference (read before being overwritten).
@@ -287,26 +312,45 @@ export function buildOutputMotion(
         // Every channel belongs to exactly one Euler joint's write: the constant channels
         // copied (their lerp), the moving ones lerped (all but the root's and the legs' when
         // those are converted anyway), then the joints that need the conversion.
-        for (let k = 0; k < constant.length; k++) data[row + constant[k]] = src[arow + constant[k]];
-        const lerp = rootOut && legL && legR ? movingRest : moving;
-        for (let k = 0; k < lerp.length; k++) {
-          const c = lerp[k];
-          data[row + c] = src[arow + c] + w * (src[brow + c] - src[arow + c]);
+        for (let r = 0; r < constantRuns.length; r += 2) {
+          for (let c = constantRuns[r], e = constantRuns[r + 1]; c < e; c++) {
+            data[row + c] = src[arow + c];
+          }
         }
+        const runs = rootOut && legL && legR ? movingRestRuns : movingRuns;
+        for (let r = 0; r < runs.length; r += 2) {
+          for (let c = runs[r], e = runs[r + 1]; c < e; c++) {
+            data[row + c] = src[arow + c] + w * (src[brow + c] - src[arow + c]);
+          }
+        }
+        // Each joint converted once: far-stepping ones unless the root or a leg write covers them.
+        for (let k = far.start[a], e = far.start[a + 1]; k < e; k++) {
+          const j = far.joints[k];
+          const leg = legSide[j];
+          if ((j === motionRoot && rootOut) || (leg === 1 && legL) || (leg === 2 && legR)) continue;
+          writeOne(o, j, row);
+        }
+        if (rootOut) writeOne(o, motionRoot, row);
+        for (let s = 0; s < legJoints.length; s++) {
+          if (flags.legChanged[o * 2 + s] !== 1) continue;
+          for (const j of legJoints[s]) writeOne(o, j, row);
+        }
+        continue;
       }
-      const fr = a * J;
+      // A generic layout: joint by joint, lerping the channels of those not converted.
+      let next = far.start[a];
+      const farEnd = far.start[a + 1];
       for (let j = 0; j < J; j++) {
         const leg = legSide[j];
-        if (
-          farStep[fr + j] === 1 ||
-          (j === motionRoot && rootOut) ||
-          (leg === 1 && legL) ||
-          (leg === 2 && legR)
-        ) {
+        let isFar = false;
+        if (next < farEnd && far.joints[next] === j) {
+          isFar = true;
+          next++;
+        }
+        if (isFar || (j === motionRoot && rootOut) || (leg === 1 && legL) || (leg === 2 && legR)) {
           writeOne(o, j, row);
           continue;
         }
-        if (rowWritable) continue;
         for (let c = chStart[j], e = chEnd[j]; c < e; c++) {
           data[row + c] = src[arow + c] + w * (src[brow + c] - src[arow + c]);
         }
