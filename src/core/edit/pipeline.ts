@@ -373,6 +373,7 @@ export function applyEdit(
         targetCurve: S > 0 ? swayFree(editedCurve, analysis) : editedCurve,
         footPositions,
         reach: { frames: plants.unreachable, maxMiss: plants.maxMiss },
+        fixedTranslations: translationSlots(base).fixed,
       })
     : null;
   stage('metrics');
@@ -819,31 +820,76 @@ const NLERP_DOT = 0.9992;
 
 let _poseRot = new Float64Array(0);
 let _posePos = new Float64Array(0);
+/**
+ * The EditBase whose fixed translations (see translationSlots) _posePos holds at frames
+ * [0, _fixedFrames): those slots are the same in every edit of the clip, so a drag's edits
+ * write them once. Nothing after assemblePose writes a local translation but the motion
+ * root's, which is never fixed.
+ */
+let _fixedOwner = -1;
+let _fixedFrames = 0;
+let _slotsId = 0;
 
-const movingCache = new WeakMap<EditBase, Int32Array>();
+interface TranslationSlots {
+  /** Unique per EditBase (the scratch stamp names its owner without holding it). */
+  readonly id: number;
+  /** lpos components (j*3 + axis) not the same at every source frame: the time warp lerps these. */
+  readonly moving: Int32Array;
+  /** J: 1 when all three of joint j's components are the same bits at every source frame. */
+  readonly fixed: Uint8Array;
+  /** The components of the joints not fixed (the motion root's always), ascending. */
+  readonly perFrame: Int32Array;
+  /** The components of the fixed joints, ascending. */
+  readonly fixedSlots: Int32Array;
+}
+
+const slotsCache = new WeakMap<EditBase, TranslationSlots>();
 
 /**
- * The lpos components (j*3 + axis) of the source pose that are not the same at every frame,
- * cached per EditBase: the time warp lerps only these (a lerp of equal values is that value).
+ * How the output pose's local translations follow from the source's, cached per EditBase.
+ * A joint is fixed (its bone offset, typically) when every frame holds the same bits as
+ * frame 0 (Object.is: a −0 somewhere keeps it per-frame); the motion root never is, since
+ * the placement rewrites it.
  */
-function movingTranslations(base: EditBase): Int32Array {
-  const cached = movingCache.get(base);
+function translationSlots(base: EditBase): TranslationSlots {
+  const cached = slotsCache.get(base);
   if (cached) return cached;
   const lpos = base.analysis.pose.lpos;
   const F = base.analysis.pose.frameCount;
-  const J3 = base.joints * 3;
-  const list: number[] = [];
+  const J = base.joints;
+  const J3 = J * 3;
+  const moving: number[] = [];
+  const sameBits = new Uint8Array(J3);
   for (let i = 0; i < J3; i++) {
+    let same = true;
     for (let f = 1; f < F; f++) {
-      if (lpos[f * J3 + i] !== lpos[i]) {
-        list.push(i);
+      const v = lpos[f * J3 + i];
+      if (v !== lpos[i]) {
+        moving.push(i);
+        same = false;
         break;
       }
+      if (same && !Object.is(v, lpos[i])) same = false;
     }
+    sameBits[i] = same ? 1 : 0;
   }
-  const moving = Int32Array.from(list);
-  movingCache.set(base, moving);
-  return moving;
+  const fixed = new Uint8Array(J);
+  const perFrame: number[] = [];
+  const fixedSlots: number[] = [];
+  for (let j = 0; j < J; j++) {
+    fixed[j] =
+      j !== base.motionRoot && sameBits[j * 3] & sameBits[j * 3 + 1] & sameBits[j * 3 + 2] ? 1 : 0;
+    for (let a = 0; a < 3; a++) (fixed[j] ? fixedSlots : perFrame).push(j * 3 + a);
+  }
+  const out = {
+    id: _slotsId++,
+    moving: Int32Array.from(moving),
+    fixed,
+    perFrame: Int32Array.from(perFrame),
+    fixedSlots: Int32Array.from(fixedSlots),
+  };
+  slotsCache.set(base, out);
+  return out;
 }
 
 /** Output pose buffers with every frame copied (w = 0) or slerped from its source frames. */
@@ -857,14 +903,23 @@ function assemblePose(base: EditBase, tl: Timeline): { pose: Pose; raw: Uint8Arr
   if (_poseRot.length < Fo * J * 4) {
     _poseRot = new Float64Array(Fo * J * 4 + ((Fo * J * 4) >> 2));
     _posePos = new Float64Array(Fo * J * 3 + ((Fo * J * 3) >> 2));
+    _fixedOwner = -1;
   }
   const lrot = _poseRot.subarray(0, Fo * J * 4); // F'×J×4, i = (o*J + j)*4, xyzw
   const lpos = _posePos.subarray(0, Fo * J * 3); // F'×J×3, i = (o*J + j)*3
   const raw = new Uint8Array(Fo);
-  const moving = movingTranslations(base);
+  const { id, moving, perFrame, fixedSlots } = translationSlots(base);
   const { fa, fb, w: weights } = tl;
   const J4 = J * 4,
     J3 = J * 3;
+  // The fixed joints' translations: the same values in every edit of this clip.
+  if (_fixedOwner !== id) _fixedFrames = 0;
+  for (let o = _fixedFrames; o < Fo; o++) {
+    for (let k = 0; k < fixedSlots.length; k++)
+      lpos[o * J3 + fixedSlots[k]] = srcPos[fixedSlots[k]];
+  }
+  if (Fo > _fixedFrames) _fixedFrames = Fo;
+  _fixedOwner = id;
   for (let o = 0; o < Fo; o++) {
     const a = fa[o];
     const w = weights[o];
@@ -916,9 +971,9 @@ function assemblePose(base: EditBase, tl: Timeline): { pose: Pose; raw: Uint8Arr
     }
     const pa = a * J3,
       pb = b * J3;
-    // Translations constant over the clip (the bones' offsets) are copied, the rest lerped
-    // (a loop, not set(subarray): no view allocated per frame).
-    for (let i = 0; i < J3; i++) lpos[po + i] = srcPos[pa + i];
+    // Translations constant over the clip are copied (the fixed joints' are already there),
+    // the rest lerped (loops, not set(subarray): no view allocated per frame).
+    for (let k = 0; k < perFrame.length; k++) lpos[po + perFrame[k]] = srcPos[pa + perFrame[k]];
     for (let k = 0; k < moving.length; k++) {
       const i = moving[k];
       lpos[po + i] = srcPos[pa + i] + w * (srcPos[pb + i] - srcPos[pa + i]);

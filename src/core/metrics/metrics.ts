@@ -184,7 +184,13 @@ export function computeMetrics(input: MetricsInput): MotionMetrics {
 
   boneError = Math.max(
     boneError,
-    boneLengthError(skeleton, pose, analysis.motionRoot, analysis.legLength),
+    boneLengthError(
+      skeleton,
+      pose,
+      analysis.motionRoot,
+      analysis.legLength,
+      input.fixedTranslations && { joints: input.fixedTranslations, lpos: analysis.pose.lpos },
+    ),
   );
 
   const reach = input.reach;
@@ -354,13 +360,15 @@ let _sMax = new Float64Array(0);
  * Largest relative bone-length change against the OFFSET lengths, all joints, all frames:
  * FK places a joint at gpos[parent] + grot[parent]·lpos[j], so its bone length is |lpos[j]|
  * exactly (a rotation keeps lengths); that is what is measured here, without FK's rounding.
- * The motion root and its ancestors (the clip's translation) are skipped.
+ * The motion root and its ancestors (the clip's translation) are skipped. `fixed` names
+ * joints whose lpos is `fixed.lpos[j*3 ..]` at every frame (J flags): measured once.
  */
 export function boneLengthError(
   skeleton: Skeleton,
   pose: Pose,
   motionRoot: number,
   legLength: number,
+  fixed?: { readonly joints: Uint8Array; readonly lpos: Float64Array },
 ): number {
   const J = pose.jointCount;
   const F = pose.frameCount;
@@ -387,9 +395,22 @@ export function boneLengthError(
   sMin.fill(Infinity, 0, J);
   sMax.fill(-Infinity, 0, J);
   const lpos = pose.lpos;
+  // The per-frame pass visits only the joints not fixed (`scan`); a fixed one's single value
+  // stands for all its frames.
+  const scan: number[] = [];
+  for (let j = 0; j < J; j++) {
+    if (scale[j] === 0) continue;
+    if (fixed && fixed.joints[j] === 1 && F > 0) {
+      const x = fixed.lpos[j * 3],
+        y = fixed.lpos[j * 3 + 1],
+        z = fixed.lpos[j * 3 + 2];
+      sMin[j] = sMax[j] = x * x + y * y + z * z;
+    } else scan.push(j);
+  }
   for (let f = 0; f < F; f++) {
-    for (let j = 0, i = f * J * 3; j < J; j++, i += 3) {
-      if (scale[j] === 0) continue;
+    for (let k = 0; k < scan.length; k++) {
+      const j = scan[k];
+      const i = (f * J + j) * 3;
       const x = lpos[i],
         y = lpos[i + 1],
         z = lpos[i + 2];

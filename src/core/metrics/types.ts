@@ -19,6 +19,12 @@ export interface MetricsInput {
   readonly footPositions?: Float64Array;
   /** IK frames that missed their target and the largest miss, clip units (passed through). */
   readonly reach?: { readonly frames: number; readonly maxMiss: number };
+  /**
+   * J flags, 1 = the caller guarantees that joint's local translation is the same as in frame
+   * 0 of analysis.pose at every measured frame (an edit keeps the bone offsets): the bone
+   * length error measures those joints once instead of at every frame.
+   */
+  readonly fixedTranslations?: Uint8Array;
 }
 
 /** One source cycle found as a run in the output (speed ratio of design §5). */

@@ -1,4 +1,4 @@
-import { describe, expect, it } from 'vitest';
+import { describe, expect, it, vi } from 'vitest';
 import { applyEdit, editedControlPoints } from '../../../../src/core/edit/pipeline';
 import { EditError } from '../../../../src/core/edit/errors';
 import { buildCurve, sampleCurve } from '../../../../src/core/edit/curve';
@@ -10,7 +10,9 @@ import { jointChainPositions } from '../../../../src/core/motion/fk';
 import { yawOf } from '../../../../src/core/math/quat';
 import type { Analysis } from '../../../../src/core/analysis/types';
 import type { Method } from '../../../../src/core/doc/types';
+import type { Motion } from '../../../../src/core/motion/types';
 import { analyzeMotion } from '../../../../src/core/analysis/analyze';
+import { boneLengthError } from '../../../../src/core/metrics/metrics';
 import { bend, editDoc, sample, translateAll, travelDirection } from './fixtures';
 
 const METHODS: Method[] = ['footpath', 'paper', 'naive'];
@@ -162,6 +164,66 @@ describe('applyEdit — identity and purity', () => {
       expect(fullMs).toBeGreaterThan(0);
     },
   );
+});
+
+/** The motion with every joint offset and end site scaled: the same layout, other bones. */
+function scaledBones(motion: Motion, k: number): Motion {
+  const sk = motion.skeleton;
+  const scale = <T extends { offset: readonly number[] }>(n: T): T => ({
+    ...n,
+    offset: [n.offset[0] * k, n.offset[1] * k, n.offset[2] * k],
+  });
+  return {
+    ...motion,
+    skeleton: { ...sk, joints: sk.joints.map(scale), endSites: sk.endSites.map(scale) },
+  };
+}
+
+describe('applyEdit — scratch shared by edits of different clips and lengths', () => {
+  it("each result equals a fresh module's, whatever the edits before it", async () => {
+    // The output pose scratch keeps the bone offsets from one edit to the next; another
+    // clip's offsets, or a longer output than the last, must not leave stale values.
+    const { analysis: a } = sample();
+    const b = analyzeMotion(scaledBones(a.motion, 1.07));
+    // Lengthening by a fraction of λ stretches time (every frame a warped one, ×1.02–1.04 on
+    // the sample); the paper's shortening deletes a cycle.
+    const [ux, uz] = travelDirection(a);
+    const N = a.path.controlPoints.length >> 1;
+    const along = (x: Analysis, f: number) => [
+      { index: N - 1, dx: ux * f * x.lambda!, dz: uz * f * x.lambda! },
+    ];
+    const sequence: [Analysis, Method, ReturnType<typeof bend>][] = [
+      [a, 'footpath', along(a, 0.3)],
+      [a, 'footpath', along(a, 0.45)], // a longer output than the last
+      [b, 'footpath', along(b, 0.3)], // another clip's bones
+      [b, 'paper', along(b, -0.6)],
+      [a, 'footpath', along(a, 0.45)],
+    ];
+    const results = sequence.map(([x, method, moves]) => applyEdit(x, editDoc(x, method, moves)));
+    expect(results[1].report.framesOut).toBeGreaterThan(results[0].report.framesOut);
+    expect(results[2].report.segments[0].timeScale).toBeGreaterThan(1.02);
+    for (let i = 0; i < sequence.length; i++) {
+      vi.resetModules();
+      const fresh = await import('../../../../src/core/edit/pipeline');
+      const [x, method, moves] = sequence[i];
+      const expected = fresh.applyEdit(x, editDoc(x, method, moves));
+      expect(results[i].motion.data).toEqual(expected.motion.data);
+      expect(results[i].report.metrics).toEqual(expected.report.metrics);
+    }
+    expect(results[2].report.metrics.output.boneLengthMaxError).toBeLessThan(1e-9);
+  });
+
+  it.each(METHODS)('%s: the output bone length error is that of the written motion', (method) => {
+    const { analysis } = sample();
+    const res = applyEdit(analysis, editDoc(analysis, method, bend(analysis, 0.15)));
+    const full = boneLengthError(
+      res.motion.skeleton,
+      poseFromMotion(res.motion),
+      analysis.motionRoot,
+      analysis.legLength,
+    );
+    expect(res.report.metrics.output.boneLengthMaxError).toBeCloseTo(full, 12);
+  });
 });
 
 describe('applyEdit — placement', () => {

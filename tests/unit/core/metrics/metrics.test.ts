@@ -594,6 +594,35 @@ describe('computeMetrics: reach, bones, purity, errors', () => {
     expect(brute).toBeGreaterThan(0.05);
   });
 
+  it('boneLengthError with fixed joints: measured once, from the values given for them', () => {
+    const F = 7;
+    const pose = walkingPose(F, 1);
+    const J = skeleton.joints.length;
+    const legLength = 20;
+    const ok = skeleton.joints[LEFT_LEG.knee].offset;
+    // Only the right ankle moves (stretched at frame 5): every other joint is fixed.
+    const oa = skeleton.joints[RIGHT_LEG.ankle].offset;
+    setPos(pose, 5, RIGHT_LEG.ankle, [oa[0] * 0.94, oa[1] * 0.94, oa[2] * 0.94]);
+    const joints = new Uint8Array(J).fill(1);
+    joints[RIGHT_LEG.ankle] = 0;
+    const full = boneLengthError(skeleton, pose, 0, legLength);
+    const lpos = pose.lpos.slice(0, J * 3);
+    expect(Object.is(boneLengthError(skeleton, pose, 0, legLength, { joints, lpos }), full)).toBe(
+      true,
+    );
+    expect(full).toBeGreaterThan(0.05);
+    // A fixed joint's error comes from its given value, not from its frames.
+    const stretched = lpos.slice();
+    const k = LEFT_LEG.knee * 3;
+    stretched[k] = ok[0] * 1.2;
+    stretched[k + 1] = ok[1] * 1.2;
+    stretched[k + 2] = ok[2] * 1.2;
+    expect(boneLengthError(skeleton, pose, 0, legLength, { joints, lpos: stretched })).toBeCloseTo(
+      0.2,
+      12,
+    );
+  });
+
   it('converts the motion when no pose is given and leaves every input unchanged', () => {
     const F = 8;
     const motion = motionOf(F);
