@@ -118,14 +118,14 @@ export interface OutputTiming {
  * start[f + 1]). A CSR list, not an F×J flag grid, so a warped frame visits its few such
  * joints instead of testing every joint. Depends on the source data alone: cached per array.
  */
-interface FarSteps {
+export interface FarSteps {
   readonly start: Int32Array; // F + 1
   readonly joints: Int32Array;
 }
 
 const farStepCache = new WeakMap<Float64Array, FarSteps>();
 
-function farSteps(template: Motion, layout: ChannelLayout): FarSteps {
+export function farSteps(template: Motion, layout: ChannelLayout): FarSteps {
   const src = template.data;
   const cached = farStepCache.get(src);
   if (cached) return cached;

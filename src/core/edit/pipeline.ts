@@ -19,16 +19,16 @@
 import type { Analysis } from '../analysis/types';
 import type { EditDocument } from '../doc/types';
 import { computeMetrics, cycleAveragedPath } from '../metrics/metrics';
-import type { MotionMetrics } from '../metrics/types';
+import type { LazyRotations, MotionMetrics } from '../metrics/types';
 import { nodePositions } from '../motion/fk';
 import type { NodeRef, Pose } from '../motion/types';
 import { len2 } from '../math/vec';
-import { fromYaw, multiply, conjugate, rotateVec3, slerp } from '../math/quat';
+import { angleBetween, fromYaw, multiply, conjugate, rotateVec3, slerp } from '../math/quat';
 import type { FootJoints } from '../gait/types';
 import { editBase, type EditBase, type SpliceCandidate } from './base';
 import { buildCurve, pointAtFraction, type EditCurve } from './curve';
 import { EditError } from './errors';
-import { buildOutputMotion, type OutputFlags } from './output';
+import { buildOutputMotion, farSteps, type OutputFlags } from './output';
 import {
   cyclesToDelete,
   lengthShrank,
@@ -127,6 +127,8 @@ const _p2 = new Float64Array(2);
 interface Placed {
   readonly tl: Timeline;
   readonly pose: Pose;
+  /** The lazy joints assemblePose left out. */
+  readonly lazy: LazyPose;
   readonly xf: Float64Array;
   readonly rootWorld: Float64Array; // F'×3
   readonly flags: OutputFlags;
@@ -374,6 +376,7 @@ export function applyEdit(
         footPositions,
         reach: { frames: plants.unreachable, maxMiss: plants.maxMiss },
         fixedTranslations: translationSlots(base).fixed,
+        lazyRotations: _lazyAssembly ? lazyRotations(placed.lazy, tl, flags.blended) : undefined,
       })
     : null;
   stage('metrics');
@@ -892,8 +895,127 @@ function translationSlots(base: EditBase): TranslationSlots {
   return out;
 }
 
+interface LazySlots {
+  /** Ascending: the joints every output frame assembles — the motion root and its ancestors,
+   * the legs from the root down to the toes (the placement, FK, IK and feet read these). */
+  readonly eager: Int32Array;
+  /** Ascending: the others, assembled only where the output converts them (seams, jumps,
+   * far-stepping channels) or the pose continuity metric asks (LazyRotations.ensure). */
+  readonly lazy: Int32Array;
+  readonly isLazy: Uint8Array;
+  /** F: the largest rotation (radians) of any lazy joint from source frame a to a + 1. */
+  readonly step: Float64Array;
+}
+
+const lazyCache = new WeakMap<EditBase, LazySlots>();
+
+function lazySlots(base: EditBase): LazySlots {
+  const cached = lazyCache.get(base);
+  if (cached) return cached;
+  const joints = base.skeleton.joints;
+  const J = base.joints;
+  const isLazy = new Uint8Array(J).fill(1);
+  const upFrom = (j: number): void => {
+    for (let k = j; k >= 0; k = joints[k].parent) isLazy[k] = 0;
+  };
+  upFrom(base.motionRoot);
+  for (const leg of base.legs ?? []) {
+    upFrom(leg.ankle);
+    // The foot: every joint below the ankle.
+    for (let j = 0; j < J; j++) {
+      let k = joints[j].parent;
+      while (k >= 0 && k !== leg.ankle) k = joints[k].parent;
+      if (k === leg.ankle) isLazy[j] = 0;
+    }
+  }
+  const eager: number[] = [];
+  const lazy: number[] = [];
+  for (let j = 0; j < J; j++) (isLazy[j] ? lazy : eager).push(j);
+  const F = base.frames;
+  const srcRot = base.analysis.pose.lrot;
+  const step = new Float64Array(F);
+  for (let a = 0; a + 1 < F; a++) {
+    let m = 0;
+    for (const j of lazy) {
+      const d = angleBetween(srcRot, (a * J + j) * 4, srcRot, ((a + 1) * J + j) * 4);
+      if (!(d <= m)) m = d; // NaN propagates: no bound
+    }
+    step[a] = m;
+  }
+  const out = { eager: Int32Array.from(eager), lazy: Int32Array.from(lazy), isLazy, step };
+  lazyCache.set(base, out);
+  return out;
+}
+
+/**
+ * lrot[ro..] = the time warp's blend at w of srcRot[ra..] and srcRot[rb..] (xyzw): the
+ * normalised lerp in the first's hemisphere, slerp where they differ by more than ≈ 4.6°.
+ */
+function blendRotation(
+  lrot: Float64Array,
+  ro: number,
+  srcRot: Float64Array,
+  ra: number,
+  rb: number,
+  w: number,
+): void {
+  const ax = srcRot[ra],
+    ay = srcRot[ra + 1],
+    az = srcRot[ra + 2],
+    aw = srcRot[ra + 3];
+  let bx = srcRot[rb],
+    by = srcRot[rb + 1],
+    bz = srcRot[rb + 2],
+    bw = srcRot[rb + 3];
+  let d = ax * bx + ay * by + az * bz + aw * bw;
+  if (d < 0) {
+    d = -d;
+    bx = -bx;
+    by = -by;
+    bz = -bz;
+    bw = -bw;
+  }
+  if (d < NLERP_DOT) {
+    slerp(lrot, ro, srcRot, ra, srcRot, rb, w);
+    return;
+  }
+  const x = ax + w * (bx - ax),
+    y = ay + w * (by - ay),
+    z = az + w * (bz - az),
+    v = aw + w * (bw - aw);
+  const inv = 1 / Math.sqrt(x * x + y * y + z * z + v * v);
+  lrot[ro] = x * inv;
+  lrot[ro + 1] = y * inv;
+  lrot[ro + 2] = z * inv;
+  lrot[ro + 3] = v * inv;
+}
+
+// F': 1 where the output pose holds every joint (assemblePose; grow-only scratch).
+let _full = new Uint8Array(0);
+
+let _lazyAssembly = true;
+/**
+ * Test hook: false assembles every joint at every frame and measures the pose continuity over
+ * all of them — the reference the lazy assembly must reproduce bit for bit.
+ */
+export function setLazyAssembly(on: boolean): void {
+  _lazyAssembly = on;
+}
+
+/** What assemblePose left out, and how to fill it in (valid until the next assemblePose). */
+interface LazyPose {
+  readonly slots: LazySlots;
+  /** F': 1 where every joint is assembled. */
+  readonly full: Uint8Array;
+  /** Assembles the lazy joints of output frame o (if not yet). */
+  ensure(o: number): void;
+}
+
 /** Output pose buffers with every frame copied (w = 0) or slerped from its source frames. */
-function assemblePose(base: EditBase, tl: Timeline): { pose: Pose; raw: Uint8Array } {
+function assemblePose(
+  base: EditBase,
+  tl: Timeline,
+): { pose: Pose; raw: Uint8Array; lazy: LazyPose } {
   const J = base.joints;
   const Fo = tl.count;
   const srcRot = base.analysis.pose.lrot;
@@ -920,6 +1042,19 @@ function assemblePose(base: EditBase, tl: Timeline): { pose: Pose; raw: Uint8Arr
   }
   if (Fo > _fixedFrames) _fixedFrames = Fo;
   _fixedOwner = id;
+  // Frames that need every joint: seam windows (blended; the rate limit also reads the frame
+  // before) and warped frames between non-adjacent source frames (converted whole).
+  const slots = lazySlots(base);
+  const { eager, lazy: lazyJoints, isLazy } = slots;
+  const far = farSteps(base.analysis.motion, base.layout);
+  if (_full.length < Fo) _full = new Uint8Array(Fo + (Fo >> 2));
+  const full = _full.subarray(0, Fo);
+  full.fill(_lazyAssembly ? 0 : 1);
+  const half = base.blendHalf;
+  for (const seam of tl.seams) {
+    full.fill(1, Math.max(0, seam.output - half - 1), Math.min(Fo, seam.output + half + 1));
+  }
+  for (let o = 0; o < Fo; o++) if (weights[o] !== 0 && fb[o] !== fa[o] + 1) full[o] = 1;
   for (let o = 0; o < Fo; o++) {
     const a = fa[o];
     const w = weights[o];
@@ -932,45 +1067,27 @@ function assemblePose(base: EditBase, tl: Timeline): { pose: Pose; raw: Uint8Arr
       lrot.set(srcRot.subarray(a * J4, (a + e - o) * J4), ro);
       lpos.set(srcPos.subarray(a * J3, (a + e - o) * J3), po);
       raw.fill(1, o, e);
+      full.fill(1, o, e);
       o = e - 1;
       continue;
     }
-    const b = fb[o];
     const ra = a * J4,
-      rb = b * J4;
-    for (let q = 0; q < J4; q += 4) {
-      const ax = srcRot[ra + q],
-        ay = srcRot[ra + q + 1],
-        az = srcRot[ra + q + 2],
-        aw = srcRot[ra + q + 3];
-      let bx = srcRot[rb + q],
-        by = srcRot[rb + q + 1],
-        bz = srcRot[rb + q + 2],
-        bw = srcRot[rb + q + 3];
-      let d = ax * bx + ay * by + az * bz + aw * bw;
-      if (d < 0) {
-        d = -d;
-        bx = -bx;
-        by = -by;
-        bz = -bz;
-        bw = -bw;
+      rb = fb[o] * J4;
+    if (full[o] === 1) {
+      for (let q = 0; q < J4; q += 4) blendRotation(lrot, ro + q, srcRot, ra + q, rb + q, w);
+    } else {
+      for (let k = 0; k < eager.length; k++) {
+        const q = eager[k] * 4;
+        blendRotation(lrot, ro + q, srcRot, ra + q, rb + q, w);
       }
-      if (d < NLERP_DOT) {
-        slerp(lrot, ro + q, srcRot, ra + q, srcRot, rb + q, w);
-        continue;
+      // Lazy joints the output converts here (the far-stepping ones).
+      for (let k = far.start[a], e = far.start[a + 1]; k < e; k++) {
+        const q = far.joints[k] * 4;
+        if (isLazy[far.joints[k]] === 1) blendRotation(lrot, ro + q, srcRot, ra + q, rb + q, w);
       }
-      const x = ax + w * (bx - ax),
-        y = ay + w * (by - ay),
-        z = az + w * (bz - az),
-        v = aw + w * (bw - aw);
-      const inv = 1 / Math.sqrt(x * x + y * y + z * z + v * v);
-      lrot[ro + q] = x * inv;
-      lrot[ro + q + 1] = y * inv;
-      lrot[ro + q + 2] = z * inv;
-      lrot[ro + q + 3] = v * inv;
     }
     const pa = a * J3,
-      pb = b * J3;
+      pb = fb[o] * J3;
     // Translations constant over the clip are copied (the fixed joints' are already there),
     // the rest lerped (loops, not set(subarray): no view allocated per frame).
     for (let k = 0; k < perFrame.length; k++) lpos[po + perFrame[k]] = srcPos[pa + perFrame[k]];
@@ -979,8 +1096,54 @@ function assemblePose(base: EditBase, tl: Timeline): { pose: Pose; raw: Uint8Arr
       lpos[po + i] = srcPos[pa + i] + w * (srcPos[pb + i] - srcPos[pa + i]);
     }
   }
-  return { pose: { frameCount: Fo, jointCount: J, lrot, lpos }, raw };
+  const ensure = (o: number): void => {
+    if (full[o] === 1) return;
+    const ro = o * J4,
+      ra = fa[o] * J4,
+      rb = fb[o] * J4;
+    for (let k = 0; k < lazyJoints.length; k++) {
+      const q = lazyJoints[k] * 4;
+      blendRotation(lrot, ro + q, srcRot, ra + q, rb + q, weights[o]);
+    }
+    full[o] = 1;
+  };
+  return {
+    pose: { frameCount: Fo, jointCount: J, lrot, lpos },
+    raw,
+    lazy: { slots, full, ensure },
+  };
 }
+
+/**
+ * LazyRotations for the metrics: per output frame f ≥ 1, a bound on any lazy joint's
+ * rotation change from f − 1 to f. Both frames on the source timeline, forward, not blended
+ * and no jump: each lazy joint moves along the arcs between the source frames they span (an
+ * nlerp or slerp stays on its arc), so by at most the sum of those frames' `step`s;
+ * elsewhere Infinity.
+ */
+function lazyRotations(lazy: LazyPose, tl: Timeline, blended: Uint8Array): LazyRotations {
+  const Fo = tl.count;
+  if (_bound.length < Fo) _bound = new Float64Array(Fo + (Fo >> 2));
+  const bound = _bound.subarray(0, Fo);
+  const { fa, fb, w, jump } = tl;
+  const step = lazy.slots.step;
+  const at = (o: number): number => (w[o] === 0 ? fa[o] : fb[o] === fa[o] + 1 ? fa[o] + w[o] : NaN);
+  if (Fo > 0) bound[0] = Infinity;
+  for (let f = 1; f < Fo; f++) {
+    const p0 = at(f - 1),
+      p1 = at(f);
+    if (blended[f] === 1 || blended[f - 1] === 1 || jump[f] === 1 || !(p1 >= p0 && p1 - p0 <= 4)) {
+      bound[f] = Infinity;
+      continue;
+    }
+    let b = 0;
+    for (let a = Math.floor(p0), e = Math.ceil(p1); a < e; a++) b += step[a];
+    bound[f] = b;
+  }
+  return { eager: lazy.slots.eager, lazy: lazy.slots.lazy, bound, ensure: lazy.ensure };
+}
+
+let _bound = new Float64Array(0);
 
 let _active = new Uint8Array(0);
 let _touched = new Uint8Array(0); // limitRates' clamp flags (grow-only, with _active)
@@ -1139,7 +1302,7 @@ function placeFootpath(
 ): Placed {
   const Fo = tl.count;
   const J = base.joints;
-  const { pose, raw } = assemblePose(base, tl);
+  const { pose, raw, lazy } = assemblePose(base, tl);
   // Module scratch: none of these leaves applyEdit (rootPath is copied out of rootWorld).
   const sc = placeScratch(Fo);
   const xf = sc.xf; // F'×3: angle, tx, tz
@@ -1302,7 +1465,7 @@ function placeFootpath(
     if (flags.rootChanged[o])
       setRootLocal(base, pose, o, tl.nearest[o], rootWorld, o * 3, rootRotW, o * 4);
   }
-  return { tl, pose, xf, rootWorld, flags };
+  return { tl, pose, lazy, xf, rootWorld, flags };
 }
 
 const IDENTITY = Float64Array.of(0, 0, 0, 1);
@@ -1341,7 +1504,7 @@ function placePaper(
   };
   const jump = tl.jump;
   for (let o = 1; o < Fo; o++) if (poseIdx[o] !== poseIdx[o - 1] + 1) jump[o] = 1;
-  const { pose, raw } = assemblePose(base, tl);
+  const { pose, raw, lazy } = assemblePose(base, tl);
   const xf = new Float64Array(Fo * 3);
   const rootWorld = new Float64Array(Fo * 3);
   const rootRotW = new Float64Array(Fo * 4);
@@ -1386,7 +1549,7 @@ function placePaper(
     flags.rootChanged[o] = 1;
     setRootLocal(base, pose, o, f, rootWorld, o * 3, rootRotW, o * 4);
   }
-  return { tl, pose, xf, rootWorld, flags };
+  return { tl, pose, lazy, xf, rootWorld, flags };
 }
 
 /** Point (x, z) and tangent heading of a curve at global u. */

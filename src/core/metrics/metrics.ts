@@ -10,7 +10,7 @@ import { len2, len3 } from '../math/vec';
 import { ancestorClosure, jointChainPositions } from '../motion/fk';
 import { poseFromMotion } from '../motion/pose';
 import type { Pose, Skeleton } from '../motion/types';
-import type { CycleSpeed, FootSkate, MetricsInput, MotionMetrics } from './types';
+import type { CycleSpeed, FootSkate, LazyRotations, MetricsInput, MotionMetrics } from './types';
 
 // Grow-only scratch buffers (never returned): computeMetrics runs on every recompute, and a
 // fresh F×N×7 FK buffer per call was most of its garbage.
@@ -37,12 +37,14 @@ const S_ROOT = 0,
   S_SLIDE_L = 7,
   S_SLIDE_R = 8,
   S_BOTH = 9,
-  S_PREFIX = 10;
+  S_PREFIX = 10,
+  S_EAGER_DEG = 11;
 // i32 slots
 const I_MAP = 0,
   I_CONTACT = 1,
   I_TOE = 2,
-  I_SLOT = 3;
+  I_SLOT = 3,
+  I_WORST = 4;
 
 export type MetricsErrorKind = 'shapeMismatch' | 'badFrameMap';
 
@@ -172,13 +174,18 @@ export function computeMetrics(input: MetricsInput): MotionMetrics {
     pathFidelity = { meanCm: n > 0 ? (sum / n) * cmPerUnit : 0, maxCm: max * cmPerUnit };
   }
 
-  const perFrame = poseDeltaPerFrame(scratchF64(S_DELTA, F), pose);
   let poseMax = 0,
     poseMaxFrame = -1;
-  for (let f = o0 + 1; f < F; f++) {
-    if (perFrame[f] > poseMax) {
-      poseMax = perFrame[f];
-      poseMaxFrame = f;
+  if (input.lazyRotations) {
+    poseMaxFrame = largestPoseDelta(pose, o0 + 1, input.lazyRotations);
+    if (poseMaxFrame >= 0) poseMax = _largest;
+  } else {
+    const perFrame = poseDeltaPerFrame(scratchF64(S_DELTA, F), pose);
+    for (let f = o0 + 1; f < F; f++) {
+      if (perFrame[f] > poseMax) {
+        poseMax = perFrame[f];
+        poseMaxFrame = f;
+      }
     }
   }
 
@@ -835,4 +842,86 @@ export function poseDeltaPerFrame(out: Float64Array, pose: Pose): Float64Array {
     out[f] = J > 0 ? angleBetween(lrot, b0 + worst * 4, lrot, b1 + worst * 4) * RAD2DEG : 0;
   }
   return out;
+}
+
+/** The value largestPoseDelta found (degrees). */
+let _largest = 0;
+
+/**
+ * The first frame f ≥ start of the largest poseDeltaPerFrame value (> 0; −1 when none), that
+ * value in _largest — as from poseDeltaPerFrame, scanning the lazy joints only where
+ * `lazy.bound` cannot rule them out. A lazy joint changes by at most B = bound[f] (with a
+ * margin for rounding), so its |dot| is at least cos(B/2): above the eager joints' smallest
+ * |dot| it cannot be the frame's worst joint; and a frame whose eager value and B both stay
+ * below the eager maximum cannot hold the largest value.
+ */
+function largestPoseDelta(pose: Pose, start: number, lazy: LazyRotations): number {
+  const F = pose.frameCount;
+  const J = pose.jointCount;
+  if (J === 0 || F < 2) return -1;
+  const lrot = pose.lrot;
+  const eagerMin = scratchF64(S_DELTA, F);
+  const eagerWorst = scratchI32(I_WORST, F);
+  const eagerDeg = scratchF64(S_EAGER_DEG, F);
+  const { eager, lazy: others, bound } = lazy;
+  let eagerMax = 0;
+  for (let f = Math.max(1, start); f < F; f++) {
+    const b0 = (f - 1) * J * 4,
+      b1 = f * J * 4;
+    let minDot = Infinity,
+      worst = -1;
+    for (let k = 0; k < eager.length; k++) {
+      const d = Math.abs(dot4(lrot, b0 + eager[k] * 4, b1 + eager[k] * 4));
+      if (d < minDot) {
+        minDot = d;
+        worst = eager[k];
+      }
+    }
+    eagerMin[f] = minDot;
+    eagerWorst[f] = worst;
+    const w = worst < 0 ? 0 : worst;
+    eagerDeg[f] = angleBetween(lrot, b0 + w * 4, lrot, b1 + w * 4) * RAD2DEG;
+    if (eagerDeg[f] > eagerMax) eagerMax = eagerDeg[f];
+  }
+  let best = 0,
+    bestFrame = -1;
+  for (let f = Math.max(1, start); f < F; f++) {
+    const b = bound[f] * (1 + 1e-6) + 1e-9;
+    let value = eagerDeg[f];
+    const ruledOut =
+      (b < Math.PI && Math.cos(b / 2) - 1e-14 > eagerMin[f]) ||
+      (b * RAD2DEG < eagerMax && eagerDeg[f] < eagerMax);
+    if (!ruledOut && others.length > 0) {
+      lazy.ensure(f - 1);
+      lazy.ensure(f);
+      const b0 = (f - 1) * J * 4,
+        b1 = f * J * 4;
+      let minDot = eagerMin[f],
+        worst = eagerWorst[f];
+      // Ties go to the lower joint index, as in the ascending scan of every joint.
+      for (let k = 0; k < others.length; k++) {
+        const j = others[k];
+        const d = Math.abs(dot4(lrot, b0 + j * 4, b1 + j * 4));
+        if (d < minDot || (d === minDot && j < worst)) {
+          minDot = d;
+          worst = j;
+        }
+      }
+      if (worst !== eagerWorst[f]) {
+        const w = worst < 0 ? 0 : worst;
+        value = angleBetween(lrot, b0 + w * 4, lrot, b1 + w * 4) * RAD2DEG;
+      }
+    }
+    if (value > best) {
+      best = value;
+      bestFrame = f;
+    }
+  }
+  _largest = best;
+  return bestFrame;
+}
+
+/** q[i0..]·q[i1..] of two xyzw quaternions in one array (the expression order of the scans). */
+function dot4(q: Float64Array, i0: number, i1: number): number {
+  return q[i0] * q[i1] + q[i0 + 1] * q[i1 + 1] + q[i0 + 2] * q[i1 + 2] + q[i0 + 3] * q[i1 + 3];
 }

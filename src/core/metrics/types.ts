@@ -25,6 +25,24 @@ export interface MetricsInput {
    * length error measures those joints once instead of at every frame.
    */
   readonly fixedTranslations?: Uint8Array;
+  /** Joints of `pose` assembled on demand (an edit's output): see LazyRotations. */
+  readonly lazyRotations?: LazyRotations;
+}
+
+/**
+ * A pose whose `lazy` joints' rotations at frame f are valid only after `ensure(f)` (an edit
+ * assembles them where its output needs them); `bound[f]` is ≥ the largest rotation change
+ * (radians) of any lazy joint from frame f − 1 to f (Infinity: unknown). The pose continuity
+ * scans the lazy joints only at frames the bound cannot rule out — the same value and frame
+ * as a scan of every joint.
+ */
+export interface LazyRotations {
+  /** Ascending: the joints valid at every frame. */
+  readonly eager: Int32Array;
+  /** Ascending: the others. */
+  readonly lazy: Int32Array;
+  readonly bound: Float64Array;
+  ensure(frame: number): void;
 }
 
 /** One source cycle found as a run in the output (speed ratio of design §5). */

@@ -4,7 +4,7 @@ import { describe, expect, it } from 'vitest';
 import { analyzeMotion } from '../../../../src/core/analysis/analyze';
 import { parseBvh } from '../../../../src/core/bvh/parse';
 import { writeBvh } from '../../../../src/core/bvh/write';
-import { applyEdit } from '../../../../src/core/edit/pipeline';
+import { applyEdit, setLazyAssembly } from '../../../../src/core/edit/pipeline';
 import { bend, editDoc, travelDirection } from './fixtures';
 
 const MOCAP = path.resolve(__dirname, '../../../../../shared/mocap');
@@ -78,6 +78,36 @@ describe.skipIf(!existsSync(MOCAP))('drag previews on real clips (../shared/moca
         let differing = 0;
         for (let i = 0; i < b.length; i++) if (!Object.is(a[i], b[i])) differing++;
         expect(differing, `${method}: channel values that differ`).toBe(0);
+      }
+    }
+  });
+});
+
+describe.skipIf(!existsSync(MOCAP))('lazy pose assembly on real clips (../shared/mocap)', () => {
+  // The output pose assembles the joints away from the legs only where something reads them,
+  // and the pose continuity scans them only where a bound cannot rule them out: the motion
+  // and every report value must be those of assembling and scanning every joint.
+  it.each(ALL)('%s: the same motion and report as the full assembly', (name) => {
+    const analysis = load(name);
+    const [ux, uz] = travelDirection(analysis);
+    const total = analysis.path.segmentLengths.reduce((s, x) => s + x, 0);
+    const N = analysis.path.controlPoints.length >> 1;
+    const pull = (f: number) => [{ index: N - 1, dx: ux * f * total, dz: uz * f * total }];
+    const lambda = analysis.lambda ?? 0;
+    const warp = [{ index: N - 1, dx: ux * 0.3 * lambda, dz: uz * 0.3 * lambda }];
+    for (const moves of [bend(analysis, 0.15), pull(-0.2), pull(0.2), warp]) {
+      for (const method of ['footpath', 'naive', 'paper'] as const) {
+        const doc = editDoc(analysis, method, moves);
+        const lazy = applyEdit(analysis, doc);
+        setLazyAssembly(false);
+        let full;
+        try {
+          full = applyEdit(analysis, doc);
+        } finally {
+          setLazyAssembly(true);
+        }
+        expect(lazy.motion.data).toEqual(full.motion.data);
+        expect({ ...lazy.report, ms: 0 }).toEqual({ ...full.report, ms: 0 });
       }
     }
   });

@@ -1,5 +1,9 @@
 import { describe, expect, it, vi } from 'vitest';
-import { applyEdit, editedControlPoints } from '../../../../src/core/edit/pipeline';
+import {
+  applyEdit,
+  editedControlPoints,
+  setLazyAssembly,
+} from '../../../../src/core/edit/pipeline';
 import { EditError } from '../../../../src/core/edit/errors';
 import { buildCurve, sampleCurve } from '../../../../src/core/edit/curve';
 import { editBase } from '../../../../src/core/edit/base';
@@ -212,6 +216,34 @@ describe('applyEdit — scratch shared by edits of different clips and lengths',
     }
     expect(results[2].report.metrics.output.boneLengthMaxError).toBeLessThan(1e-9);
   });
+
+  it.each(METHODS)(
+    '%s: the lazy pose assembly gives the motion and report of the full one',
+    (method) => {
+      const { analysis } = sample();
+      const [ux, uz] = travelDirection(analysis);
+      const N = analysis.path.controlPoints.length >> 1;
+      const lambda = analysis.lambda!;
+      // Seams (a bend, a deleted cycle) and time-warped frames (0.3 λ longer).
+      for (const f of [null, -0.6, 0.3]) {
+        const moves =
+          f === null
+            ? bend(analysis, 0.15)
+            : [{ index: N - 1, dx: ux * f * lambda, dz: uz * f * lambda }];
+        const doc = editDoc(analysis, method, moves);
+        const lazy = applyEdit(analysis, doc);
+        setLazyAssembly(false);
+        let full;
+        try {
+          full = applyEdit(analysis, doc);
+        } finally {
+          setLazyAssembly(true);
+        }
+        expect(lazy.motion.data).toEqual(full.motion.data);
+        expect({ ...lazy.report, ms: 0 }).toEqual({ ...full.report, ms: 0 });
+      }
+    },
+  );
 
   it.each(METHODS)('%s: the output bone length error is that of the written motion', (method) => {
     const { analysis } = sample();

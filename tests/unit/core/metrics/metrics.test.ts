@@ -8,7 +8,8 @@ import {
   distancesToPolyline,
   poseDeltaPerFrame,
 } from '../../../../src/core/metrics/metrics';
-import { fromAxisAngle } from '../../../../src/core/math/quat';
+import { angleBetween, fromAxisAngle } from '../../../../src/core/math/quat';
+import { rng } from '../math/rng';
 import type { Analysis } from '../../../../src/core/analysis/types';
 import type { Contacts, Cycle, Interval } from '../../../../src/core/gait/types';
 import { DEFAULT_ANALYSIS_PARAMS } from '../../../../src/core/gait/types';
@@ -532,6 +533,117 @@ describe('poseDeltaPerFrame and poseMaxDeltaDeg', () => {
     fromAxisAngle(pose.lrot, (pose.jointCount + 3) * 4, 0, 1, 0, 0.3);
     for (let c = 0; c < 4; c++) pose.lrot[(pose.jointCount + 3) * 4 + c] *= -1;
     expect(poseDeltaPerFrame(new Float64Array(2), pose)[1]).toBeLessThan(1e-9);
+  });
+});
+
+describe('poseMaxDeltaDeg with lazy rotations', () => {
+  // A pose whose every joint turns a random, smooth amount per frame, with a few jumps.
+  function jitteryPose(F: number, seed: number): Pose {
+    const random = rng(seed);
+    const pose = restPose(skeleton, F);
+    const J = pose.jointCount;
+    for (let j = 0; j < J; j++) {
+      const rate = random() * 0.05;
+      const axis: [number, number, number] = [random() - 0.5, random() - 0.5, random() + 0.1];
+      let angle = random();
+      for (let f = 0; f < F; f++) {
+        angle += rate * (1 + Math.sin(f * 0.3 + j)) + (random() < 0.02 ? random() * 0.4 : 0);
+        setRot(pose, f, j, axis, angle);
+      }
+    }
+    return pose;
+  }
+
+  it.each([1, 2, 3, 4, 5, 6])(
+    'seed %i: the value and frame of the full scan, lazy joints read only once ensured',
+    (seed) => {
+      const F = 120;
+      const pose = jitteryPose(F, seed);
+      const J = pose.jointCount;
+      const motion = motionOf(F);
+      const analysis = analysisOf(motion, pose);
+      const full = computeMetrics({ motion, pose, analysis });
+      const random = rng(seed + 100);
+      const eager: number[] = [],
+        lazy: number[] = [];
+      for (let j = 0; j < J; j++) (j === 0 || random() < 0.4 ? eager : lazy).push(j);
+      // The true largest lazy change per frame, loosened or unknown at random.
+      const bound = new Float64Array(F).fill(Infinity);
+      for (let f = 1; f < F; f++) {
+        let m = 0;
+        for (const j of lazy)
+          m = Math.max(
+            m,
+            angleBetween(pose.lrot, ((f - 1) * J + j) * 4, pose.lrot, (f * J + j) * 4),
+          );
+        const r = random();
+        bound[f] = r < 0.1 ? Infinity : r < 0.3 ? m * 1.5 : m;
+      }
+      // Lazy joints hold NaN until ensured: reading one early would show.
+      const lazyPose = { ...pose, lrot: pose.lrot.slice() };
+      for (let f = 0; f < F; f++)
+        for (const j of lazy) lazyPose.lrot.fill(NaN, (f * J + j) * 4, (f * J + j) * 4 + 4);
+      const ensured = new Set<number>();
+      const ensure = (f: number): void => {
+        ensured.add(f);
+        for (const j of lazy) {
+          const i = (f * J + j) * 4;
+          lazyPose.lrot.set(pose.lrot.subarray(i, i + 4), i);
+        }
+      };
+      const m = computeMetrics({
+        motion,
+        pose: lazyPose,
+        analysis,
+        lazyRotations: {
+          eager: Int32Array.from(eager),
+          lazy: Int32Array.from(lazy),
+          bound,
+          ensure,
+        },
+      });
+      expect(Object.is(m.poseMaxDeltaDeg, full.poseMaxDeltaDeg)).toBe(true);
+      expect(m.poseMaxDeltaFrame).toBe(full.poseMaxDeltaFrame);
+      expect(m.poseMaxDeltaDeg).toBeGreaterThan(0);
+      // The bounds rule out most frames.
+      expect(ensured.size).toBeLessThan(F);
+    },
+  );
+
+  it('a tie between an eager and a lazy joint goes to the lower index, as in the full scan', () => {
+    const F = 3;
+    const pose = restPose(skeleton, F);
+    const J = pose.jointCount;
+    // Joints 2 (lazy) and 5 (eager) turn by 0.2 rad at frame 1 about other axes: the same
+    // |dot| with frame 0, angles a rounding apart (an axis found by search); 2 wins the full scan.
+    const deg = (j: number) =>
+      angleBetween(pose.lrot, j * 4, pose.lrot, (J + j) * 4) * (180 / Math.PI);
+    setRot(pose, 1, 5, [0, 1, 0], 0.2);
+    for (let i = 1; i < 1000; i++) {
+      setRot(pose, 1, 2, [1, i * 0.37, 0.5], 0.2);
+      const same = pose.lrot[(J + 2) * 4 + 3] === pose.lrot[(J + 5) * 4 + 3];
+      if (same && deg(2) > deg(5)) break;
+    }
+    expect(pose.lrot[(J + 2) * 4 + 3]).toBe(pose.lrot[(J + 5) * 4 + 3]);
+    expect(deg(2)).toBeGreaterThan(deg(5));
+    const motion = motionOf(F);
+    const analysis = analysisOf(motion, pose);
+    const full = computeMetrics({ motion, pose, analysis });
+    const lazy = [2];
+    const eager = [...Array(J).keys()].filter((j) => j !== 2);
+    const m = computeMetrics({
+      motion,
+      pose,
+      analysis,
+      lazyRotations: {
+        eager: Int32Array.from(eager),
+        lazy: Int32Array.from(lazy),
+        bound: new Float64Array(F).fill(Infinity),
+        ensure: () => {},
+      },
+    });
+    expect(Object.is(m.poseMaxDeltaDeg, full.poseMaxDeltaDeg)).toBe(true);
+    expect(m.poseMaxDeltaFrame).toBe(full.poseMaxDeltaFrame);
   });
 });
 
