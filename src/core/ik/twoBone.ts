@@ -60,6 +60,15 @@ const REACH_TOLERANCE = 1e-9;
 let _path = new Int32Array(32); // n joints, path[k+1]'s parent is path[k]
 let _gpos = new Float64Array(32 * 3); // n×3, i = k*3
 let _grot = new Float64Array(32 * 4); // n×4, i = k*4, xyzw
+/**
+ * Where the solver reads the chain's world transforms: slot k at _gp[_o3 + k*3] and
+ * _gr[_o4 + k*4] — the scratch above (offsets 0) after chainForwardKinematics, or the
+ * caller's batch FK arrays in solveLegIKWorld (no copy per solve).
+ */
+let _gp: Float64Array<ArrayBufferLike> = _gpos;
+let _gr: Float64Array<ArrayBufferLike> = _grot;
+let _o3 = 0;
+let _o4 = 0;
 let _kHip = 0;
 let _kKnee = 0;
 let _n = 0;
@@ -244,7 +253,7 @@ function footForward(skeleton: Skeleton, pose: Pose, frame: number, leg: FootJoi
   const J = pose.jointCount;
   const ka = (_n - 1) * 4;
   if (leg.toe >= 0 && skeleton.joints[leg.toe].parent === leg.ankle) {
-    rotateVec3(_v, V_FWD, _grot, ka, pose.lpos, (frame * J + leg.toe) * 3);
+    rotateVec3(_v, V_FWD, _gr, _o4 + ka, pose.lpos, (frame * J + leg.toe) * 3);
     return;
   }
   if (leg.toeEnd >= 0 && skeleton.endSites[leg.toeEnd]?.parent === leg.ankle) {
@@ -252,14 +261,14 @@ function footForward(skeleton: Skeleton, pose: Pose, frame: number, leg: FootJoi
     _v[V_TMP] = off[0];
     _v[V_TMP + 1] = off[1];
     _v[V_TMP + 2] = off[2];
-    rotateVec3(_v, V_FWD, _grot, ka, _v, V_TMP);
+    rotateVec3(_v, V_FWD, _gr, _o4 + ka, _v, V_TMP);
     return;
   }
   _v[V_TMP] = 0;
   _v[V_TMP + 1] = 0;
   _v[V_TMP + 2] = 1;
-  if (_hipHasParent) rotateVec3(_v, V_FWD, _grot, (_kHip - 1) * 4, _v, V_TMP);
-  else rotateVec3(_v, V_FWD, _grot, _kHip * 4, _v, V_TMP);
+  if (_hipHasParent) rotateVec3(_v, V_FWD, _gr, _o4 + (_kHip - 1) * 4, _v, V_TMP);
+  else rotateVec3(_v, V_FWD, _gr, _o4 + _kHip * 4, _v, V_TMP);
 }
 
 /**
@@ -323,6 +332,10 @@ export function solveLegIK(
   options?: LegIkOptions,
 ): LegIkResult {
   chainForwardKinematics(skeleton, pose, frame, leg);
+  _gp = _gpos;
+  _gr = _grot;
+  _o3 = 0;
+  _o4 = 0;
   return solveLoadedChain(skeleton, pose, frame, leg, ankleTarget, ankleWorldRot, options);
 }
 
@@ -355,19 +368,30 @@ export function solveLegIKWorld(
     _gpos = new Float64Array(LEG_IK_SLOTS * 6);
     _grot = new Float64Array(LEG_IK_SLOTS * 8);
   }
-  for (let n = 0; n < LEG_IK_SLOTS; n++) {
-    const p = (slot + n) * 3,
-      r = (slot + n) * 4;
-    _gpos[n * 3] = gpos[p];
-    _gpos[n * 3 + 1] = gpos[p + 1];
-    _gpos[n * 3 + 2] = gpos[p + 2];
-    _grot[n * 4] = grot[r];
-    _grot[n * 4 + 1] = grot[r + 1];
-    _grot[n * 4 + 2] = grot[r + 2];
-    _grot[n * 4 + 3] = grot[r + 3];
-  }
   _hipHasParent = skeleton.joints[leg.hip].parent >= 0;
-  if (!_hipHasParent) identity(_grot, 0);
+  if (gpos instanceof Float64Array && grot instanceof Float64Array) {
+    // Read in place (slot 0 is read only when the hip has a parent).
+    _gp = gpos;
+    _gr = grot;
+    _o3 = slot * 3;
+    _o4 = slot * 4;
+  } else {
+    for (let n = 0; n < LEG_IK_SLOTS; n++) {
+      const p = (slot + n) * 3,
+        r = (slot + n) * 4;
+      _gpos[n * 3] = gpos[p];
+      _gpos[n * 3 + 1] = gpos[p + 1];
+      _gpos[n * 3 + 2] = gpos[p + 2];
+      _grot[n * 4] = grot[r];
+      _grot[n * 4 + 1] = grot[r + 1];
+      _grot[n * 4 + 2] = grot[r + 2];
+      _grot[n * 4 + 3] = grot[r + 3];
+    }
+    _gp = _gpos;
+    _gr = _grot;
+    _o3 = 0;
+    _o4 = 0;
+  }
   _path[1] = leg.hip;
   _path[3] = leg.knee;
   _path[5] = leg.ankle;
@@ -429,10 +453,10 @@ function applyWorldDelta(pose: Pose, frame: number, k: number, dOff: number): vo
     ay = _q[dOff + 1],
     az = _q[dOff + 2],
     aw = _q[dOff + 3];
-  const bx = _grot[g],
-    by = _grot[g + 1],
-    bz = _grot[g + 2],
-    bw = _grot[g + 3];
+  const bx = _gr[_o4 + g],
+    by = _gr[_o4 + g + 1],
+    bz = _gr[_o4 + g + 2],
+    bw = _gr[_o4 + g + 3];
   // D·G
   let x = aw * bx + ax * bw + ay * bz - az * by,
     y = aw * by + ay * bw + az * bx - ax * bz,
@@ -441,10 +465,10 @@ function applyWorldDelta(pose: Pose, frame: number, k: number, dOff: number): vo
   if (k > 0 && (k !== _kHip || _hipHasParent)) {
     // P⁻¹·(D·G), P⁻¹ = conj(P) for a unit P
     const p = (k - 1) * 4;
-    const px = -_grot[p],
-      py = -_grot[p + 1],
-      pz = -_grot[p + 2],
-      pw = _grot[p + 3];
+    const px = -_gr[_o4 + p],
+      py = -_gr[_o4 + p + 1],
+      pz = -_gr[_o4 + p + 2],
+      pw = _gr[_o4 + p + 3];
     const nx = pw * x + px * w + py * z - pz * y,
       ny = pw * y + py * w + pz * x - px * z,
       nz = pw * z + pz * w + px * y - py * x,
@@ -517,7 +541,7 @@ export function lastAnkle(out: Float64Array, o: number): Float64Array {
 }
 
 /**
- * The solver on the chain in module scratch: world transforms _gpos/_grot at slots k < _n, the
+ * The solver on the chain in module scratch: world transforms _gp/_gr at slots k < _n, the
  * hip at _kHip, the knee at _kKnee, the ankle at _n − 1, each one's parent at the slot before.
  * Scalar code (hot: one call per IK'd leg-frame); the vector/quaternion slots of _v/_q are used
  * only where a helper needs them.
@@ -536,15 +560,15 @@ function solveLoadedChain(
   const h = _kHip * 3,
     kn = _kKnee * 3,
     an = kA * 3;
-  const hx = _gpos[h],
-    hy = _gpos[h + 1],
-    hz = _gpos[h + 2];
-  const kx = _gpos[kn],
-    ky = _gpos[kn + 1],
-    kz = _gpos[kn + 2];
-  const ax = _gpos[an],
-    ay = _gpos[an + 1],
-    az = _gpos[an + 2];
+  const hx = _gp[_o3 + h],
+    hy = _gp[_o3 + h + 1],
+    hz = _gp[_o3 + h + 2];
+  const kx = _gp[_o3 + kn],
+    ky = _gp[_o3 + kn + 1],
+    kz = _gp[_o3 + kn + 2];
+  const ax = _gp[_o3 + an],
+    ay = _gp[_o3 + an + 1],
+    az = _gp[_o3 + an + 2];
   // The wanted ankle world rotation, read before anything changes.
   let qwx: number, qwy: number, qwz: number, qww: number;
   if (ankleWorldRot) {
@@ -566,10 +590,10 @@ function solveLoadedChain(
       qww = w * inv;
     }
   } else {
-    qwx = _grot[kA * 4];
-    qwy = _grot[kA * 4 + 1];
-    qwz = _grot[kA * 4 + 2];
-    qww = _grot[kA * 4 + 3];
+    qwx = _gr[_o4 + kA * 4];
+    qwy = _gr[_o4 + kA * 4 + 1];
+    qwz = _gr[_o4 + kA * 4 + 2];
+    qww = _gr[_o4 + kA * 4 + 3];
   }
 
   const khx = kx - hx,
@@ -773,10 +797,10 @@ function solveLoadedChain(
       mw = hw2 * kw2 - hx2 * kx2 - hy2 * ky2 - hz2 * kz2;
     // ·P_ankle
     const p = (kA - 1) * 4;
-    const bx = _grot[p],
-      by = _grot[p + 1],
-      bz = _grot[p + 2],
-      bw = _grot[p + 3];
+    const bx = _gr[_o4 + p],
+      by = _gr[_o4 + p + 1],
+      bz = _gr[_o4 + p + 2],
+      bw = _gr[_o4 + p + 3];
     const px = mw * bx + mx * bw + my * bz - mz * by,
       py = mw * by + my * bw + mz * bx - mx * bz,
       pz = mw * bz + mz * bw + mx * by - my * bx,

@@ -511,6 +511,7 @@ describe('solveLegIKWorld', () => {
         (dx, dy, dz, withRot) => {
           const a = bentPose();
           const b = bentPose();
+          const c = bentPose();
           const fk = fkOracle(skeleton, a, 1);
           const t: Vec3 = [
             fk.gpos[ankle * 3] + dx,
@@ -523,6 +524,11 @@ describe('solveLegIKWorld', () => {
           jointChainPositions(skeleton, b, joints, 0, 2, gpos, grot);
           const ra = solveLegIK(skeleton, a, 1, LEFT_LEG, t, rot);
           const rb = solveLegIKWorld(skeleton, b, 1, LEFT_LEG, gpos, grot, LEG_IK_SLOTS, t, rot);
+          // Plain arrays are copied, typed ones read in place: the same solution.
+          const [pa, ra2] = [Array.from(gpos), Array.from(grot)];
+          const rc = solveLegIKWorld(skeleton, c, 1, LEFT_LEG, pa, ra2, LEG_IK_SLOTS, t, rot);
+          expect(rc).toEqual(rb);
+          expect(c.lrot).toEqual(b.lrot);
           expect(rb.reached).toBe(ra.reached);
           expect(Math.abs(rb.miss - ra.miss)).toBeLessThan(1e-12);
           for (let i = 0; i < a.lrot.length; i++) {
