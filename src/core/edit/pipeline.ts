@@ -1127,17 +1127,24 @@ function lazyRotations(lazy: LazyPose, tl: Timeline, blended: Uint8Array): LazyR
   const bound = _bound.subarray(0, Fo);
   const { fa, fb, w, jump } = tl;
   const step = lazy.slots.step;
-  const at = (o: number): number => (w[o] === 0 ? fa[o] : fb[o] === fa[o] + 1 ? fa[o] + w[o] : NaN);
   if (Fo > 0) bound[0] = Infinity;
+  // Source position of frame f − 1 (NaN: between non-adjacent source frames).
+  let p0 = Fo > 0 ? (w[0] === 0 ? fa[0] : fb[0] === fa[0] + 1 ? fa[0] + w[0] : NaN) : 0;
   for (let f = 1; f < Fo; f++) {
-    const p0 = at(f - 1),
-      p1 = at(f);
-    if (blended[f] === 1 || blended[f - 1] === 1 || jump[f] === 1 || !(p1 >= p0 && p1 - p0 <= 4)) {
+    const p1 = w[f] === 0 ? fa[f] : fb[f] === fa[f] + 1 ? fa[f] + w[f] : NaN;
+    const prev = p0;
+    p0 = p1;
+    if (
+      blended[f] === 1 ||
+      blended[f - 1] === 1 ||
+      jump[f] === 1 ||
+      !(p1 >= prev && p1 - prev <= 4)
+    ) {
       bound[f] = Infinity;
       continue;
     }
     let b = 0;
-    for (let a = Math.floor(p0), e = Math.ceil(p1); a < e; a++) b += step[a];
+    for (let a = Math.floor(prev), e = Math.ceil(p1); a < e; a++) b += step[a];
     bound[f] = b;
   }
   return { eager: lazy.slots.eager, lazy: lazy.slots.lazy, bound, ensure: lazy.ensure };
