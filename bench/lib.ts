@@ -40,6 +40,15 @@ export function sample(fn: () => void, minRuns = 5, minMs = 300, maxRuns = 200):
   return times;
 }
 
+/**
+ * Minor page faults of this process so far. On this VM every first touch of fresh memory
+ * faults (4 KiB a fault, ≈ 8 µs each): the count tells an edit that got fresh pages for its
+ * output from one that reused freed memory.
+ */
+export function minorPageFaults(): number {
+  return process.resourceUsage().minorPageFault;
+}
+
 export function median(xs: readonly number[]): number {
   const s = [...xs].sort((a, b) => a - b);
   const m = s.length >> 1;

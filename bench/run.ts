@@ -25,7 +25,17 @@ import { poseFromMotion } from '../src/core/motion/pose';
 import { sampleBvhText } from '../src/core/sample/walk';
 import type { EditDocument } from '../src/core/doc/types';
 import type { Motion } from '../src/core/motion/types';
-import { MOCAP, hasMocap, median, percentile, round, sample, runSelf, table } from './lib';
+import {
+  MOCAP,
+  hasMocap,
+  median,
+  minorPageFaults,
+  percentile,
+  round,
+  sample,
+  runSelf,
+  table,
+} from './lib';
 
 const args = new Set(process.argv.slice(2));
 const quick = args.has('--quick');
@@ -312,10 +322,39 @@ function threeEvaluateAllFrames(text: string): () => void {
 }
 
 /**
- * The edit-recompute rows (ours vs one three.js evaluation of every frame, same process).
- * With --edit-fresh-process they run in a fresh child process, away from the heap the parse
- * benchmarks leave behind (measured at load ≈ 2: 13.2 ms in-process vs 12.8 ms fresh, so it
- * matters little; the 52 ms seen once in-process was the machine's load, not the heap).
+ * Interleaved timing: runs each function once per round, in turn, until every one has
+ * `minRuns` samples and `minMs` have passed (or `maxRounds`), so all of them see the same
+ * phases of this VM (it swings between a quiet and a ≈ 1.5× slower phase within seconds).
+ * Returns each one's times and its minor page faults per call.
+ */
+function interleaved(
+  fns: readonly (() => void)[],
+  minRuns: number,
+  minMs: number,
+  maxRounds: number,
+): { times: number[]; faults: number }[] {
+  const out = fns.map(() => ({ times: [] as number[], faults: 0 }));
+  const t0 = performance.now();
+  for (let round = 0; round < maxRounds; round++) {
+    if (round >= minRuns && performance.now() - t0 >= minMs) break;
+    fns.forEach((fn, i) => {
+      const f0 = minorPageFaults();
+      const a = performance.now();
+      fn();
+      out[i].times.push(performance.now() - a);
+      out[i].faults += minorPageFaults() - f0;
+    });
+  }
+  for (const o of out) o.faults = Math.round(o.faults / Math.max(1, o.times.length));
+  return out;
+}
+
+/**
+ * The edit-recompute rows (ours vs one three.js evaluation of every frame, same process):
+ * the edit into fresh memory, the edit into a recycled output buffer (as the editor's worker
+ * runs it, src/app/worker/outputPool.ts) and the three.js peer, interleaved. With
+ * --edit-fresh-process they run in a fresh child process, away from the heap the parse
+ * benchmarks leave behind.
  */
 function editRecompute(out: Result, outRows: (string | number)[][], clipOnly = false): void {
   const inputs: [string, string][] = [[parseName, parseText]];
@@ -326,49 +365,53 @@ function editRecompute(out: Result, outRows: (string | number)[][], clipOnly = f
     const motion = parseBvh(text).motion;
     const analysis = analyzeMotion(motion);
     const doc = bendDocument(motion);
-    const times = sample(() => applyEdit(analysis, doc), 5, name === parseName ? 2000 : 3000, 100);
+    const pool = new OutputPool();
+    const long = name !== parseName;
+    const [fresh, recycledRun, peerRun] = interleaved(
+      [
+        () => applyEdit(analysis, doc),
+        () => {
+          const r = applyEdit(analysis, doc, { outputData: (n) => pool.take(n) });
+          pool.give(r.motion.data.buffer as ArrayBuffer);
+        },
+        threeEvaluateAllFrames(text),
+      ],
+      5,
+      long ? 6000 : 4000,
+      long ? 20 : 100,
+    );
+    const times = fresh.times;
     const ours = median(times);
-    const threeEval = threeEvaluateAllFrames(text);
-    const peer = median(sample(threeEval, 3, 1500, 20));
-    const key = name === parseName ? 'recompute' : 'recomputeLong';
-    out[key] = {
+    const peer = median(peerRun.times);
+    out[long ? 'recomputeLong' : 'recompute'] = {
       file: name,
       frames: motion.frameCount,
       medianMs: round(ours),
       p95Ms: round(percentile(times, 95)),
       threeMixerMs: round(peer),
       ratioToThree: round(ours / peer, 3),
+      pageFaultsPerEdit: fresh.faults,
     };
     outRows.push([
       `edit recompute ${name} (ms)`,
       `${round(ours)} (p95 ${round(percentile(times, 95))})`,
       `${round(peer)} (three mixer, all frames)`,
       round(ours / peer, 3),
-      name === parseName ? 'target ≤ 10 ms median' : 'linear scaling',
+      `${long ? 'linear scaling' : 'target ≤ 10 ms median'}; ${fresh.faults} page faults an edit`,
     ]);
-    // As the editor's worker runs it: the output written into the buffer of the result the
-    // page dropped (src/app/worker/outputPool.ts) instead of fresh memory.
-    const pool = new OutputPool();
-    const recycled = sample(
-      () => {
-        const r = applyEdit(analysis, doc, { outputData: (n) => pool.take(n) });
-        pool.give(r.motion.data.buffer as ArrayBuffer);
-      },
-      5,
-      name === parseName ? 2000 : 3000,
-      name === parseName ? 100 : 20,
-    );
-    out[name === parseName ? 'recomputeRecycled' : 'recomputeLongRecycled'] = {
+    const recycled = recycledRun.times;
+    out[long ? 'recomputeLongRecycled' : 'recomputeRecycled'] = {
       medianMs: round(median(recycled)),
       p95Ms: round(percentile(recycled, 95)),
       ratioToThree: round(median(recycled) / peer, 3),
+      pageFaultsPerEdit: recycledRun.faults,
     };
     outRows.push([
       `edit recompute ${name}, recycled output buffer (ms)`,
       `${round(median(recycled))} (p95 ${round(percentile(recycled, 95))})`,
       `${round(peer)} (three mixer, all frames)`,
       round(median(recycled) / peer, 3),
-      name === parseName ? "as the editor's worker runs it" : 'linear scaling',
+      `${long ? 'linear scaling' : "as the editor's worker runs it"}; ${recycledRun.faults} page faults an edit`,
     ]);
   }
 }
@@ -384,8 +427,8 @@ function editRecompute(out: Result, outRows: (string | number)[][], clipOnly = f
     for (const row of child.rows)
       rows.push([row[0], row[1], row[2], row[3], `${row[4]}; fresh process`]);
   } else editRecompute(result, rows);
-  // This VM runs a whole process at one of two speeds (~12 or ~17–20 ms for the same edit,
-  // every function alike): the same row in fresh processes shows which one this run got.
+  // This VM swings between a quiet and a slow phase, and a process's fresh output buffers may
+  // or may not get recycled memory (page faults): the same row in fresh processes shows both.
   const processes = quick ? 0 : EDIT_PROCESSES;
   const medians: number[] = [];
   const recycledMedians: number[] = [];
