@@ -1,5 +1,7 @@
 /** Shared fixtures for the edit tests: the generated sample walk, analysed once. */
 import { analyzeMotion } from '../../../../src/core/analysis/analyze';
+import { applyEdit, setLazyAssembly } from '../../../../src/core/edit/pipeline';
+import type { EditResult } from '../../../../src/core/edit/types';
 import type { Analysis } from '../../../../src/core/analysis/types';
 import type { EditDocument, HandleMove, Method } from '../../../../src/core/doc/types';
 import { generateSampleWalk } from '../../../../src/core/sample/walk';
@@ -59,4 +61,21 @@ export function bend(analysis: Analysis, fraction: number): HandleMove[] {
     dx: -uz * fraction * total,
     dz: ux * fraction * total,
   }));
+}
+
+/** The last handle moved `distance` clip units along the clip's overall travel (< 0: back). */
+export function endPull(analysis: Analysis, distance: number): HandleMove[] {
+  const [ux, uz] = travelDirection(analysis);
+  const N = analysis.path.controlPoints.length >> 1;
+  return [{ index: N - 1, dx: ux * distance, dz: uz * distance }];
+}
+
+/** The edit with every joint assembled at every frame (the lazy assembly's reference). */
+export function fullAssemblyEdit(analysis: Analysis, doc: EditDocument): EditResult {
+  setLazyAssembly(false);
+  try {
+    return applyEdit(analysis, doc);
+  } finally {
+    setLazyAssembly(true);
+  }
 }

@@ -4,8 +4,8 @@ import { describe, expect, it } from 'vitest';
 import { analyzeMotion } from '../../../../src/core/analysis/analyze';
 import { parseBvh } from '../../../../src/core/bvh/parse';
 import { writeBvh } from '../../../../src/core/bvh/write';
-import { applyEdit, setLazyAssembly } from '../../../../src/core/edit/pipeline';
-import { bend, editDoc, travelDirection } from './fixtures';
+import { applyEdit } from '../../../../src/core/edit/pipeline';
+import { bend, editDoc, endPull, fullAssemblyEdit } from './fixtures';
 
 const MOCAP = path.resolve(__dirname, '../../../../../shared/mocap');
 const WALKS = ['cmu_16_11.bvh', 'bandai2_walk_normal_001.bvh', 'mixamo_Walk-In-Circle.bvh'];
@@ -60,12 +60,9 @@ describe.skipIf(!existsSync(MOCAP))('drag previews on real clips (../shared/moca
   // must be the full edit's, bit for bit, through seams, trims and insertions.
   it.each(ALL)('%s: a preview writes the same motion as the full edit', (name) => {
     const analysis = load(name);
-    const [ux, uz] = travelDirection(analysis);
     const total = analysis.path.segmentLengths.reduce((s, x) => s + x, 0);
-    const N = analysis.path.controlPoints.length >> 1;
-    const bent = bend(analysis, 0.15);
-    const pull = (f: number) => [{ index: N - 1, dx: ux * f * total, dz: uz * f * total }];
-    for (const moves of [bent, pull(-0.2), pull(0.2)]) {
+    const pull = (f: number) => endPull(analysis, f * total);
+    for (const moves of [bend(analysis, 0.15), pull(-0.2), pull(0.2)]) {
       for (const method of ['footpath', 'naive', 'paper'] as const) {
         const doc = editDoc(analysis, method, moves);
         // Another edit first, so the preview cannot find this one's pose left in the scratch.
@@ -89,23 +86,14 @@ describe.skipIf(!existsSync(MOCAP))('lazy pose assembly on real clips (../shared
   // and every report value must be those of assembling and scanning every joint.
   it.each(ALL)('%s: the same motion and report as the full assembly', (name) => {
     const analysis = load(name);
-    const [ux, uz] = travelDirection(analysis);
     const total = analysis.path.segmentLengths.reduce((s, x) => s + x, 0);
-    const N = analysis.path.controlPoints.length >> 1;
-    const pull = (f: number) => [{ index: N - 1, dx: ux * f * total, dz: uz * f * total }];
-    const lambda = analysis.lambda ?? 0;
-    const warp = [{ index: N - 1, dx: ux * 0.3 * lambda, dz: uz * 0.3 * lambda }];
+    const pull = (f: number) => endPull(analysis, f * total);
+    const warp = endPull(analysis, 0.3 * (analysis.lambda ?? 0));
     for (const moves of [bend(analysis, 0.15), pull(-0.2), pull(0.2), warp]) {
       for (const method of ['footpath', 'naive', 'paper'] as const) {
         const doc = editDoc(analysis, method, moves);
         const lazy = applyEdit(analysis, doc);
-        setLazyAssembly(false);
-        let full;
-        try {
-          full = applyEdit(analysis, doc);
-        } finally {
-          setLazyAssembly(true);
-        }
+        const full = fullAssemblyEdit(analysis, doc);
         expect(lazy.motion.data).toEqual(full.motion.data);
         expect({ ...lazy.report, ms: 0 }).toEqual({ ...full.report, ms: 0 });
       }

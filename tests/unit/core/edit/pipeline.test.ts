@@ -1,9 +1,5 @@
 import { describe, expect, it, vi } from 'vitest';
-import {
-  applyEdit,
-  editedControlPoints,
-  setLazyAssembly,
-} from '../../../../src/core/edit/pipeline';
+import { applyEdit, editedControlPoints } from '../../../../src/core/edit/pipeline';
 import { EditError } from '../../../../src/core/edit/errors';
 import { buildCurve, sampleCurve } from '../../../../src/core/edit/curve';
 import { editBase } from '../../../../src/core/edit/base';
@@ -17,7 +13,15 @@ import type { Method } from '../../../../src/core/doc/types';
 import type { Motion } from '../../../../src/core/motion/types';
 import { analyzeMotion } from '../../../../src/core/analysis/analyze';
 import { boneLengthError } from '../../../../src/core/metrics/metrics';
-import { bend, editDoc, sample, translateAll, travelDirection } from './fixtures';
+import {
+  bend,
+  editDoc,
+  endPull,
+  fullAssemblyEdit,
+  sample,
+  translateAll,
+  travelDirection,
+} from './fixtures';
 
 const METHODS: Method[] = ['footpath', 'paper', 'naive'];
 
@@ -133,11 +137,9 @@ describe('applyEdit — identity and purity', () => {
   it.each(METHODS)('%s preview across seams: the same motion as the full edit', (method) => {
     // Shortening by ≈1.3 λ deletes a cycle (footpath, paper); lengthening inserts one.
     const lambda = analysis.lambda!;
-    const [ux, uz] = travelDirection(analysis);
-    const N = analysis.path.controlPoints.length >> 1;
     let splices = 0;
     for (const d of [-1.3 * lambda, 1.3 * lambda]) {
-      const doc = editDoc(analysis, method, [{ index: N - 1, dx: ux * d, dz: uz * d }]);
+      const doc = editDoc(analysis, method, endPull(analysis, d));
       // Another edit first, so the preview cannot find this one's pose left in the scratch.
       applyEdit(analysis, editDoc(analysis, 'footpath', bend(analysis, -0.1)));
       const preview = applyEdit(analysis, doc, { outputMetrics: false });
@@ -191,11 +193,7 @@ describe('applyEdit — scratch shared by edits of different clips and lengths',
     const b = analyzeMotion(scaledBones(a.motion, 1.07));
     // Lengthening by a fraction of λ stretches time (every frame a warped one, ×1.02–1.04 on
     // the sample); the paper's shortening deletes a cycle.
-    const [ux, uz] = travelDirection(a);
-    const N = a.path.controlPoints.length >> 1;
-    const along = (x: Analysis, f: number) => [
-      { index: N - 1, dx: ux * f * x.lambda!, dz: uz * f * x.lambda! },
-    ];
+    const along = (x: Analysis, f: number) => endPull(x, f * x.lambda!);
     const sequence: [Analysis, Method, ReturnType<typeof bend>][] = [
       [a, 'footpath', along(a, 0.3)],
       [a, 'footpath', along(a, 0.45)], // a longer output than the last
@@ -221,24 +219,13 @@ describe('applyEdit — scratch shared by edits of different clips and lengths',
     '%s: the lazy pose assembly gives the motion and report of the full one',
     (method) => {
       const { analysis } = sample();
-      const [ux, uz] = travelDirection(analysis);
-      const N = analysis.path.controlPoints.length >> 1;
       const lambda = analysis.lambda!;
       // Seams (a bend, a deleted cycle) and time-warped frames (0.3 λ longer).
       for (const f of [null, -0.6, 0.3]) {
-        const moves =
-          f === null
-            ? bend(analysis, 0.15)
-            : [{ index: N - 1, dx: ux * f * lambda, dz: uz * f * lambda }];
+        const moves = f === null ? bend(analysis, 0.15) : endPull(analysis, f * lambda);
         const doc = editDoc(analysis, method, moves);
         const lazy = applyEdit(analysis, doc);
-        setLazyAssembly(false);
-        let full;
-        try {
-          full = applyEdit(analysis, doc);
-        } finally {
-          setLazyAssembly(true);
-        }
+        const full = fullAssemblyEdit(analysis, doc);
         expect(lazy.motion.data).toEqual(full.motion.data);
         expect({ ...lazy.report, ms: 0 }).toEqual({ ...full.report, ms: 0 });
       }
