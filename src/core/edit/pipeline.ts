@@ -376,7 +376,9 @@ export function applyEdit(
         footPositions,
         reach: { frames: plants.unreachable, maxMiss: plants.maxMiss },
         fixedTranslations: translationSlots(base).fixed,
-        lazyRotations: _lazyAssembly ? lazyRotations(placed.lazy, tl, flags.blended) : undefined,
+        lazyRotations: _lazyAssembly
+          ? lazyRotations(base, placed.lazy, tl, flags.blended)
+          : undefined,
       })
     : null;
   stage('metrics');
@@ -903,8 +905,6 @@ interface LazySlots {
    * far-stepping channels) or the pose continuity metric asks (LazyRotations.ensure). */
   readonly lazy: Int32Array;
   readonly isLazy: Uint8Array;
-  /** F: the largest rotation (radians) of any lazy joint from source frame a to a + 1. */
-  readonly step: Float64Array;
 }
 
 const lazyCache = new WeakMap<EditBase, LazySlots>();
@@ -931,7 +931,23 @@ function lazySlots(base: EditBase): LazySlots {
   const eager: number[] = [];
   const lazy: number[] = [];
   for (let j = 0; j < J; j++) (isLazy[j] ? lazy : eager).push(j);
+  const out = { eager: Int32Array.from(eager), lazy: Int32Array.from(lazy), isLazy };
+  lazyCache.set(base, out);
+  return out;
+}
+
+const stepCache = new WeakMap<EditBase, Float64Array>();
+
+/**
+ * F: the largest rotation (radians) of any lazy joint from source frame a to a + 1, cached
+ * per EditBase — built on the first full edit only (F × lazy joints angles, ≈ 50 ms for a
+ * 100k-frame clip), never for a drag preview.
+ */
+function lazyStep(base: EditBase, lazy: Int32Array): Float64Array {
+  const cached = stepCache.get(base);
+  if (cached) return cached;
   const F = base.frames;
+  const J = base.joints;
   const srcRot = base.analysis.pose.lrot;
   const step = new Float64Array(F);
   for (let a = 0; a + 1 < F; a++) {
@@ -942,9 +958,8 @@ function lazySlots(base: EditBase): LazySlots {
     }
     step[a] = m;
   }
-  const out = { eager: Int32Array.from(eager), lazy: Int32Array.from(lazy), isLazy, step };
-  lazyCache.set(base, out);
-  return out;
+  stepCache.set(base, step);
+  return step;
 }
 
 /**
@@ -1118,15 +1133,20 @@ function assemblePose(
  * LazyRotations for the metrics: per output frame f ≥ 1, a bound on any lazy joint's
  * rotation change from f − 1 to f. Both frames on the source timeline, forward, not blended
  * and no jump: each lazy joint moves along the arcs between the source frames they span (an
- * nlerp or slerp stays on its arc), so by at most the sum of those frames' `step`s;
+ * nlerp or slerp stays on its arc), so by at most the sum of those frames' `lazyStep`s;
  * elsewhere Infinity.
  */
-function lazyRotations(lazy: LazyPose, tl: Timeline, blended: Uint8Array): LazyRotations {
+function lazyRotations(
+  base: EditBase,
+  lazy: LazyPose,
+  tl: Timeline,
+  blended: Uint8Array,
+): LazyRotations {
   const Fo = tl.count;
   if (_bound.length < Fo) _bound = new Float64Array(Fo + (Fo >> 2));
   const bound = _bound.subarray(0, Fo);
   const { fa, fb, w, jump } = tl;
-  const step = lazy.slots.step;
+  const step = lazyStep(base, lazy.slots.lazy);
   if (Fo > 0) bound[0] = Infinity;
   // Source position of frame f − 1 (NaN: between non-adjacent source frames).
   let p0 = Fo > 0 ? (w[0] === 0 ? fa[0] : fb[0] === fa[0] + 1 ? fa[0] + w[0] : NaN) : 0;
