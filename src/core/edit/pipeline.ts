@@ -1465,6 +1465,13 @@ function placeFootpath(
           flags.blended[o] = 1;
           for (let c = 0; c < 3; c++)
             rel[o * 3 + c] += wgt * (base.rel[ao * 3 + c] - base.rel[bo * 3 + c]);
+          if (shift !== null) {
+            // The slow part of the offset is continuous across the seam already (mapGlobally
+            // swaps it for the landing point's): blend only the sway.
+            const sl = base.relSlow;
+            rel[o * 3] -= wgt * (sl[ao * 2] - sl[bo * 2]);
+            rel[o * 3 + 2] -= wgt * (sl[ao * 2 + 1] - sl[bo * 2 + 1]);
+          }
           conjugate(_q, 0, base.relRot, bo * 4);
           multiply(_q, 0, base.relRot, ao * 4, _q, 0);
           slerp(_q, 0, IDENTITY, 0, _q, 0, wgt);
