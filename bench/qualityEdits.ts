@@ -1,0 +1,69 @@
+/**
+ * The fixed edits of `npm run quality` (issue 4), shared with the tests that hold the
+ * footpath method to its targets on real clips: bend the middle handles sideways by 15 % of
+ * the path length, pull the end handle back / push it out by 20 %, an S-curve.
+ */
+import type { Analysis } from '../src/core/analysis/types';
+import type { HandleMove } from '../src/core/doc/types';
+
+export interface NamedEdit {
+  readonly name: string;
+  readonly moves: (a: Analysis) => HandleMove[];
+}
+
+/** Unit normal (left of travel) of the control polygon at handle i. */
+function normalAt(a: Analysis, i: number): [number, number] {
+  const p = a.path.controlPoints;
+  const N = a.path.controlFrames.length;
+  const i0 = Math.max(0, i - 1);
+  const i1 = Math.min(N - 1, i + 1);
+  const dx = p[i1 * 2] - p[i0 * 2];
+  const dz = p[i1 * 2 + 1] - p[i0 * 2 + 1];
+  const n = Math.hypot(dx, dz) || 1;
+  return [-dz / n, dx / n];
+}
+
+const pathLength = (a: Analysis) => a.path.segmentLengths.reduce((s, x) => s + x, 0);
+
+/** Moves the last handle along the last segment's chord by `fraction` of the whole path. */
+function endPull(a: Analysis, fraction: number): HandleMove[] {
+  const p = a.path.controlPoints;
+  const N = a.path.controlFrames.length;
+  const dx = p[(N - 1) * 2] - p[(N - 2) * 2];
+  const dz = p[(N - 1) * 2 + 1] - p[(N - 2) * 2 + 1];
+  const n = Math.hypot(dx, dz) || 1;
+  const d = fraction * pathLength(a);
+  return [{ index: N - 1, dx: (dx / n) * d, dz: (dz / n) * d }];
+}
+
+export const QUALITY_EDITS: readonly NamedEdit[] = [
+  {
+    name: 'bend 15%',
+    moves: (a) => {
+      const N = a.path.controlFrames.length;
+      const d = 0.15 * pathLength(a);
+      const out: HandleMove[] = [];
+      for (let i = 1; i < N - 1; i++) {
+        const [nx, nz] = normalAt(a, i);
+        out.push({ index: i, dx: nx * d, dz: nz * d });
+      }
+      return out;
+    },
+  },
+  { name: 'shorten 20%', moves: (a) => endPull(a, -0.2) },
+  { name: 'lengthen 20%', moves: (a) => endPull(a, 0.2) },
+  {
+    name: 'S-curve',
+    moves: (a) => {
+      const N = a.path.controlFrames.length;
+      const d = 0.1 * pathLength(a);
+      const out: HandleMove[] = [];
+      for (let i = 1; i < N - 1; i++) {
+        const [nx, nz] = normalAt(a, i);
+        const sign = i % 2 ? 1 : -1;
+        out.push({ index: i, dx: sign * nx * d, dz: sign * nz * d });
+      }
+      return out;
+    },
+  },
+];
