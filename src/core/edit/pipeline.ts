@@ -18,8 +18,13 @@
  */
 import type { Analysis } from '../analysis/types';
 import type { EditDocument } from '../doc/types';
-import { computeMetrics, cycleAveragedPath } from '../metrics/metrics';
-import type { LazyRotations, MotionMetrics } from '../metrics/types';
+import {
+  MIN_LAMBDA_LEG_FRACTION,
+  computeMetrics,
+  cycleAveragedPath,
+  cycleSpeedRatios,
+} from '../metrics/metrics';
+import type { CycleSpeed, LazyRotations, MotionMetrics } from '../metrics/types';
 import { nodePositions } from '../motion/fk';
 import type { NodeRef, Pose } from '../motion/types';
 import { len2 } from '../math/vec';
@@ -270,7 +275,10 @@ export function applyEdit(
       const outFrames = Math.max(1, Math.round((kept.frames - 1) * global.timeScale) + 1);
       tl = buildTimeline(base, [{ splices: global.splices, outFrames }], spans);
     }
-    const shift = global !== null && carriedArc !== null ? mapGlobally(base, tl, carriedArc) : null;
+    const shift =
+      global !== null && carried !== null && carriedArc !== null
+        ? mapGlobally(base, tl, carried, carriedArc)
+        : null;
     stage('plan');
     placed = placeFootpath(base, edited, tl, moved, method === 'footpath', shift);
     stage('place');
@@ -684,32 +692,35 @@ function cumulativeArc(xz: Float64Array): Float64Array {
  * kept travel of the segments before it plus its share of its own) is stretched uniformly by
  * C′/K onto the carried fine path, and the output frame takes the (seg, phi) on the edited
  * spline of the point of the carried path at that arc length. Frames slide along the curve
- * across handle boundaries; the root then covers the same carried-path length per cycle
- * everywhere, so every cycle gets the same speed ratio. Returns each output frame's shift of
- * the slow root offset (F'×2, lateral and along the edited tangent) for placeFootpath.
+ * across handle boundaries. A cycle whose landing then covers a chord far from the others'
+ * (a bend, a curl of the carried path) is evened out once (`equaliseStrides`). Returns each
+ * output frame's shift of the slow root offset (F'×2, lateral and along the edited tangent)
+ * for placeFootpath.
  */
-function mapGlobally(base: EditBase, tl: Timeline, carriedArc: Float64Array): Float64Array {
-  const shift = new Float64Array(tl.count * 2); // F'×2, i = o*2: lateral, along
+function mapGlobally(
+  base: EditBase,
+  tl: Timeline,
+  carried: Float64Array,
+  carriedArc: Float64Array,
+): Float64Array {
+  const Fo = tl.count;
+  const F = base.frames;
+  const shift = new Float64Array(Fo * 2); // F'×2, i = o*2: lateral, along
   const slow = base.relSlow;
   const S = tl.keptTravel.length;
-  const F = base.frames;
+  const sc = mapScratch(Fo, F);
   if (_cumKept.length < S + 1) _cumKept = new Float64Array(S + 1);
   _cumKept[0] = 0;
   for (let k = 0; k < S; k++) _cumKept[k + 1] = _cumKept[k] + tl.keptTravel[k];
-  const totalK = _cumKept[S],
-    totalC = carriedArc[F - 1];
-  const scale = totalK > 0 ? totalC / totalK : 0;
   const seg = tl.seg as Int32Array,
     phi = tl.phi as Float64Array;
+  for (let o = 0; o < Fo; o++) sc.kept[o] = _cumKept[seg[o]] + phi[o] * tl.keptTravel[seg[o]];
+  landFrames(sc, Fo, carriedArc, F, _cumKept[S]);
+  if (_equalise) equaliseStrides(base, tl, carried, carriedArc, sc, _cumKept[S]);
   const { segOf } = base;
-  let f = 0;
-  for (let o = 0; o < tl.count; o++) {
-    const k = seg[o];
-    const t = (_cumKept[k] + phi[o] * tl.keptTravel[k]) * scale;
-    while (f > 0 && t < carriedArc[f]) f--;
-    while (f < F - 2 && t >= carriedArc[f + 1]) f++;
-    const span = carriedArc[f + 1] - carriedArc[f];
-    const u = span > 0 ? Math.min(1, Math.max(0, (t - carriedArc[f]) / span)) : 0;
+  for (let o = 0; o < Fo; o++) {
+    const f = sc.landF[o],
+      u = sc.landU[o];
     const s0 = segOf[f];
     const p1 = segOf[f + 1] === s0 ? base.phi[f + 1] : 1;
     seg[o] = s0;
@@ -727,6 +738,155 @@ function mapGlobally(base: EditBase, tl: Timeline, carriedArc: Float64Array): Fl
     }
   }
   return shift;
+}
+
+/** Grow-only scratch of mapGlobally (never leaves applyEdit). */
+interface MapScratch {
+  /** F': kept source travel of each output frame. */
+  kept: Float64Array;
+  /** F': where it lands on the carried path, source frame f + u (u in [0, 1]). */
+  landF: Int32Array;
+  landU: Float64Array;
+  /** Copies of landF / landU (the better of two landings). */
+  firstF: Int32Array;
+  firstU: Float64Array;
+  /** F'×2: the landing points. */
+  pos: Float64Array;
+  /** F: the re-weighted cumulative measure of the carried path. */
+  cum: Float64Array;
+  weight: Float64Array;
+}
+let _map: MapScratch | null = null;
+
+function mapScratch(Fo: number, F: number): MapScratch {
+  const m = _map;
+  if (m !== null && m.kept.length >= Fo && m.cum.length >= F) return m;
+  const o = Math.max(Fo, m?.kept.length ?? 0),
+    f = Math.max(F, m?.cum.length ?? 0);
+  _map = {
+    kept: new Float64Array(o),
+    landF: new Int32Array(o),
+    landU: new Float64Array(o),
+    firstF: new Int32Array(o),
+    firstU: new Float64Array(o),
+    pos: new Float64Array(o * 2),
+    cum: new Float64Array(f),
+    weight: new Float64Array(f),
+  };
+  return _map;
+}
+
+/** Lands every output frame's kept travel, stretched by cum[F−1] / totalKept, on `cum`. */
+function landFrames(
+  sc: MapScratch,
+  Fo: number,
+  cum: Float64Array,
+  F: number,
+  totalKept: number,
+): void {
+  const scale = totalKept > 0 ? cum[F - 1] / totalKept : 0;
+  let f = 0;
+  for (let o = 0; o < Fo; o++) {
+    const t = sc.kept[o] * scale;
+    while (f > 0 && t < cum[f]) f--;
+    while (f < F - 2 && t >= cum[f + 1]) f++;
+    const span = cum[f + 1] - cum[f];
+    sc.landF[o] = f;
+    sc.landU[o] = span > 0 ? Math.min(1, Math.max(0, (t - cum[f]) / span)) : 0;
+  }
+}
+
+/**
+ * The output cycles' speed ratios (design §5) taken on the landing points rather than the
+ * placed root (the sway and seam blends left out); writes their mean ln ratio to out[0] and
+ * the largest |ln ratio| to out[1].
+ */
+function landedRuns(
+  base: EditBase,
+  tl: Timeline,
+  carried: Float64Array,
+  sc: MapScratch,
+  out: Float64Array,
+): CycleSpeed[] {
+  const Fo = tl.count;
+  const pos = sc.pos;
+  for (let o = 0; o < Fo; o++) {
+    const f = sc.landF[o],
+      u = sc.landU[o];
+    pos[o * 2] = carried[f * 2] + u * (carried[f * 2 + 2] - carried[f * 2]);
+    pos[o * 2 + 1] = carried[f * 2 + 1] + u * (carried[f * 2 + 3] - carried[f * 2 + 1]);
+  }
+  const minLambda = MIN_LAMBDA_LEG_FRACTION * base.analysis.legLength;
+  const runs = cycleSpeedRatios(
+    pos.subarray(0, Fo * 2),
+    tl.nearest,
+    base.analysis.cycles,
+    minLambda,
+  );
+  let worst = 0,
+    mean = 0;
+  for (const r of runs) {
+    const l = Math.log(r.ratio);
+    worst = Math.max(worst, Math.abs(l));
+    mean += l;
+  }
+  out[0] = runs.length > 0 ? mean / runs.length : 0;
+  out[1] = worst;
+  return runs;
+}
+
+const _runStats = new Float64Array(2);
+
+/**
+ * One correction of the landing: a uniform stretch gives every cycle the same carried ARC,
+ * but its speed ratio is the root's displacement over the cycle (its stride, design §5), and
+ * the carried path bends and curls where the edit swings a large root offset round — there
+ * the same arc is a shorter chord. Each output cycle's stretch of the carried path is
+ * weighted by its ratio over the mean (clamped to [½, 2]), so fewer frames land where a cycle
+ * strides too far and more where it falls short; the frames are landed again, and the
+ * landing whose worst cycle is nearer 1 is kept. The total length, the cycle count and the
+ * time warp are unchanged.
+ */
+function equaliseStrides(
+  base: EditBase,
+  tl: Timeline,
+  carried: Float64Array,
+  carriedArc: Float64Array,
+  sc: MapScratch,
+  totalKept: number,
+): void {
+  const F = base.frames;
+  const Fo = tl.count;
+  const runs = landedRuns(base, tl, carried, sc, _runStats);
+  if (runs.length < 2) return;
+  const mean = _runStats[0],
+    worst = _runStats[1];
+  const weight = sc.weight;
+  weight.fill(1, 0, F);
+  for (const r of runs) {
+    const q = Math.min(2, Math.max(0.5, Math.exp(Math.log(r.ratio) - mean)));
+    const a = sc.landF[r.outputStart],
+      b = Math.min(F - 1, sc.landF[r.outputEnd] + 1);
+    for (let f = a + 1; f <= b; f++) weight[f] *= q;
+  }
+  const cum = sc.cum;
+  cum[0] = 0;
+  for (let f = 1; f < F; f++) cum[f] = cum[f - 1] + (carriedArc[f] - carriedArc[f - 1]) * weight[f];
+  sc.firstF.set(sc.landF.subarray(0, Fo));
+  sc.firstU.set(sc.landU.subarray(0, Fo));
+  landFrames(sc, Fo, cum, F, totalKept);
+  landedRuns(base, tl, carried, sc, _runStats);
+  if (!(_runStats[1] < worst)) {
+    sc.landF.set(sc.firstF.subarray(0, Fo));
+    sc.landU.set(sc.firstU.subarray(0, Fo));
+  }
+}
+
+let _equalise = true;
+
+/** Test hook: `false` lands every frame by the uniform stretch alone (no equaliseStrides). */
+export function setStrideEqualisation(on: boolean): void {
+  _equalise = on;
 }
 
 /**

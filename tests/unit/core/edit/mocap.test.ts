@@ -5,6 +5,7 @@ import { analyzeMotion } from '../../../../src/core/analysis/analyze';
 import { parseBvh } from '../../../../src/core/bvh/parse';
 import { writeBvh } from '../../../../src/core/bvh/write';
 import { applyEdit } from '../../../../src/core/edit/pipeline';
+import { QUALITY_EDITS } from '../../../../bench/qualityEdits';
 import { bend, editDoc, endPull, fullAssemblyEdit } from './fixtures';
 
 const MOCAP = path.resolve(__dirname, '../../../../../shared/mocap');
@@ -54,6 +55,30 @@ describe.skipIf(!existsSync(MOCAP))('applyEdit on real clips (../shared/mocap)',
     },
   );
 });
+
+describe.skipIf(!existsSync(MOCAP))(
+  'stride harmony on a poorly fitted clip (../shared/mocap)',
+  () => {
+    // Walk-In-Circle: the 4-handle spline passes up to 104 cm from the circle walked, so the
+    // carried path bends and curls where an edit swings that offset round, and inserted cycles
+    // meet a slow offset that changed over the cycle. Every cycle still strides within 10 %.
+    const circle = () => load('mixamo_Walk-In-Circle.bvh');
+    it.each(QUALITY_EDITS.map((e) => [e.name, e] as const))(
+      '%s: every cycle’s speed ratio is within [0.9, 1.1]',
+      (_name, edit) => {
+        const analysis = circle();
+        const res = applyEdit(analysis, editDoc(analysis, 'footpath', edit.moves(analysis)));
+        const sr = res.report.metrics.output.speedRatio!;
+        expect(res.report.metrics.output.cycleSpeeds!.length).toBeGreaterThanOrEqual(8);
+        expect(sr.min).toBeGreaterThanOrEqual(0.9);
+        expect(sr.max).toBeLessThanOrEqual(1.1);
+        expect(res.report.metrics.output.skate.meanCm).toBeLessThanOrEqual(
+          res.report.metrics.input.skate.meanCm,
+        );
+      },
+    );
+  },
+);
 
 describe.skipIf(!existsSync(MOCAP))('drag previews on real clips (../shared/mocap)', () => {
   // A preview skips only the output metrics (and the foot positions they use): its motion

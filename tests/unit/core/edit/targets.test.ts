@@ -5,7 +5,7 @@
  * against.
  */
 import { describe, expect, it } from 'vitest';
-import { applyEdit } from '../../../../src/core/edit/pipeline';
+import { applyEdit, setStrideEqualisation } from '../../../../src/core/edit/pipeline';
 import { poseFromMotion } from '../../../../src/core/motion/pose';
 import { jointChainPositions } from '../../../../src/core/motion/fk';
 import type { Analysis } from '../../../../src/core/analysis/types';
@@ -118,5 +118,44 @@ describe('footpath quality targets on the sample', () => {
       moved = Math.max(moved, Math.abs(fp.editedCurve[i] - fine[i]));
     expect(moved).toBeGreaterThan(0.1 * pathLength(analysis));
     expect(fp.report.metrics.output.pathFidelity?.meanCm ?? Infinity).toBeLessThan(5);
+  });
+
+  it('equalised strides: a sharp S-curve lands every cycle at the same stride, nothing else changes', () => {
+    // Every interior handle sideways by 35 % of the path length, alternately left and right:
+    // the carried path bends sharply, and the same arc is a shorter chord on a bend.
+    const [ux, uz] = travelDirection(analysis);
+    const d = 0.35 * pathLength(analysis);
+    const N = analysis.path.controlPoints.length >> 1;
+    const moves = Array.from({ length: N - 2 }, (_, i) => {
+      const sign = i % 2 ? -1 : 1;
+      return { index: i + 1, dx: -sign * uz * d, dz: sign * ux * d };
+    });
+    const doc = editDoc(analysis, 'footpath', moves);
+    setStrideEqualisation(false);
+    let uniform;
+    try {
+      uniform = applyEdit(analysis, doc).report;
+    } finally {
+      setStrideEqualisation(true);
+    }
+    const even = applyEdit(analysis, doc).report;
+    const spread = (r: typeof even) => {
+      const sr = r.metrics.output.speedRatio!;
+      return sr.max / sr.min;
+    };
+    // The uniform stretch leaves the bent cycles ≈ 6 % short of the straight ones.
+    expect(spread(uniform)).toBeGreaterThan(1.04);
+    expect(spread(even)).toBeLessThan(1.02);
+    expect(spread(even)).toBeLessThan(spread(uniform));
+    // Same plan (frames, splices), same plants, the same curve followed as closely.
+    expect(even.framesOut).toBe(uniform.framesOut);
+    expect(even.splices).toEqual(uniform.splices);
+    expect(even.metrics.output.skate.meanCm).toBeLessThan(0.01);
+    expect(even.metrics.output.pathFidelity!.meanCm).toBeLessThanOrEqual(
+      uniform.metrics.output.pathFidelity!.meanCm + 0.05,
+    );
+    // No move: identity still (the correction only runs on a moved path).
+    const none = applyEdit(analysis, editDoc(analysis, 'footpath', [])).motion.data;
+    expect(none).toEqual(analysis.motion.data);
   });
 });
