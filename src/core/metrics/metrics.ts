@@ -539,36 +539,72 @@ export function cycleSpeedRatios(
   cycles: MetricsInput['analysis']['cycles'],
   minLambda: number,
 ): CycleSpeed[] {
+  return cycleRuns(frameMap, cycles, minLambda).map((run) => {
+    const { outputStart: o, outputEnd: p } = run;
+    const dist = len2(rootXZ[p * 2] - rootXZ[o * 2], rootXZ[p * 2 + 1] - rootXZ[o * 2 + 1]);
+    return {
+      sourceStart: run.sourceStart,
+      sourceEnd: run.sourceEnd,
+      outputStart: o,
+      outputEnd: p,
+      ratio: dist / run.lambda,
+    };
+  });
+}
+
+/** One run of cycleSpeedRatios before any root is looked at. */
+export interface CycleRun {
+  readonly sourceStart: number;
+  readonly sourceEnd: number;
+  readonly outputStart: number;
+  readonly outputEnd: number;
+  readonly lambda: number;
+}
+
+let _firstCycle = new Int32Array(0);
+
+/**
+ * The runs of cycleSpeedRatios (which output frames start and end each measured cycle),
+ * sorted by output start: they depend on frameMap and the cycles alone, so an edit can
+ * measure its cycles' strides on any root path (edit/pipeline.ts equaliseStrides).
+ */
+export function cycleRuns(
+  frameMap: ArrayLike<number>,
+  cycles: MetricsInput['analysis']['cycles'],
+  minLambda: number,
+): CycleRun[] {
   const F = frameMap.length;
-  const out: CycleSpeed[] = [];
-  // Cycles by start frame, so one pass over the output finds every run start (a scan of the
-  // whole output per cycle was O(cycles × frames)).
-  const byStart = new Map<number, (typeof cycles)[number][]>();
-  for (const cycle of cycles) {
-    if (!(cycle.lambda > minLambda) || !(cycle.lambda > 0)) continue;
-    const list = byStart.get(cycle.start);
-    if (list) list.push(cycle);
-    else byStart.set(cycle.start, [cycle]);
-  }
-  if (byStart.size === 0) return out;
+  const out: CycleRun[] = [];
+  // Cycles by start frame (index of the first in `byStart`), so one pass over the output finds
+  // every run start (a scan of the whole output per cycle was O(cycles × frames)).
+  const byStart = cycles
+    .filter((c) => c.lambda > minLambda && c.lambda > 0)
+    .sort((x, y) => x.start - y.start);
+  if (byStart.length === 0) return out;
+  const span = byStart[byStart.length - 1].start + 1;
+  if (_firstCycle.length < span) _firstCycle = new Int32Array(span);
+  const first = _firstCycle;
+  first.fill(-1, 0, span);
+  for (let k = byStart.length - 1; k >= 0; k--)
+    if (byStart[k].start >= 0) first[byStart[k].start] = k;
   for (let o = 0; o < F; o++) {
     const a = frameMap[o];
-    const starting = byStart.get(a);
-    if (starting === undefined) continue;
+    const k0 = a >= 0 && a < span ? first[a] : -1;
+    if (k0 < 0) continue;
     // Skip repeats of a: the run starts at the last output frame showing a.
     if (o + 1 < F && frameMap[o + 1] === a) continue;
-    for (const cycle of starting) {
+    for (let k = k0; k < byStart.length && byStart[k].start === a; k++) {
+      const cycle = byStart[k];
       const d = cycle.end;
       let p = o + 1;
       while (p < F && frameMap[p] >= frameMap[p - 1] && frameMap[p] < d) p++;
       if (p < F && frameMap[p] === d && frameMap[p] >= frameMap[p - 1]) {
-        const dist = len2(rootXZ[p * 2] - rootXZ[o * 2], rootXZ[p * 2 + 1] - rootXZ[o * 2 + 1]);
         out.push({
           sourceStart: a,
           sourceEnd: d,
           outputStart: o,
           outputEnd: p,
-          ratio: dist / cycle.lambda,
+          lambda: cycle.lambda,
         });
       }
     }

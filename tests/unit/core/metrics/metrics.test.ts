@@ -4,6 +4,7 @@ import {
   boneLengthError,
   computeMetrics,
   cycleAveragedPath,
+  cycleRuns,
   cycleSpeedRatios,
   distancesToPolyline,
   poseDeltaPerFrame,
@@ -341,6 +342,28 @@ describe('computeMetrics: speed ratio', () => {
     ]);
     expect(runs.map((c) => c.ratio)).toEqual([1, 2]);
     expect(cycleSpeedRatios(rootXZ, frameMap, [cycle(10, 30, 0.5)], 1)).toEqual([]);
+  });
+
+  it('cycleRuns: the same runs without a root path, two cycles starting on one frame both measured', () => {
+    const frameMap: number[] = [];
+    for (let g = 0; g < 60; g++) frameMap.push(g);
+    // Two cycles share start 10 (a long and a short one), one starts past the output's end.
+    const cycles = [cycle(10, 40, 30), cycle(10, 30, 20), cycle(45, 80, 35)];
+    const runs = cycleRuns(frameMap, cycles, 1);
+    expect(runs.map((r) => [r.sourceStart, r.sourceEnd, r.outputStart, r.outputEnd])).toEqual([
+      [10, 40, 10, 40],
+      [10, 30, 10, 30],
+    ]);
+    expect(runs.map((r) => r.lambda)).toEqual([30, 20]);
+    const rootXZ = new Float64Array(120);
+    for (let o = 0; o < 60; o++) rootXZ[o * 2 + 1] = 2 * o; // z = 2 per frame
+    const speeds = cycleSpeedRatios(rootXZ, frameMap, cycles, 1);
+    expect(speeds.map((c) => [c.outputStart, c.outputEnd])).toEqual(
+      runs.map((r) => [r.outputStart, r.outputEnd]),
+    );
+    expect(speeds.map((c) => c.ratio)).toEqual([2, 2]);
+    // A frame map that never shows a cycle's start, or shows frames outside every cycle.
+    expect(cycleRuns([100, 101, 102, -1], cycles, 1)).toEqual([]);
   });
 
   it('is null without cycles and skips in-place cycles', () => {
