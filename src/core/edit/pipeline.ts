@@ -22,9 +22,9 @@ import {
   MIN_LAMBDA_LEG_FRACTION,
   computeMetrics,
   cycleAveragedPath,
-  cycleSpeedRatios,
+  cycleRuns,
 } from '../metrics/metrics';
-import type { CycleSpeed, LazyRotations, MotionMetrics } from '../metrics/types';
+import type { LazyRotations, MotionMetrics } from '../metrics/types';
 import { nodePositions } from '../motion/fk';
 import type { NodeRef, Pose } from '../motion/types';
 import { len2 } from '../math/vec';
@@ -257,7 +257,7 @@ export function applyEdit(
     }
   } else {
     const anyMoved = moved.some((v, i) => v !== base.curve.points[i]);
-    carried = S > 0 ? carriedFinePath(base, edited) : null;
+    carried = S > 0 ? carriedFinePath(base, edited, carriedHeadingScratch(base.frames)) : null;
     const carriedArc = carried !== null && anyMoved ? cumulativeArc(carried) : null;
     const global =
       method === 'footpath' && carriedArc !== null ? planGlobal(base, carriedArc, warnings) : null;
@@ -277,7 +277,7 @@ export function applyEdit(
     }
     const shift =
       global !== null && carried !== null && carriedArc !== null
-        ? mapGlobally(base, tl, carried, carriedArc)
+        ? mapGlobally(base, tl, carried, carriedArc, _carriedCS)
         : null;
     stage('plan');
     placed = placeFootpath(base, edited, tl, moved, method === 'footpath', shift);
@@ -702,6 +702,7 @@ function mapGlobally(
   tl: Timeline,
   carried: Float64Array,
   carriedArc: Float64Array,
+  carriedCS: Float64Array,
 ): Float64Array {
   const Fo = tl.count;
   const F = base.frames;
@@ -716,7 +717,7 @@ function mapGlobally(
     phi = tl.phi as Float64Array;
   for (let o = 0; o < Fo; o++) sc.kept[o] = _cumKept[seg[o]] + phi[o] * tl.keptTravel[seg[o]];
   landFrames(sc, Fo, carriedArc, F, _cumKept[S]);
-  if (_equalise) equaliseStrides(base, tl, carried, carriedArc, sc, _cumKept[S]);
+  if (_equalise) equaliseStrides(base, tl, carried, carriedArc, carriedCS, sc, _cumKept[S]);
   const { segOf } = base;
   for (let o = 0; o < Fo; o++) {
     const f = sc.landF[o],
@@ -747,14 +748,12 @@ interface MapScratch {
   /** F': where it lands on the carried path, source frame f + u (u in [0, 1]). */
   landF: Int32Array;
   landU: Float64Array;
-  /** Copies of landF / landU (the better of two landings). */
-  firstF: Int32Array;
-  firstU: Float64Array;
-  /** F'×2: the landing points. */
-  pos: Float64Array;
-  /** F: the re-weighted cumulative measure of the carried path. */
+  /** F: the re-weighted cumulative measure of the carried path, its steps, their weights. */
   cum: Float64Array;
+  inc: Float64Array;
   weight: Float64Array;
+  /** F: the measure of the best landing so far. */
+  bestCum: Float64Array;
 }
 let _map: MapScratch | null = null;
 
@@ -767,11 +766,10 @@ function mapScratch(Fo: number, F: number): MapScratch {
     kept: new Float64Array(o),
     landF: new Int32Array(o),
     landU: new Float64Array(o),
-    firstF: new Int32Array(o),
-    firstU: new Float64Array(o),
-    pos: new Float64Array(o * 2),
     cum: new Float64Array(f),
+    inc: new Float64Array(f),
     weight: new Float64Array(f),
+    bestCum: new Float64Array(f),
   };
   return _map;
 }
@@ -796,90 +794,142 @@ function landFrames(
   }
 }
 
+/** Source frame f and fraction u where arc length t falls on `cum` (as landFrames finds it). */
+function landAt(cum: Float64Array, F: number, t: number, out: Float64Array): void {
+  let lo = 0,
+    hi = F - 2; // the largest f in [0, F−2] with cum[f] ≤ t
+  while (lo < hi) {
+    const mid = (lo + hi + 1) >> 1;
+    if (cum[mid] <= t) lo = mid;
+    else hi = mid - 1;
+  }
+  const span = cum[lo + 1] - cum[lo];
+  out[0] = lo;
+  out[1] = span > 0 ? Math.min(1, Math.max(0, (t - cum[lo]) / span)) : 0;
+}
+
 /**
- * The output cycles' speed ratios (design §5) taken on the landing points rather than the
- * placed root (the sway and seam blends left out); writes their mean ln ratio to out[0] and
- * the largest |ln ratio| to out[1].
+ * Root (x, z) of output frame o as placeFootpath will put it when the frame lands at source
+ * frame f + u of the carried path: the landing point plus the frame's own sway in place of
+ * the landing frame's (seam blends left out). Written to out[0], out[1].
  */
-function landedRuns(
+function landedRoot(
   base: EditBase,
   tl: Timeline,
   carried: Float64Array,
-  sc: MapScratch,
+  carriedCS: Float64Array,
+  o: number,
+  f: number,
+  u: number,
   out: Float64Array,
-): CycleSpeed[] {
-  const Fo = tl.count;
-  const pos = sc.pos;
-  for (let o = 0; o < Fo; o++) {
-    const f = sc.landF[o],
-      u = sc.landU[o];
-    pos[o * 2] = carried[f * 2] + u * (carried[f * 2 + 2] - carried[f * 2]);
-    pos[o * 2 + 1] = carried[f * 2 + 1] + u * (carried[f * 2 + 3] - carried[f * 2 + 1]);
-  }
-  const minLambda = MIN_LAMBDA_LEG_FRACTION * base.analysis.legLength;
-  const runs = cycleSpeedRatios(
-    pos.subarray(0, Fo * 2),
-    tl.nearest,
-    base.analysis.cycles,
-    minLambda,
-  );
-  let worst = 0,
-    mean = 0;
-  for (const r of runs) {
-    const l = Math.log(r.ratio);
-    worst = Math.max(worst, Math.abs(l));
-    mean += l;
-  }
-  out[0] = runs.length > 0 ? mean / runs.length : 0;
-  out[1] = worst;
-  return runs;
+): void {
+  const { rel, relSlow: slow } = base;
+  const a = tl.fa[o],
+    b = tl.fb[o],
+    w = tl.w[o];
+  const g = u < 0.5 ? f : f + 1;
+  // Sway (offset minus its slow part) of the frame shown, minus that of the landing frame.
+  const lat =
+    rel[a * 3] +
+    w * (rel[b * 3] - rel[a * 3]) -
+    (slow[a * 2] + w * (slow[b * 2] - slow[a * 2])) -
+    (rel[g * 3] - slow[g * 2]);
+  const along =
+    rel[a * 3 + 2] +
+    w * (rel[b * 3 + 2] - rel[a * 3 + 2]) -
+    (slow[a * 2 + 1] + w * (slow[b * 2 + 1] - slow[a * 2 + 1])) -
+    (rel[g * 3 + 2] - slow[g * 2 + 1]);
+  const c = carriedCS[g * 2],
+    sn = carriedCS[g * 2 + 1];
+  out[0] = carried[f * 2] + u * (carried[f * 2 + 2] - carried[f * 2]) + lat * c + along * sn;
+  out[1] =
+    carried[f * 2 + 1] + u * (carried[f * 2 + 3] - carried[f * 2 + 1]) - lat * sn + along * c;
 }
 
-const _runStats = new Float64Array(2);
+const _land = new Float64Array(2);
+const _rootA = new Float64Array(2);
+const _rootB = new Float64Array(2);
+/** Reweighting passes of equaliseStrides. */
+const STRIDE_PASSES = 4;
 
 /**
- * One correction of the landing: a uniform stretch gives every cycle the same carried ARC,
- * but its speed ratio is the root's displacement over the cycle (its stride, design §5), and
- * the carried path bends and curls where the edit swings a large root offset round — there
- * the same arc is a shorter chord. Each output cycle's stretch of the carried path is
- * weighted by its ratio over the mean (clamped to [½, 2]), so fewer frames land where a cycle
- * strides too far and more where it falls short; the frames are landed again, and the
- * landing whose worst cycle is nearer 1 is kept. The total length, the cycle count and the
- * time warp are unchanged.
+ * Corrects the landing: a uniform stretch gives every cycle the same carried ARC, but its
+ * speed ratio is the root's displacement over the cycle (its stride, design §5), and the
+ * carried path bends and curls where the edit swings a large root offset round — there the
+ * same arc is a shorter chord. Each pass weights every output cycle's stretch of the carried
+ * path by its ratio (clamped to [½, 2]), so fewer frames land where a cycle strides too far
+ * and more where it falls short — the frames between cycles (a turn on the spot, a stop) take
+ * up the difference — and lands the cycles' end frames again; the frames are landed on the
+ * measure whose worst cycle is nearest 1. The plan (cycle count, splices, time warp) is
+ * unchanged. The output cycles are the metric's (metrics.cycleSpeedRatios) and do not change
+ * between passes, so a pass costs O(F + cycles log F).
  */
 function equaliseStrides(
   base: EditBase,
   tl: Timeline,
   carried: Float64Array,
   carriedArc: Float64Array,
+  carriedCS: Float64Array,
   sc: MapScratch,
   totalKept: number,
 ): void {
   const F = base.frames;
   const Fo = tl.count;
-  const runs = landedRuns(base, tl, carried, sc, _runStats);
-  if (runs.length < 2) return;
-  const mean = _runStats[0],
-    worst = _runStats[1];
-  const weight = sc.weight;
-  weight.fill(1, 0, F);
-  for (const r of runs) {
-    const q = Math.min(2, Math.max(0.5, Math.exp(Math.log(r.ratio) - mean)));
-    const a = sc.landF[r.outputStart],
-      b = Math.min(F - 1, sc.landF[r.outputEnd] + 1);
-    for (let f = a + 1; f <= b; f++) weight[f] *= q;
+  const minLambda = MIN_LAMBDA_LEG_FRACTION * base.analysis.legLength;
+  const runs = cycleRuns(tl.nearest, base.analysis.cycles, minLambda);
+  const R = runs.length;
+  if (R === 0) return;
+  // Per run: its ratio on the current landing and the carried frames its end frames land on.
+  const ratio = new Float64Array(R),
+    fromF = new Int32Array(R),
+    toF = new Int32Array(R);
+  let best = 0;
+  for (let i = 0; i < R; i++) {
+    const r = runs[i];
+    const o = r.outputStart,
+      p = r.outputEnd;
+    landedRoot(base, tl, carried, carriedCS, o, sc.landF[o], sc.landU[o], _rootA);
+    landedRoot(base, tl, carried, carriedCS, p, sc.landF[p], sc.landU[p], _rootB);
+    ratio[i] = len2(_rootB[0] - _rootA[0], _rootB[1] - _rootA[1]) / r.lambda;
+    fromF[i] = sc.landF[o];
+    toF[i] = sc.landF[p];
+    best = Math.max(best, Math.abs(Math.log(ratio[i])));
   }
-  const cum = sc.cum;
-  cum[0] = 0;
-  for (let f = 1; f < F; f++) cum[f] = cum[f - 1] + (carriedArc[f] - carriedArc[f - 1]) * weight[f];
-  sc.firstF.set(sc.landF.subarray(0, Fo));
-  sc.firstU.set(sc.landU.subarray(0, Fo));
-  landFrames(sc, Fo, cum, F, totalKept);
-  landedRuns(base, tl, carried, sc, _runStats);
-  if (!(_runStats[1] < worst)) {
-    sc.landF.set(sc.firstF.subarray(0, Fo));
-    sc.landU.set(sc.firstU.subarray(0, Fo));
+  const { cum, inc, weight, bestCum } = sc;
+  let improved = false;
+  for (let f = 1; f < F; f++) inc[f] = carriedArc[f] - carriedArc[f - 1];
+  for (let pass = 0; pass < STRIDE_PASSES; pass++) {
+    weight.fill(1, 0, F);
+    for (let i = 0; i < R; i++) {
+      const q = Math.min(2, Math.max(0.5, ratio[i]));
+      const b = Math.min(F - 1, toF[i] + 1);
+      for (let f = fromF[i] + 1; f <= b; f++) weight[f] *= q;
+    }
+    cum[0] = 0;
+    for (let f = 1; f < F; f++) {
+      inc[f] *= weight[f];
+      cum[f] = cum[f - 1] + inc[f];
+    }
+    const scale = totalKept > 0 ? cum[F - 1] / totalKept : 0;
+    let worst = 0;
+    for (let i = 0; i < R; i++) {
+      const r = runs[i];
+      landAt(cum, F, sc.kept[r.outputStart] * scale, _land);
+      fromF[i] = _land[0];
+      landedRoot(base, tl, carried, carriedCS, r.outputStart, _land[0], _land[1], _rootA);
+      landAt(cum, F, sc.kept[r.outputEnd] * scale, _land);
+      toF[i] = _land[0];
+      landedRoot(base, tl, carried, carriedCS, r.outputEnd, _land[0], _land[1], _rootB);
+      ratio[i] = len2(_rootB[0] - _rootA[0], _rootB[1] - _rootA[1]) / r.lambda;
+      worst = Math.max(worst, Math.abs(Math.log(ratio[i])));
+    }
+    if (worst < best) {
+      best = worst;
+      bestCum.set(cum.subarray(0, F));
+      improved = true;
+    }
   }
+  if (improved) landFrames(sc, Fo, bestCum, F, totalKept);
 }
 
 let _equalise = true;
@@ -915,13 +965,25 @@ function landedSpeedRatio(
   return srcLen > 0 ? newLen / srcLen : 1;
 }
 
+/** F×2, i = f*2: cos, sin of the edited tangent heading at each source frame's place. */
+let _carriedCS = new Float64Array(0);
+
+function carriedHeadingScratch(F: number): Float64Array {
+  if (_carriedCS.length < F * 2) _carriedCS = new Float64Array(F * 2);
+  return _carriedCS;
+}
+
 /**
  * The edited curve the animator sees (design §5 path fidelity): the source root's fine path
  * carried through the edit — every source frame's root placed by the path transform at its
  * own arc-length fraction on the edited spline, nothing deleted or inserted — F×2, i = f*2.
  * With no handle moved it is the source fine path.
  */
-function carriedFinePath(base: EditBase, edited: EditCurve): Float64Array {
+function carriedFinePath(
+  base: EditBase,
+  edited: EditCurve,
+  headingCS: Float64Array | null = null,
+): Float64Array {
   const F = base.frames;
   const out = new Float64Array(F * 2); // F×2, i = f*2
   const { rel, segOf, phi } = base;
@@ -929,6 +991,10 @@ function carriedFinePath(base: EditBase, edited: EditCurve): Float64Array {
     pointAtFraction(_ref, 0, edited, segOf[f], phi[f]);
     const c = Math.cos(_ref[2]),
       s = Math.sin(_ref[2]);
+    if (headingCS !== null) {
+      headingCS[f * 2] = c;
+      headingCS[f * 2 + 1] = s;
+    }
     const lat = rel[f * 3],
       along = rel[f * 3 + 2];
     out[f * 2] = _ref[0] + lat * c + along * s;

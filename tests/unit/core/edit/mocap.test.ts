@@ -80,6 +80,27 @@ describe.skipIf(!existsSync(MOCAP))(
   },
 );
 
+describe.skipIf(!existsSync(MOCAP))(
+  'stride harmony around a turn on the spot (../shared/mocap)',
+  () => {
+    // cmu_131_01: three measurable cycles, one with λ = 27 cm just before a 280-frame turn on
+    // the spot, the root 46 cm off the 4-handle spline there. The frames between the cycles take
+    // up what the cycles must not. (Shorten 20 % is left out: 0.895, see the issue-4 note.)
+    it.each(QUALITY_EDITS.filter((e) => e.name !== 'shorten 20%').map((e) => [e.name, e] as const))(
+      '%s: every cycle’s speed ratio is within [0.9, 1.1]',
+      (_name, edit) => {
+        const analysis = load('cmu_131_01.bvh');
+        const res = applyEdit(analysis, editDoc(analysis, 'footpath', edit.moves(analysis)));
+        const sr = res.report.metrics.output.speedRatio!;
+        expect(res.report.metrics.output.cycleSpeeds!.length).toBeGreaterThanOrEqual(3);
+        expect(sr.min).toBeGreaterThanOrEqual(0.9);
+        expect(sr.max).toBeLessThanOrEqual(1.1);
+        expect(res.report.metrics.output.pathFidelity!.meanCm).toBeLessThanOrEqual(5);
+      },
+    );
+  },
+);
+
 describe.skipIf(!existsSync(MOCAP))('drag previews on real clips (../shared/mocap)', () => {
   // A preview skips only the output metrics (and the foot positions they use): its motion
   // must be the full edit's, bit for bit, through seams, trims and insertions.
