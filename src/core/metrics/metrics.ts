@@ -676,10 +676,13 @@ function boxDistance2(box: Float64Array, o: number, px: number, pz: number): num
 
 /** Segments per bounding box (a leaf of the grid search) in distancesToPolyline. */
 const BLOCK = 16;
+/** Segments per sub-block (BLOCK is a multiple of it). */
+const SUB = 4;
 
 // Grow-only scratch of distancesToPolyline: leaf boxes, the grid's cell → leaves lists (CSR)
 // and the per-leaf visit stamps.
 let _leafBox = new Float64Array(0);
+let _subBox = new Float64Array(0);
 let _cellStart = new Int32Array(0);
 let _cellLeaves = new Int32Array(0);
 let _stamp = new Int32Array(0);
@@ -690,7 +693,8 @@ let _cursor = new Int32Array(0);
  * minimum over its segments. Points follow the curve, so a walk from the previous point's
  * nearest segment gives a tight upper bound r first; then only the blocks of BLOCK segments
  * listed in the uniform-grid cells within r of the point (a block is listed in every cell its
- * bounding box overlaps) are looked at, those whose box is nearer than the bound scanned —
+ * bounding box overlaps) are looked at, and in those whose box is nearer than the bound the
+ * sub-blocks of SUB segments whose box is nearer still are scanned —
  * so a curve that loops back or overlaps itself is handled and the cost per point stays
  * about the number of blocks near it (linear in F; a few hundred per point on the tiled,
  * self-overlapping 100k-frame bench path).
@@ -743,6 +747,30 @@ export function distancesToPolyline(
     if (x1 > X1) X1 = x1;
     if (z1 > Z1) Z1 = z1;
     extent += Math.max(x1 - x0, z1 - z0);
+  }
+  // Sub-blocks of SUB segments: a block near the point scans only its sub-blocks nearer than
+  // the bound (on a path that laps itself every lap's block passes the block test).
+  const ns = Math.ceil(S / SUB);
+  if (_subBox.length < ns * 4) _subBox = new Float64Array(ns * 4 + 64);
+  const sub = _subBox;
+  for (let q = 0; q < ns; q++) {
+    let x0 = Infinity,
+      z0 = Infinity,
+      x1 = -Infinity,
+      z1 = -Infinity;
+    const last = Math.min(S, (q + 1) * SUB);
+    for (let m = q * SUB; m <= last; m++) {
+      const x = curve[m * 2],
+        z = curve[m * 2 + 1];
+      if (x < x0) x0 = x;
+      if (x > x1) x1 = x;
+      if (z < z0) z0 = z;
+      if (z > z1) z1 = z;
+    }
+    sub[q * 4] = x0;
+    sub[q * 4 + 1] = z0;
+    sub[q * 4 + 2] = x1;
+    sub[q * 4 + 3] = z1;
   }
   // Cell size: the mean block extent, grown until the grid has at most 4 cells per block.
   const W = X1 - X0,
@@ -822,17 +850,18 @@ export function distancesToPolyline(
           if (stamp[b] === f) continue;
           stamp[b] = f;
           if (boxDistance2(box, b * 4, px, pz) >= bd) continue;
-          const end = Math.min(S, (b + 1) * BLOCK);
-          for (let m = b * BLOCK; m < end; m++) {
-            if (m === lo) {
+          const qEnd = Math.min(ns, (b + 1) * (BLOCK / SUB));
+          for (let q = b * (BLOCK / SUB); q < qEnd; q++) {
+            if (boxDistance2(sub, q * 4, px, pz) >= bd) continue;
+            const end = Math.min(S, (q + 1) * SUB);
+            for (let m = q * SUB; m < end; m++) {
               // [lo, hi] was measured above: its minimum is already in bd.
-              m = hi;
-              continue;
-            }
-            const d = segmentDistance2(curve, m, px, pz);
-            if (d < bd) {
-              bd = d;
-              bi = m;
+              if (m >= lo && m <= hi) continue;
+              const d = segmentDistance2(curve, m, px, pz);
+              if (d < bd) {
+                bd = d;
+                bi = m;
+              }
             }
           }
         }
