@@ -17,9 +17,36 @@ export function quantile(values: ArrayLike<number>, q: number): number {
   if (n === 0) return 0;
   if (_work.length < n) _work = new Float64Array(Math.ceil(n * 1.25));
   const a = _work;
-  for (let i = 0; i < n; i++) a[i] = values[i];
   const pos = Math.min(Math.max(q, 0), 1) * (n - 1);
   const lo = Math.floor(pos);
+  // Non-negative samples that are mostly exact zeros (the foot slides of planted feet) are
+  // common: the zeros are the lowest order statistics, so only the rest is selected among.
+  let zeros = 0,
+    m = 0,
+    negative = false;
+  for (let i = 0; i < n; i++) {
+    const v = values[i];
+    if (v === 0) zeros++;
+    else {
+      if (v < 0) negative = true;
+      a[m++] = v;
+    }
+  }
+  if (negative) {
+    for (let i = 0; i < n; i++) a[i] = values[i];
+    return interpolated(a, n, lo, pos);
+  }
+  const upper = lo + 1 < n && pos !== lo ? lo + 1 : lo; // the highest order statistic needed
+  if (upper < zeros) return 0;
+  if (lo >= zeros) return interpolated(a, m, lo - zeros, pos - zeros);
+  // a[lo] is 0 and a[lo+1] the smallest non-zero value.
+  let vhi = Infinity;
+  for (let i = 0; i < m; i++) if (a[i] < vhi) vhi = a[i];
+  return vhi * (pos - lo);
+}
+
+/** The value at fractional order statistic pos (lo = ⌊pos⌋) of a[0, n), reordering a. */
+function interpolated(a: Float64Array, n: number, lo: number, pos: number): number {
   const vlo = select(a, n, lo);
   if (lo + 1 >= n || pos === lo) return vlo;
   // After select, a[lo+1 … n) holds the values ≥ a[lo]: the next order statistic is their min.

@@ -42,6 +42,28 @@ describe('quantile', () => {
     );
   });
 
+  it('equals the sort-based quantile on mostly-zero samples, with and without negatives', () => {
+    // The foot slides of planted feet: mostly exact zeros, so the quantile often falls on
+    // them, on the first non-zero value, or between the two.
+    fc.assert(
+      fc.property(
+        fc.array(fc.integer({ min: -3, max: 12 }), { minLength: 1, maxLength: 80 }),
+        fc.boolean(),
+        fc.double({ min: 0, max: 1, noNaN: true }),
+        (ints, signed, q) => {
+          const v = Float64Array.from(ints, (i) =>
+            i > 4 ? (i - 4) * 0.61 : i < 0 && signed ? i : 0,
+          );
+          expect(quantile(v, q)).toBe(sortedQuantile(v, q));
+        },
+      ),
+      { numRuns: 500, seed: 11 },
+    );
+    const v = Float64Array.from([0, 0, 0, 0, 2, 0, 0, 0, 0, 0]); // pos 8.55: between 0 and 2
+    expect(quantile(v, 0.95)).toBeCloseTo(1.1, 12);
+    expect(quantile(v, 0.5)).toBe(0);
+  });
+
   it('works after a larger call grew its scratch (no stale values leak in)', () => {
     const big = Float64Array.from({ length: 500 }, (_, i) => 1000 - i);
     expect(quantile(big, 0)).toBe(501);
