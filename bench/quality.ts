@@ -43,6 +43,8 @@ interface Row {
   poseMaxDeg: number;
   inputPoseMaxDeg: number;
   unreachable: number;
+  /** Largest frame-to-frame change of the root's (x, z) velocity, over the input's (not a target). */
+  rootJerkVsInput: number;
   ms: number;
   /** Measured with the handle count fitControls picks (`--controls auto`), not 4. */
   auto: boolean;
@@ -139,6 +141,20 @@ for (const { clip, motion } of poorFit.map((p) => ({
   measureEdits(`${clip} N=${fit.controls}`, fit.analysis, base, true);
 }
 
+/**
+ * Largest change of the root's ground velocity between consecutive frames of an F×2 path:
+ * a pop of the pelvis that the design §5 metrics do not show (informational, no target).
+ */
+function largestVelocityChange(xz: ArrayLike<number>): number {
+  let worst = 0;
+  for (let f = 1; f + 1 < xz.length >> 1; f++) {
+    const ax = xz[f * 2 + 2] - 2 * xz[f * 2] + xz[f * 2 - 2],
+      az = xz[f * 2 + 3] - 2 * xz[f * 2 + 1] + xz[f * 2 - 1];
+    worst = Math.max(worst, Math.hypot(ax, az));
+  }
+  return worst > 0 ? worst : 1e-12;
+}
+
 function measureEdits(
   name: string,
   analysis: Analysis,
@@ -174,6 +190,10 @@ function measureEdits(
         poseMaxDeg: round(m.output.poseMaxDeltaDeg, 2),
         inputPoseMaxDeg: round(m.input.poseMaxDeltaDeg, 2),
         unreachable: m.output.reach.frames,
+        rootJerkVsInput: round(
+          largestVelocityChange(result.rootPath) / largestVelocityChange(analysis.path.points),
+          2,
+        ),
         ms: round(report.ms, 1),
       };
       byMethod.set(method, row);
@@ -208,6 +228,7 @@ if (process.argv.includes('--json')) {
     'path cm',
     'max Δrot° (in)',
     'IK miss',
+    'root Δv ×in',
     'ms',
     'targets',
   ];
@@ -224,6 +245,7 @@ if (process.argv.includes('--json')) {
     r.pathMeanCm ?? '-',
     `${r.poseMaxDeg} (${r.inputPoseMaxDeg})`,
     r.unreachable,
+    r.rootJerkVsInput,
     r.ms,
     r.checks
       ? Object.values(r.checks).every(Boolean)
