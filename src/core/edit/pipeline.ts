@@ -46,7 +46,7 @@ import {
 } from './paper';
 import { angleDiff, placeDelta, referenceTransform } from './placement';
 import { footpathPlants, paperPlants, type PlantResult } from './plants';
-import { blendSeamJoints, limitRotationRate, seamWeight } from './seams';
+import { blendSeamJoints, limitRotationRate, seamWeight, smoothVelocitySteps } from './seams';
 import {
   buildTimeline,
   keptTotals,
@@ -280,7 +280,15 @@ export function applyEdit(
         ? mapGlobally(base, tl, carried, carriedArc, _carriedCS)
         : null;
     stage('plan');
-    placed = placeFootpath(base, edited, tl, moved, method === 'footpath', shift);
+    placed = placeFootpath(
+      base,
+      edited,
+      tl,
+      moved,
+      method === 'footpath',
+      shift,
+      method === 'footpath' && anyMoved && S > 0,
+    );
     stage('place');
     if (method === 'footpath') {
       plants = footpathPlants(base, tl, placed.pose, placed.xf, placed.flags, anyMoved);
@@ -1552,6 +1560,7 @@ function placeFootpath(
   moved: Float64Array,
   blend: boolean,
   shift: Float64Array | null = null,
+  smoothPops = false,
 ): Placed {
   const Fo = tl.count;
   const J = base.joints;
@@ -1722,10 +1731,41 @@ function placeFootpath(
       multiply(rootRotW, o * 4, _q, 0, relRot, o * 4);
       flags.rootChanged[o] = 1;
     }
+  }
+  if (smoothPops) {
+    const limit = ROOT_POP_LIMIT * sourceRootStep(base);
+    const half = Math.max(2, Math.round(ROOT_POP_HALF_WIDTH * base.blendHalf));
+    smoothVelocitySteps(rootWorld, Fo, limit, half, ROOT_POP_SWEEPS, flags.rootChanged);
+  }
+  for (let o = 0; o < Fo; o++) {
     if (flags.rootChanged[o])
       setRootLocal(base, pose, o, tl.nearest[o], rootWorld, o * 3, rootRotW, o * 4);
   }
   return { tl, pose, lazy, xf, rootWorld, flags };
+}
+
+/** Root pops: a velocity step above this × the source's largest one is smoothed. */
+const ROOT_POP_LIMIT = 1.2;
+/** …over ± this × the seam blend's half-width of frames, in up to this many sweeps. */
+const ROOT_POP_HALF_WIDTH = 3;
+const ROOT_POP_SWEEPS = 3;
+
+const _rootStep = new WeakMap<EditBase, number>();
+
+/** Largest change of the source root's ground velocity between consecutive frames (cached). */
+function sourceRootStep(base: EditBase): number {
+  let worst = _rootStep.get(base);
+  if (worst === undefined) {
+    const p = base.rootPos;
+    worst = 0;
+    for (let f = 1; f + 1 < base.frames; f++) {
+      const ax = p[f * 3 + 3] - 2 * p[f * 3] + p[f * 3 - 3],
+        az = p[f * 3 + 5] - 2 * p[f * 3 + 2] + p[f * 3 - 1];
+      worst = Math.max(worst, Math.sqrt(ax * ax + az * az));
+    }
+    _rootStep.set(base, worst);
+  }
+  return worst;
 }
 
 const IDENTITY = Float64Array.of(0, 0, 0, 1);

@@ -112,3 +112,57 @@ export function limitRotationRate(
   }
   return clamped;
 }
+
+/**
+ * Root pops: where the ground velocity of `xyz` (F×3, i = f*3; x and z are read and written,
+ * y is left alone) steps by more than `limit` between two frames — a seam joining two sways,
+ * a kink of the carried path at a handle, the edge of a stretch the strides were evened out
+ * on — all but half the limit of the step is spread over the 2·halfWidth frames around it as
+ * a smoothstep change of velocity. The correction is antisymmetric about the step, so the
+ * path is back on its own positions after the window (no drift), and unlike a smooth curve
+ * laid over the window it keeps most of the sway there (only the curvature of the frames
+ * smoothed goes); near the clip's ends the window shrinks to fit. A spread step leaves
+ * smaller ones at the next frames, which the scan meets in turn; `sweeps` passes over the
+ * path. Frames moved get changed[f] = 1. Returns the number of steps smoothed.
+ */
+export function smoothVelocitySteps(
+  xyz: Float64Array,
+  F: number,
+  limit: number,
+  halfWidth: number,
+  sweeps: number,
+  changed: Uint8Array | null,
+): number {
+  if (!(limit > 0) || F < 5) return 0;
+  const limit2 = limit * limit;
+  let steps = 0;
+  for (let sweep = 0; sweep < sweeps; sweep++) {
+    let found = 0;
+    for (let o = 2; o + 2 < F; o++) {
+      const ax = xyz[o * 3 + 3] - 2 * xyz[o * 3] + xyz[o * 3 - 3],
+        az = xyz[o * 3 + 5] - 2 * xyz[o * 3 + 2] + xyz[o * 3 - 1];
+      const m2 = ax * ax + az * az;
+      if (m2 <= limit2) continue;
+      const H = Math.min(halfWidth, o - 1, F - 2 - o);
+      if (H < 1) continue;
+      const share = 1 - (0.5 * limit) / Math.sqrt(m2);
+      const ex = ax * share,
+        ez = az * share;
+      // Velocity of step j (frame j → j+1) gets e·(smoothstep − [j ≥ o]); positions integrate it.
+      let dx = 0,
+        dz = 0;
+      for (let j = o - H; j < o + H; j++) {
+        const s = smoothstep((j - (o - H) + 0.5) / (2 * H)) - (j >= o ? 1 : 0);
+        dx += ex * s;
+        dz += ez * s;
+        xyz[(j + 1) * 3] += dx;
+        xyz[(j + 1) * 3 + 2] += dz;
+        if (changed !== null) changed[j + 1] = 1;
+      }
+      found++;
+    }
+    steps += found;
+    if (found === 0) break;
+  }
+  return steps;
+}

@@ -75,10 +75,25 @@ describe.skipIf(!existsSync(MOCAP))(
         expect(res.report.metrics.output.skate.meanCm).toBeLessThanOrEqual(
           res.report.metrics.input.skate.meanCm,
         );
+        // No pop of the root: its ground velocity never steps much more than the input's.
+        expect(largestVelocityStep(res.rootPath)).toBeLessThanOrEqual(
+          1.5 * largestVelocityStep(analysis.path.points),
+        );
       },
     );
   },
 );
+
+/** Largest frame-to-frame change of an F×2 path's velocity. */
+function largestVelocityStep(xz: ArrayLike<number>): number {
+  let worst = 0;
+  for (let f = 1; f + 1 < xz.length >> 1; f++) {
+    const ax = xz[f * 2 + 2] - 2 * xz[f * 2] + xz[f * 2 - 2],
+      az = xz[f * 2 + 3] - 2 * xz[f * 2 + 1] + xz[f * 2 - 1];
+    worst = Math.max(worst, Math.hypot(ax, az));
+  }
+  return worst;
+}
 
 describe.skipIf(!existsSync(MOCAP))(
   'stride harmony around a turn on the spot (../shared/mocap)',

@@ -1,5 +1,10 @@
 import { describe, expect, it } from 'vitest';
-import { blendSeamJoints, limitRotationRate, seamWeight } from '../../../../src/core/edit/seams';
+import {
+  blendSeamJoints,
+  limitRotationRate,
+  seamWeight,
+  smoothVelocitySteps,
+} from '../../../../src/core/edit/seams';
 import { angleBetween, fromAxisAngle } from '../../../../src/core/math/quat';
 
 describe('seam blend (design §2.5)', () => {
@@ -69,5 +74,89 @@ describe('rotation rate limit (issue 4 seams target)', () => {
     // joint 1 at the inactive frame 7 is left alone
     expect(step(7, 1)).toBeCloseTo(10, 9);
     expect(n).toBe(2); // frames 5 and 6 of joint 0
+  });
+});
+
+describe('root pops (smoothVelocitySteps)', () => {
+  /** A walk along +x at 1 unit a frame with a 0.05-unit sideways sway (period 40), turning by
+   *  a velocity step of (−0.4, 0.6) at frame `at` — a pop. F×3, y = 90 + frame. */
+  function poppedWalk(F: number, at: number, sway = 0.05): Float64Array {
+    const xyz = new Float64Array(F * 3);
+    for (let f = 0; f < F; f++) {
+      const k = Math.max(0, f - at);
+      xyz[f * 3] = f - 0.4 * k;
+      xyz[f * 3 + 1] = 90 + f;
+      xyz[f * 3 + 2] = sway * Math.sin((2 * Math.PI * f) / 40) + 0.6 * k;
+    }
+    return xyz;
+  }
+  const step = (p: Float64Array, f: number) =>
+    Math.hypot(
+      p[f * 3 + 3] - 2 * p[f * 3] + p[f * 3 - 3],
+      p[f * 3 + 5] - 2 * p[f * 3 + 2] + p[f * 3 - 1],
+    );
+
+  it('spreads a velocity step over the window: no drift after it, the sway kept, y untouched', () => {
+    const F = 120,
+      at = 60,
+      half = 9;
+    const before = poppedWalk(F, at);
+    const swayStep = (0.05 * (2 * Math.PI) ** 2) / 1600; // the sway's largest velocity change
+    const limit = 4 * swayStep;
+    expect(step(before, at)).toBeGreaterThan(100 * limit);
+    const after = before.slice();
+    const changed = new Uint8Array(F);
+    expect(smoothVelocitySteps(after, F, limit, half, 3, changed)).toBeGreaterThan(0);
+    // A smoothstep over 2·half frames turns the step e into changes of at most 1.5·e/(2·half)
+    // a frame; the later sweeps shave what is left above the limit further.
+    let worst = 0;
+    for (let f = 1; f + 1 < F; f++) worst = Math.max(worst, step(after, f));
+    expect(worst).toBeLessThan((1.5 * step(before, at)) / (2 * half));
+    expect(worst).toBeLessThan(step(before, at) / 15);
+    let first = -1,
+      last = -1;
+    for (let f = 0; f < F; f++) {
+      expect(after[f * 3 + 1]).toBe(before[f * 3 + 1]);
+      if (!changed[f]) {
+        expect(after[f * 3]).toBe(before[f * 3]);
+        expect(after[f * 3 + 2]).toBe(before[f * 3 + 2]);
+      } else {
+        if (first < 0) first = f;
+        last = f;
+      }
+    }
+    // The corrections begin near the step and sum to 0 across each window: no drift after.
+    expect(first).toBeGreaterThan(at - 3 * half);
+    expect(first).toBeLessThanOrEqual(at);
+    expect(Math.abs(after[last * 3] - before[last * 3])).toBeLessThan(1e-9);
+    expect(Math.abs(after[last * 3 + 2] - before[last * 3 + 2])).toBeLessThan(1e-9);
+    // Most of the sway rides through: the same walk without it, smoothed alike, differs from
+    // it by the sway but for less than half of what replacing the changed frames by a smooth
+    // curve would lose (each step smoothed takes the sway's own curvature there with it).
+    const plain = poppedWalk(F, at, 0);
+    smoothVelocitySteps(plain, F, limit, half, 3, null);
+    let miss = 0,
+      inside = 0;
+    for (let f = 0; f < F; f++) {
+      const sway = 0.05 * Math.sin((2 * Math.PI * f) / 40);
+      miss += (after[f * 3 + 2] - plain[f * 3 + 2] - sway) ** 2;
+      if (changed[f]) inside += sway * sway;
+    }
+    expect(inside).toBeGreaterThan(0);
+    expect(Math.sqrt(miss / inside)).toBeLessThan(0.5);
+  });
+
+  it('leaves a path without pops alone, and the clip ends where they are', () => {
+    const F = 80;
+    const smooth = poppedWalk(F, F + 10); // no step inside
+    const copy = smooth.slice();
+    expect(smoothVelocitySteps(smooth, F, 0.01, 6, 3, null)).toBe(0);
+    expect(smooth).toEqual(copy);
+    // A step on the second-to-last frame has no room for a window: nothing moves.
+    const late = poppedWalk(F, F - 2);
+    const lateCopy = late.slice();
+    smoothVelocitySteps(late, F, 0.01, 6, 3, null);
+    expect(late[(F - 1) * 3]).toBe(lateCopy[(F - 1) * 3]);
+    expect(late[0]).toBe(lateCopy[0]);
   });
 });
