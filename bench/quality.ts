@@ -16,7 +16,7 @@ import { DEFAULT_ANALYSIS_PARAMS } from '../src/core/gait/types';
 import type { Motion } from '../src/core/motion/types';
 import { generateSampleWalk } from '../src/core/sample/walk';
 import { MOCAP, hasMocap, round, table } from './lib';
-import { QUALITY_EDITS as EDITS } from './qualityEdits';
+import { QUALITY_EDITS as EDITS, largestVelocityStep } from './qualityEdits';
 
 const WALKING_CLIPS = [
   'cmu_16_11.bvh',
@@ -141,20 +141,6 @@ for (const { clip, motion } of poorFit.map((p) => ({
   measureEdits(`${clip} N=${fit.controls}`, fit.analysis, base, true);
 }
 
-/**
- * Largest change of the root's ground velocity between consecutive frames of an F×2 path:
- * a pop of the pelvis that the design §5 metrics do not show (informational, no target).
- */
-function largestVelocityChange(xz: ArrayLike<number>): number {
-  let worst = 0;
-  for (let f = 1; f + 1 < xz.length >> 1; f++) {
-    const ax = xz[f * 2 + 2] - 2 * xz[f * 2] + xz[f * 2 - 2],
-      az = xz[f * 2 + 3] - 2 * xz[f * 2 + 1] + xz[f * 2 - 1];
-    worst = Math.max(worst, Math.hypot(ax, az));
-  }
-  return worst > 0 ? worst : 1e-12;
-}
-
 function measureEdits(
   name: string,
   analysis: Analysis,
@@ -191,7 +177,8 @@ function measureEdits(
         inputPoseMaxDeg: round(m.input.poseMaxDeltaDeg, 2),
         unreachable: m.output.reach.frames,
         rootJerkVsInput: round(
-          largestVelocityChange(result.rootPath) / largestVelocityChange(analysis.path.points),
+          largestVelocityStep(result.rootPath) /
+            Math.max(1e-12, largestVelocityStep(analysis.path.points)),
           2,
         ),
         ms: round(report.ms, 1),

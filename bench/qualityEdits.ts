@@ -67,3 +67,17 @@ export const QUALITY_EDITS: readonly NamedEdit[] = [
     },
   },
 ];
+
+/**
+ * Largest change of an F×2 path's velocity between consecutive frames (a pop of the root on
+ * the ground): the quality table's informational "root Δv ×in" column and the tests of it.
+ */
+export function largestVelocityStep(xz: ArrayLike<number>): number {
+  let worst = 0;
+  for (let f = 1; f + 1 < xz.length >> 1; f++) {
+    const ax = xz[f * 2 + 2] - 2 * xz[f * 2] + xz[f * 2 - 2],
+      az = xz[f * 2 + 3] - 2 * xz[f * 2 + 1] + xz[f * 2 - 1];
+    worst = Math.max(worst, Math.hypot(ax, az));
+  }
+  return worst;
+}

@@ -674,6 +674,33 @@ function boxDistance2(box: Float64Array, o: number, px: number, pz: number): num
   return dx * dx + dz * dz;
 }
 
+/**
+ * out[g*4 … g*4+3] = (minX, minZ, maxX, maxZ) of the points g·per … min(S, (g+1)·per) of the
+ * polyline (S segments): the box of segments g·per … (g+1)·per − 1, for every group g.
+ */
+function groupBoxes(out: Float64Array, curve: Float64Array, S: number, per: number): void {
+  const n = Math.ceil(S / per);
+  for (let g = 0; g < n; g++) {
+    let x0 = Infinity,
+      z0 = Infinity,
+      x1 = -Infinity,
+      z1 = -Infinity;
+    const last = Math.min(S, (g + 1) * per);
+    for (let m = g * per; m <= last; m++) {
+      const x = curve[m * 2],
+        z = curve[m * 2 + 1];
+      if (x < x0) x0 = x;
+      if (x > x1) x1 = x;
+      if (z < z0) z0 = z;
+      if (z > z1) z1 = z;
+    }
+    out[g * 4] = x0;
+    out[g * 4 + 1] = z0;
+    out[g * 4 + 2] = x1;
+    out[g * 4 + 3] = z1;
+  }
+}
+
 /** Segments per bounding box (a leaf of the grid search) in distancesToPolyline. */
 const BLOCK = 16;
 /** Segments per sub-block (BLOCK is a multiple of it). */
@@ -724,24 +751,12 @@ export function distancesToPolyline(
     X1 = -Infinity,
     Z1 = -Infinity,
     extent = 0;
+  groupBoxes(box, curve, S, BLOCK);
   for (let b = 0; b < nb; b++) {
-    let x0 = Infinity,
-      z0 = Infinity,
-      x1 = -Infinity,
-      z1 = -Infinity;
-    const last = Math.min(S, (b + 1) * BLOCK); // points b*BLOCK … last
-    for (let m = b * BLOCK; m <= last; m++) {
-      const x = curve[m * 2],
-        z = curve[m * 2 + 1];
-      if (x < x0) x0 = x;
-      if (x > x1) x1 = x;
-      if (z < z0) z0 = z;
-      if (z > z1) z1 = z;
-    }
-    box[b * 4] = x0;
-    box[b * 4 + 1] = z0;
-    box[b * 4 + 2] = x1;
-    box[b * 4 + 3] = z1;
+    const x0 = box[b * 4],
+      z0 = box[b * 4 + 1],
+      x1 = box[b * 4 + 2],
+      z1 = box[b * 4 + 3];
     if (x0 < X0) X0 = x0;
     if (z0 < Z0) Z0 = z0;
     if (x1 > X1) X1 = x1;
@@ -753,25 +768,7 @@ export function distancesToPolyline(
   const ns = Math.ceil(S / SUB);
   if (_subBox.length < ns * 4) _subBox = new Float64Array(ns * 4 + 64);
   const sub = _subBox;
-  for (let q = 0; q < ns; q++) {
-    let x0 = Infinity,
-      z0 = Infinity,
-      x1 = -Infinity,
-      z1 = -Infinity;
-    const last = Math.min(S, (q + 1) * SUB);
-    for (let m = q * SUB; m <= last; m++) {
-      const x = curve[m * 2],
-        z = curve[m * 2 + 1];
-      if (x < x0) x0 = x;
-      if (x > x1) x1 = x;
-      if (z < z0) z0 = z;
-      if (z > z1) z1 = z;
-    }
-    sub[q * 4] = x0;
-    sub[q * 4 + 1] = z0;
-    sub[q * 4 + 2] = x1;
-    sub[q * 4 + 3] = z1;
-  }
+  groupBoxes(sub, curve, S, SUB);
   // Cell size: the mean block extent, grown until the grid has at most 4 cells per block.
   const W = X1 - X0,
     H = Z1 - Z0;

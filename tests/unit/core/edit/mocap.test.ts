@@ -5,7 +5,7 @@ import { analyzeMotion } from '../../../../src/core/analysis/analyze';
 import { parseBvh } from '../../../../src/core/bvh/parse';
 import { writeBvh } from '../../../../src/core/bvh/write';
 import { applyEdit } from '../../../../src/core/edit/pipeline';
-import { QUALITY_EDITS } from '../../../../bench/qualityEdits';
+import { QUALITY_EDITS, largestVelocityStep } from '../../../../bench/qualityEdits';
 import { bend, editDoc, endPull, fullAssemblyEdit } from './fixtures';
 
 const MOCAP = path.resolve(__dirname, '../../../../../shared/mocap');
@@ -83,17 +83,6 @@ describe.skipIf(!existsSync(MOCAP))(
     );
   },
 );
-
-/** Largest frame-to-frame change of an F×2 path's velocity. */
-function largestVelocityStep(xz: ArrayLike<number>): number {
-  let worst = 0;
-  for (let f = 1; f + 1 < xz.length >> 1; f++) {
-    const ax = xz[f * 2 + 2] - 2 * xz[f * 2] + xz[f * 2 - 2],
-      az = xz[f * 2 + 3] - 2 * xz[f * 2 + 1] + xz[f * 2 - 1];
-    worst = Math.max(worst, Math.hypot(ax, az));
-  }
-  return worst;
-}
 
 describe.skipIf(!existsSync(MOCAP))(
   'stride harmony around a turn on the spot (../shared/mocap)',
