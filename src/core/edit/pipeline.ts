@@ -257,7 +257,8 @@ export function applyEdit(
     }
   } else {
     const anyMoved = moved.some((v, i) => v !== base.curve.points[i]);
-    carried = S > 0 ? carriedFinePath(base, edited, carriedHeadingScratch(base.frames)) : null;
+    const carriedCS = S > 0 ? carriedHeadingScratch(base.frames) : null;
+    carried = carriedCS !== null ? carriedFinePath(base, edited, carriedCS) : null;
     const carriedArc = carried !== null && anyMoved ? cumulativeArc(carried) : null;
     const global =
       method === 'footpath' && carriedArc !== null ? planGlobal(base, carriedArc, warnings) : null;
@@ -276,8 +277,8 @@ export function applyEdit(
       tl = buildTimeline(base, [{ splices: global.splices, outFrames }], spans);
     }
     const shift =
-      global !== null && carried !== null && carriedArc !== null
-        ? mapGlobally(base, tl, carried, carriedArc, _carriedCS)
+      global !== null && carried !== null && carriedArc !== null && carriedCS !== null
+        ? mapGlobally(base, tl, carried, carriedArc, carriedCS)
         : null;
     stage('plan');
     placed = placeFootpath(
@@ -700,8 +701,8 @@ function cumulativeArc(xz: Float64Array): Float64Array {
  * kept travel of the segments before it plus its share of its own) is stretched uniformly by
  * C′/K onto the carried fine path, and the output frame takes the (seg, phi) on the edited
  * spline of the point of the carried path at that arc length. Frames slide along the curve
- * across handle boundaries. A cycle whose landing then covers a chord far from the others'
- * (a bend, a curl of the carried path) is evened out once (`equaliseStrides`). Returns each
+ * across handle boundaries. Cycles whose landing then covers a chord far from their λ (a
+ * bend, a curl of the carried path) are evened out (`equaliseStrides`). Returns each
  * output frame's shift of the slow root offset (F'×2, lateral and along the edited tangent)
  * for placeFootpath.
  */
@@ -869,7 +870,7 @@ const STRIDE_PASSES = 4;
  * and more where it falls short — the frames between cycles (a turn on the spot, a stop) take
  * up the difference — and lands the cycles' end frames again; the frames are landed on the
  * measure whose worst cycle is nearest 1. The plan (cycle count, splices, time warp) is
- * unchanged. The output cycles are the metric's (metrics.cycleSpeedRatios) and do not change
+ * unchanged. The output cycles are the metric's (metrics.cycleRuns) and do not change
  * between passes, so a pass costs O(F + cycles log F).
  */
 function equaliseStrides(
@@ -887,22 +888,28 @@ function equaliseStrides(
   const runs = cycleRuns(tl.nearest, base.analysis.cycles, minLambda);
   const R = runs.length;
   if (R === 0) return;
-  // Per run: its ratio on the current landing and the carried frames its end frames land on.
+  // Per run: its ratio on a measure and the carried frames its end frames land on there.
   const ratio = new Float64Array(R),
     fromF = new Int32Array(R),
     toF = new Int32Array(R);
-  let best = 0;
-  for (let i = 0; i < R; i++) {
-    const r = runs[i];
-    const o = r.outputStart,
-      p = r.outputEnd;
-    landedRoot(base, tl, carried, carriedCS, o, sc.landF[o], sc.landU[o], _rootA);
-    landedRoot(base, tl, carried, carriedCS, p, sc.landF[p], sc.landU[p], _rootB);
-    ratio[i] = len2(_rootB[0] - _rootA[0], _rootB[1] - _rootA[1]) / r.lambda;
-    fromF[i] = sc.landF[o];
-    toF[i] = sc.landF[p];
-    best = Math.max(best, Math.abs(Math.log(ratio[i])));
-  }
+  /** Lands the runs' end frames on `measure` (as landFrames would); the worst |ln ratio|. */
+  const landRuns = (measure: Float64Array): number => {
+    const scale = totalKept > 0 ? measure[F - 1] / totalKept : 0;
+    let worst = 0;
+    for (let i = 0; i < R; i++) {
+      const r = runs[i];
+      landAt(measure, F, sc.kept[r.outputStart] * scale, _land);
+      fromF[i] = _land[0];
+      landedRoot(base, tl, carried, carriedCS, r.outputStart, _land[0], _land[1], _rootA);
+      landAt(measure, F, sc.kept[r.outputEnd] * scale, _land);
+      toF[i] = _land[0];
+      landedRoot(base, tl, carried, carriedCS, r.outputEnd, _land[0], _land[1], _rootB);
+      ratio[i] = len2(_rootB[0] - _rootA[0], _rootB[1] - _rootA[1]) / r.lambda;
+      worst = Math.max(worst, Math.abs(Math.log(ratio[i])));
+    }
+    return worst;
+  };
+  let best = landRuns(carriedArc);
   const { cum, inc, weight, bestCum } = sc;
   let improved = false;
   for (let f = 1; f < F; f++) inc[f] = carriedArc[f] - carriedArc[f - 1];
@@ -918,19 +925,7 @@ function equaliseStrides(
       inc[f] *= weight[f];
       cum[f] = cum[f - 1] + inc[f];
     }
-    const scale = totalKept > 0 ? cum[F - 1] / totalKept : 0;
-    let worst = 0;
-    for (let i = 0; i < R; i++) {
-      const r = runs[i];
-      landAt(cum, F, sc.kept[r.outputStart] * scale, _land);
-      fromF[i] = _land[0];
-      landedRoot(base, tl, carried, carriedCS, r.outputStart, _land[0], _land[1], _rootA);
-      landAt(cum, F, sc.kept[r.outputEnd] * scale, _land);
-      toF[i] = _land[0];
-      landedRoot(base, tl, carried, carriedCS, r.outputEnd, _land[0], _land[1], _rootB);
-      ratio[i] = len2(_rootB[0] - _rootA[0], _rootB[1] - _rootA[1]) / r.lambda;
-      worst = Math.max(worst, Math.abs(Math.log(ratio[i])));
-    }
+    const worst = landRuns(cum);
     if (worst < best) {
       best = worst;
       bestCum.set(cum.subarray(0, F));

@@ -751,24 +751,34 @@ export function distancesToPolyline(
     X1 = -Infinity,
     Z1 = -Infinity,
     extent = 0;
-  groupBoxes(box, curve, S, BLOCK);
+  // Sub-blocks of SUB segments: a block near the point scans only its sub-blocks nearer than
+  // the bound (on a path that laps itself every lap's block passes the block test). A block's
+  // box is the union of its sub-blocks' (they cover the same points).
+  const ns = Math.ceil(S / SUB);
+  if (_subBox.length < ns * 4) _subBox = new Float64Array(ns * 4 + 64);
+  const sub = _subBox;
+  groupBoxes(sub, curve, S, SUB);
   for (let b = 0; b < nb; b++) {
-    const x0 = box[b * 4],
-      z0 = box[b * 4 + 1],
-      x1 = box[b * 4 + 2],
-      z1 = box[b * 4 + 3];
+    let x0 = Infinity,
+      z0 = Infinity,
+      x1 = -Infinity,
+      z1 = -Infinity;
+    for (let q = b * (BLOCK / SUB), qEnd = Math.min(ns, q + BLOCK / SUB); q < qEnd; q++) {
+      if (sub[q * 4] < x0) x0 = sub[q * 4];
+      if (sub[q * 4 + 1] < z0) z0 = sub[q * 4 + 1];
+      if (sub[q * 4 + 2] > x1) x1 = sub[q * 4 + 2];
+      if (sub[q * 4 + 3] > z1) z1 = sub[q * 4 + 3];
+    }
+    box[b * 4] = x0;
+    box[b * 4 + 1] = z0;
+    box[b * 4 + 2] = x1;
+    box[b * 4 + 3] = z1;
     if (x0 < X0) X0 = x0;
     if (z0 < Z0) Z0 = z0;
     if (x1 > X1) X1 = x1;
     if (z1 > Z1) Z1 = z1;
     extent += Math.max(x1 - x0, z1 - z0);
   }
-  // Sub-blocks of SUB segments: a block near the point scans only its sub-blocks nearer than
-  // the bound (on a path that laps itself every lap's block passes the block test).
-  const ns = Math.ceil(S / SUB);
-  if (_subBox.length < ns * 4) _subBox = new Float64Array(ns * 4 + 64);
-  const sub = _subBox;
-  groupBoxes(sub, curve, S, SUB);
   // Cell size: the mean block extent, grown until the grid has at most 4 cells per block.
   const W = X1 - X0,
     H = Z1 - Z0;
