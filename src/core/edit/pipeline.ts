@@ -23,6 +23,7 @@ import {
   computeMetrics,
   cycleAveragedPath,
   cycleRuns,
+  type CycleRun,
 } from '../metrics/metrics';
 import type { LazyRotations, MotionMetrics } from '../metrics/types';
 import { nodePositions } from '../motion/fk';
@@ -726,7 +727,7 @@ function mapGlobally(
     phi = tl.phi as Float64Array;
   for (let o = 0; o < Fo; o++) sc.kept[o] = _cumKept[seg[o]] + phi[o] * tl.keptTravel[seg[o]];
   landFrames(sc, Fo, carriedArc, F, _cumKept[S]);
-  if (_equalise) equaliseStrides(base, tl, carried, carriedArc, carriedCS, sc, _cumKept[S]);
+  if (_strides !== 'uniform') equaliseStrides(base, tl, carried, carriedArc, carriedCS, sc, _cumKept[S]);
   const { segOf } = base;
   for (let o = 0; o < Fo; o++) {
     const f = sc.landF[o],
@@ -858,20 +859,41 @@ function landedRoot(
 const _land = new Float64Array(2);
 const _rootA = new Float64Array(2);
 const _rootB = new Float64Array(2);
-/** Reweighting passes of equaliseStrides. */
+/** Reweighting passes of `reweightStrides`. */
 const STRIDE_PASSES = 4;
+/** Bounds of a stretch of the carried path, relative to the uniform one (`layStrides`). */
+const STRETCH_MIN = 0.5;
+const STRETCH_MAX = 2;
+/** Root-finding steps of `layStrides`: for the gap stretch, then bisections for a shared ratio. */
+const STRIDE_SOLVE_STEPS = 8;
+const STRIDE_BISECTIONS = 12;
+/** A layout whose worst |ln ratio| is below this has every cycle on its λ. */
+const STRIDE_EXACT = 1e-6;
+
+/** What the two stride landings share: the output cycles and where they start and end. */
+interface StrideRuns {
+  readonly base: EditBase;
+  readonly tl: Timeline;
+  readonly carried: Float64Array;
+  readonly carriedArc: Float64Array;
+  readonly carriedCS: Float64Array;
+  readonly runs: readonly CycleRun[];
+  /** Kept travel of each run's first and last output frame. */
+  readonly ks: Float64Array;
+  readonly ke: Float64Array;
+  readonly totalKept: number;
+}
 
 /**
  * Corrects the landing: a uniform stretch gives every cycle the same carried ARC, but its
  * speed ratio is the root's displacement over the cycle (its stride, design §5), and the
  * carried path bends and curls where the edit swings a large root offset round — there the
- * same arc is a shorter chord. Each pass weights every output cycle's stretch of the carried
- * path by its ratio (clamped to [½, 2]), so fewer frames land where a cycle strides too far
- * and more where it falls short — the frames between cycles (a turn on the spot, a stop) take
- * up the difference — and lands the cycles' end frames again; the frames are landed on the
- * measure whose worst cycle is nearest 1. The plan (cycle count, splices, time warp) is
- * unchanged. The output cycles are the metric's (metrics.cycleRuns) and do not change
- * between passes, so a pass costs O(F + cycles log F).
+ * same arc is a shorter chord. Two landings are tried, each measured on the root as
+ * placement will put it (`landedRoot`): the direct layout (`layStrides`) and the reweighting
+ * passes (`reweightStrides`, which win where the carried path curls so that no cycle-by-cycle
+ * layout reaches every λ); the one whose worst cycle is nearest 1 is kept, or the uniform
+ * landing when neither beats it. The plan (cycle count, splices, time warp) is unchanged. The
+ * output cycles are the metric's (metrics.cycleRuns), in order.
  */
 function equaliseStrides(
   base: EditBase,
@@ -883,39 +905,97 @@ function equaliseStrides(
   totalKept: number,
 ): void {
   const F = base.frames;
-  const Fo = tl.count;
+  if (!(totalKept > 0) || !(carriedArc[F - 1] > 0) || F < 3) return;
   const minLambda = MIN_LAMBDA_LEG_FRACTION * base.analysis.legLength;
-  const runs = cycleRuns(tl.nearest, base.analysis.cycles, minLambda);
+  // Cycles may overlap (two of bandai2's running cycles share 5 frames); one that ends before
+  // the one before it ends is left out.
+  const runs: CycleRun[] = [];
+  let lastEnd = -Infinity;
+  for (const r of cycleRuns(tl.nearest, base.analysis.cycles, minLambda)) {
+    const k0 = sc.kept[r.outputStart],
+      k1 = sc.kept[r.outputEnd];
+    if (!(k1 > k0) || !(k1 > lastEnd)) continue;
+    runs.push(r);
+    lastEnd = k1;
+  }
   const R = runs.length;
   if (R === 0) return;
-  // Per run: its ratio on a measure and the carried frames its end frames land on there.
+  const ks = new Float64Array(R),
+    ke = new Float64Array(R);
+  for (let i = 0; i < R; i++) {
+    ks[i] = sc.kept[runs[i].outputStart];
+    ke[i] = sc.kept[runs[i].outputEnd];
+  }
+  const ctx: StrideRuns = { base, tl, carried, carriedArc, carriedCS, runs, ks, ke, totalKept };
   const ratio = new Float64Array(R),
     fromF = new Int32Array(R),
     toF = new Int32Array(R);
-  /** Lands the runs' end frames on `measure` (as landFrames would); the worst |ln ratio|. */
-  const landRuns = (measure: Float64Array): number => {
-    const scale = totalKept > 0 ? measure[F - 1] / totalKept : 0;
-    let worst = 0;
-    for (let i = 0; i < R; i++) {
-      const r = runs[i];
-      landAt(measure, F, sc.kept[r.outputStart] * scale, _land);
-      fromF[i] = _land[0];
-      landedRoot(base, tl, carried, carriedCS, r.outputStart, _land[0], _land[1], _rootA);
-      landAt(measure, F, sc.kept[r.outputEnd] * scale, _land);
-      toF[i] = _land[0];
-      landedRoot(base, tl, carried, carriedCS, r.outputEnd, _land[0], _land[1], _rootB);
-      ratio[i] = len2(_rootB[0] - _rootA[0], _rootB[1] - _rootA[1]) / r.lambda;
-      worst = Math.max(worst, Math.abs(Math.log(ratio[i])));
-    }
-    return worst;
-  };
-  let best = landRuns(carriedArc);
+  const uniformWorst = landRuns(ctx, carriedArc, ratio, fromF, toF);
+  const knots: Knots = { k: new Float64Array(2 * R), t: new Float64Array(2 * R), n: 0 };
+  const laid = _strides !== 'passes' ? layStrides(ctx, knots) : Infinity;
+  // The passes only where the layout left some cycle off its λ.
+  const passes =
+    laid > STRIDE_EXACT && _strides !== 'layout'
+      ? reweightStrides(ctx, sc, uniformWorst, ratio, fromF, toF)
+      : Infinity;
+  if (laid < Math.min(uniformWorst, passes)) landByKnots(ctx, sc, knots);
+  else if (passes < uniformWorst) landFrames(sc, tl.count, sc.bestCum, F, totalKept);
+}
+
+/**
+ * Lands the runs' end frames on `measure` (as landFrames would): each run's ratio and the
+ * carried frames its ends land on; returns the worst |ln ratio|.
+ */
+function landRuns(
+  ctx: StrideRuns,
+  measure: Float64Array,
+  ratio: Float64Array,
+  fromF: Int32Array,
+  toF: Int32Array,
+): number {
+  const { base, tl, carried, carriedCS, runs, ks, ke, totalKept } = ctx;
+  const F = base.frames;
+  const scale = measure[F - 1] / totalKept;
+  let worst = 0;
+  for (let i = 0; i < runs.length; i++) {
+    const r = runs[i];
+    landAt(measure, F, ks[i] * scale, _land);
+    fromF[i] = _land[0];
+    landedRoot(base, tl, carried, carriedCS, r.outputStart, _land[0], _land[1], _rootA);
+    landAt(measure, F, ke[i] * scale, _land);
+    toF[i] = _land[0];
+    landedRoot(base, tl, carried, carriedCS, r.outputEnd, _land[0], _land[1], _rootB);
+    ratio[i] = len2(_rootB[0] - _rootA[0], _rootB[1] - _rootA[1]) / r.lambda;
+    worst = Math.max(worst, Math.abs(Math.log(ratio[i])));
+  }
+  return worst;
+}
+
+/**
+ * The reweighting passes: each weights every output cycle's stretch of the carried path by
+ * its ratio (clamped to [½, 2]), so fewer frames land where a cycle strides too far and more
+ * where it falls short — the frames between cycles (a turn on the spot, a stop) take up the
+ * difference — and lands the cycles' ends again. Leaves the best measure in sc.bestCum and
+ * returns its worst |ln ratio| (∞ when no pass beats `uniformWorst`). O(F + cycles log F) a
+ * pass.
+ */
+function reweightStrides(
+  ctx: StrideRuns,
+  sc: MapScratch,
+  uniformWorst: number,
+  ratio: Float64Array,
+  fromF: Int32Array,
+  toF: Int32Array,
+): number {
+  const F = ctx.base.frames;
+  const { carriedArc } = ctx;
   const { cum, inc, weight, bestCum } = sc;
-  let improved = false;
+  let best = uniformWorst,
+    improved = false;
   for (let f = 1; f < F; f++) inc[f] = carriedArc[f] - carriedArc[f - 1];
   for (let pass = 0; pass < STRIDE_PASSES; pass++) {
     weight.fill(1, 0, F);
-    for (let i = 0; i < R; i++) {
+    for (let i = 0; i < ratio.length; i++) {
       const q = Math.min(2, Math.max(0.5, ratio[i]));
       const b = Math.min(F - 1, toF[i] + 1);
       for (let f = fromF[i] + 1; f <= b; f++) weight[f] *= q;
@@ -925,21 +1005,242 @@ function equaliseStrides(
       inc[f] *= weight[f];
       cum[f] = cum[f - 1] + inc[f];
     }
-    const worst = landRuns(cum);
+    const worst = landRuns(ctx, cum, ratio, fromF, toF);
     if (worst < best) {
       best = worst;
       bestCum.set(cum.subarray(0, F));
       improved = true;
     }
   }
-  if (improved) landFrames(sc, Fo, bestCum, F, totalKept);
+  return improved ? best : Infinity;
 }
 
-let _equalise = true;
+/**
+ * The direct layout. In order, each output cycle gets, from where it starts on the carried
+ * path, the stretch whose landed root covers ρ·λ — the crossing nearest its uniform stretch,
+ * within [STRETCH_MIN, STRETCH_MAX] of it (else the frame nearest the target) — and the
+ * frames between cycles share what is left at one stretch g within the same bounds. ρ = 1
+ * when such a g exists; otherwise g sits at its bound and the cycles share the ρ nearest 1
+ * that fits. Writes the map's knots (each run's start and end); returns the worst |ln ratio|.
+ */
+function layStrides(ctx: StrideRuns, knots: Knots): number {
+  const { base, tl, carried, carriedArc, carriedCS, runs, ks, ke, totalKept } = ctx;
+  const F = base.frames;
+  const R = runs.length;
+  const total = carriedArc[F - 1];
+  const uniform = total / totalKept;
+  const chord = new Float64Array(R);
+  let runKept = 0; // kept travel inside some run
+  for (let i = 0; i < R; i++) runKept += ke[i] - Math.max(ks[i], i > 0 ? ke[i - 1] : -Infinity);
+  const gapKept = totalKept - runKept;
+  /** Chord from _rootA to output frame o landed at t (on carried frame f when t is its arc). */
+  const chordTo = (o: number, t: number, f = -1): number => {
+    if (f >= 0 && f < F - 1) landedRoot(base, tl, carried, carriedCS, o, f, 0, _rootB);
+    else {
+      landAt(carriedArc, F, t, _land);
+      landedRoot(base, tl, carried, carriedCS, o, _land[0], _land[1], _rootB);
+    }
+    return len2(_rootB[0] - _rootA[0], _rootB[1] - _rootA[1]);
+  };
+  // Arc length the last lay's cycles without a crossing would need beyond what they took,
+  // extrapolated from their nearest chord (negative when they overshoot).
+  let deficit = 0,
+    short = false; // a cycle of the last lay fell short of its target
+  /**
+   * Where on the carried path run i, starting at t0, has landed a chord of `target`, at or
+   * after `floor` (the end of the run before it).
+   */
+  const reach = (i: number, t0: number, target: number, floor: number): number => {
+    const r = runs[i];
+    const expected = (ke[i] - ks[i]) * uniform;
+    const hi = Math.min(total, Math.max(floor, t0 + STRETCH_MAX * expected));
+    landAt(carriedArc, F, t0, _land);
+    landedRoot(base, tl, carried, carriedCS, r.outputStart, _land[0], _land[1], _rootA);
+    let prevT = Math.min(total, Math.max(floor, t0 + STRETCH_MIN * expected)),
+      prevC = chordTo(r.outputEnd, prevT);
+    let crossing = -1,
+      crossingCost = Infinity,
+      nearestT = prevT,
+      nearestCost = Math.abs(Math.log(prevC / target));
+    landAt(carriedArc, F, prevT, _land);
+    for (let f = _land[0] + 1; f < F && prevT < hi; f++) {
+      const t = Math.min(carriedArc[f], hi);
+      if (!(t > prevT)) continue;
+      const c = chordTo(r.outputEnd, t, t === carriedArc[f] ? f : -1);
+      if ((prevC - target) * (c - target) <= 0 && c !== prevC) {
+        const at = prevT + ((target - prevC) / (c - prevC)) * (t - prevT);
+        const cost = Math.abs(Math.log((at - t0) / expected));
+        if (cost < crossingCost) {
+          crossingCost = cost;
+          crossing = at;
+        }
+      }
+      const miss = Math.abs(Math.log(c / target));
+      if (miss < nearestCost) {
+        nearestCost = miss;
+        nearestT = t;
+      }
+      prevT = t;
+      prevC = c;
+    }
+    if (crossing >= 0) {
+      chord[i] = target;
+      return crossing;
+    }
+    chord[i] = chordTo(r.outputEnd, nearestT);
+    if (chord[i] > 0) deficit += (nearestT - t0) * (target / chord[i] - 1);
+    if (chord[i] < target) short = true;
+    return nearestT;
+  };
+  const { k: K, t: T } = knots;
+  /** Lays the cycles out with gap stretch g and chords ρ·λ; the carried arc length used. */
+  const lay = (g: number, rho: number): number => {
+    deficit = 0;
+    short = false;
+    let n = 0;
+    for (let i = 0; i < R; i++) {
+      // The start: after a gap at stretch g, or inside the run before it, on the map so far.
+      let j = n - 1;
+      while (j >= 0 && K[j] > ks[i]) j--;
+      const k0 = j >= 0 ? K[j] : 0,
+        t0 = j >= 0 ? T[j] : 0;
+      const start =
+        j === n - 1
+          ? Math.min(total, t0 + g * (ks[i] - k0))
+          : t0 + ((ks[i] - k0) / (K[j + 1] - k0)) * (T[j + 1] - t0);
+      K.copyWithin(j + 2, j + 1, n);
+      T.copyWithin(j + 2, j + 1, n);
+      K[j + 1] = ks[i];
+      T[j + 1] = start;
+      n++;
+      K[n] = ke[i];
+      T[n] = reach(i, start, rho * runs[i].lambda, T[n - 1]);
+      n++;
+    }
+    knots.n = n;
+    return T[n - 1] + g * (totalKept - K[n - 1]) + deficit;
+  };
+  const tolerance = 1e-4 * total;
+  const gMin = STRETCH_MIN * uniform,
+    gMax = STRETCH_MAX * uniform;
+  let laidAt = NaN, // the gap stretch of the last lay at ρ = 1, and its excess
+    laidExcess = NaN;
+  const excess = (g: number): number => {
+    laidAt = g;
+    return (laidExcess = lay(g, 1) - total);
+  };
+  // The gap stretch that uses up the carried path (where the cycles start moves with it, and
+  // not smoothly where a crossing appears or goes): from the uniform one, a first step along
+  // the slope of the gaps alone, steps on towards the bound until the excess changes sign,
+  // then Illinois regula falsi inside the bracket.
+  let g = uniform,
+    h = excess(g);
+  if (gapKept > 0 && Math.abs(h) > tolerance) {
+    const bound = h > 0 ? gMin : gMax;
+    let a = g,
+      ha = h,
+      b = Math.min(gMax, Math.max(gMin, g - h / gapKept)),
+      hb = excess(b);
+    for (let it = 0; it < STRIDE_SOLVE_STEPS && ha * hb > 0 && b !== bound; it++) {
+      const slope = (hb - ha) / (b - a);
+      let next = slope > 0 ? b - hb / slope : bound;
+      if ((next - b) * (bound - b) <= 0) next = bound; // keep heading for the bound
+      next = Math.min(gMax, Math.max(gMin, next));
+      a = b;
+      ha = hb;
+      b = next;
+      hb = excess(b);
+    }
+    if (Math.abs(hb) <= tolerance || ha * hb > 0) {
+      g = b;
+      h = hb;
+    } else {
+      let side = 0;
+      for (let it = 0; it < STRIDE_SOLVE_STEPS; it++) {
+        const x = (a * hb - b * ha) / (hb - ha);
+        const hx = excess(x);
+        if (Math.abs(hx) <= tolerance) break;
+        if (hx * hb > 0) {
+          b = x;
+          hb = hx;
+          if (side === -1) ha *= 0.5;
+          side = -1;
+        } else {
+          a = x;
+          ha = hx;
+          if (side === 1) hb *= 0.5;
+          side = 1;
+        }
+      }
+      g = laidAt;
+      h = laidExcess;
+    }
+  }
+  if (Math.abs(h) > tolerance) {
+    // No gap stretch in bounds lets every cycle keep its λ: they share the ratio nearest 1
+    // that fits (bisection: lay is not smooth in ρ where a crossing appears or goes).
+    const shrink = h > 0;
+    let lo = shrink ? STRETCH_MIN : 1,
+      hi = shrink ? 1 : STRETCH_MAX;
+    for (let it = 0; it < STRIDE_BISECTIONS; it++) {
+      const mid = 0.5 * (lo + hi);
+      if (lay(g, mid) <= total && !short) lo = mid;
+      else hi = mid;
+    }
+    lay(g, shrink ? lo : hi);
+  }
+  let worst = 0;
+  for (let i = 0; i < R; i++)
+    worst = Math.max(worst, Math.abs(Math.log(chord[i] / runs[i].lambda)));
+  return worst;
+}
 
-/** Test hook: `false` lands every frame by the uniform stretch alone (no equaliseStrides). */
-export function setStrideEqualisation(on: boolean): void {
-  _equalise = on;
+/** The knots of a piecewise-linear map from kept travel (k) to carried arc length (t). */
+interface Knots {
+  readonly k: Float64Array;
+  readonly t: Float64Array;
+  n: number;
+}
+
+/**
+ * Lands every output frame by the piecewise-linear map from kept travel to the carried path
+ * through the origin, the knots, and the end.
+ */
+function landByKnots(ctx: StrideRuns, sc: MapScratch, knots: Knots): void {
+  const { carriedArc, totalKept } = ctx;
+  const F = ctx.base.frames;
+  const total = carriedArc[F - 1];
+  const { k: K, t: T, n } = knots; // knot j < 0 is the origin, j ≥ n the end
+  const knotK = (j: number): number => (j < 0 ? 0 : j >= n ? totalKept : K[j]);
+  const knotT = (j: number): number => (j < 0 ? 0 : j >= n ? total : T[j]);
+  let j = -1,
+    f = 0;
+  for (let o = 0; o < ctx.tl.count; o++) {
+    const k = sc.kept[o];
+    while (j > -1 && k < knotK(j)) j--;
+    while (j < n && k >= knotK(j + 1)) j++;
+    const k0 = knotK(j),
+      k1 = knotK(j + 1),
+      t0 = knotT(j);
+    const t = j >= n ? total : k1 > k0 ? t0 + ((k - k0) / (k1 - k0)) * (knotT(j + 1) - t0) : t0;
+    while (f > 0 && t < carriedArc[f]) f--;
+    while (f < F - 2 && t >= carriedArc[f + 1]) f++;
+    const span = carriedArc[f + 1] - carriedArc[f];
+    sc.landF[o] = f;
+    sc.landU[o] = span > 0 ? Math.min(1, Math.max(0, (t - carriedArc[f]) / span)) : 0;
+  }
+}
+
+/** Which landings equaliseStrides may keep (a test hook; 'best' in use). */
+export type StrideLanding = 'best' | 'layout' | 'passes' | 'uniform';
+let _strides: StrideLanding = 'best';
+
+/**
+ * Test hook: 'uniform' lands every frame by the uniform stretch alone; 'layout' / 'passes'
+ * let equaliseStrides keep only that landing (or the uniform one); 'best' is the default.
+ */
+export function setStrideEqualisation(mode: StrideLanding): void {
+  _strides = mode;
 }
 
 /**

@@ -4,7 +4,11 @@ import { describe, expect, it } from 'vitest';
 import { analyzeMotion } from '../../../../src/core/analysis/analyze';
 import { parseBvh } from '../../../../src/core/bvh/parse';
 import { writeBvh } from '../../../../src/core/bvh/write';
-import { applyEdit } from '../../../../src/core/edit/pipeline';
+import {
+  applyEdit,
+  setStrideEqualisation,
+  type StrideLanding,
+} from '../../../../src/core/edit/pipeline';
 import { QUALITY_EDITS, largestVelocityStep } from '../../../../bench/qualityEdits';
 import { bend, editDoc, endPull, fullAssemblyEdit } from './fixtures';
 
@@ -89,7 +93,7 @@ describe.skipIf(!existsSync(MOCAP))(
   () => {
     // cmu_131_01: three measurable cycles, one with λ = 27 cm just before a 280-frame turn on
     // the spot, the root 46 cm off the 4-handle spline there. The frames between the cycles take
-    // up what the cycles must not. (Shorten 20 % is left out: 0.895, see the issue-4 note.)
+    // up what the cycles must not. (Shorten 20 % is left out: 0.86, see the issue-4 note.)
     it.each(QUALITY_EDITS.filter((e) => e.name !== 'shorten 20%').map((e) => [e.name, e] as const))(
       '%s: every cycle’s speed ratio is within [0.9, 1.1]',
       (_name, edit) => {
@@ -104,6 +108,40 @@ describe.skipIf(!existsSync(MOCAP))(
     );
   },
 );
+
+describe.skipIf(!existsSync(MOCAP))('the direct stride layout (../shared/mocap)', () => {
+  const ratios = (name: string, editName: string, mode: StrideLanding) => {
+    const analysis = load(name);
+    const edit = QUALITY_EDITS.find((e) => e.name === editName)!;
+    setStrideEqualisation(mode);
+    try {
+      return applyEdit(analysis, editDoc(analysis, 'footpath', edit.moves(analysis))).report.metrics
+        .output.speedRatio!;
+    } finally {
+      setStrideEqualisation('best');
+    }
+  };
+
+  it('Walk-In-Circle shorten 20 %: every cycle within 5 % of its λ, where the passes leave 8 %', () => {
+    const passes = ratios('mixamo_Walk-In-Circle.bvh', 'shorten 20%', 'passes');
+    expect(passes.min).toBeLessThan(0.95);
+    const laid = ratios('mixamo_Walk-In-Circle.bvh', 'shorten 20%', 'layout');
+    expect(laid.min).toBeGreaterThanOrEqual(0.95);
+    expect(laid.max).toBeLessThanOrEqual(1.05);
+    expect(ratios('mixamo_Walk-In-Circle.bvh', 'shorten 20%', 'best')).toEqual(laid);
+  });
+
+  it('a run whose two cycles overlap: both land on their λ', () => {
+    const analysis = load('bandai2_run_normal_001.bvh');
+    const [first, second] = analysis.cycles;
+    expect(second.start).toBeLessThan(first.end); // they share frames
+    const uniform = ratios('bandai2_run_normal_001.bvh', 'bend 15%', 'uniform');
+    expect(uniform.min).toBeGreaterThan(1.04);
+    const laid = ratios('bandai2_run_normal_001.bvh', 'bend 15%', 'layout');
+    expect(laid.min).toBeGreaterThanOrEqual(0.99);
+    expect(laid.max).toBeLessThanOrEqual(1.01);
+  });
+});
 
 describe.skipIf(!existsSync(MOCAP))('drag previews on real clips (../shared/mocap)', () => {
   // A preview skips only the output metrics (and the foot positions they use): its motion

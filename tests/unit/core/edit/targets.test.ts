@@ -5,7 +5,11 @@
  * against.
  */
 import { describe, expect, it } from 'vitest';
-import { applyEdit, setStrideEqualisation } from '../../../../src/core/edit/pipeline';
+import {
+  applyEdit,
+  setStrideEqualisation,
+  type StrideLanding,
+} from '../../../../src/core/edit/pipeline';
 import { poseFromMotion } from '../../../../src/core/motion/pose';
 import { jointChainPositions } from '../../../../src/core/motion/fk';
 import type { Analysis } from '../../../../src/core/analysis/types';
@@ -131,12 +135,12 @@ describe('footpath quality targets on the sample', () => {
       return { index: i + 1, dx: -sign * uz * d, dz: sign * ux * d };
     });
     const doc = editDoc(analysis, 'footpath', moves);
-    setStrideEqualisation(false);
+    setStrideEqualisation('uniform');
     let uniform;
     try {
       uniform = applyEdit(analysis, doc).report;
     } finally {
-      setStrideEqualisation(true);
+      setStrideEqualisation('best');
     }
     const even = applyEdit(analysis, doc).report;
     const spread = (r: typeof even) => {
@@ -157,5 +161,31 @@ describe('footpath quality targets on the sample', () => {
     // No move: identity still (the correction only runs on a moved path).
     const none = applyEdit(analysis, editDoc(analysis, 'footpath', [])).motion.data;
     expect(none).toEqual(analysis.motion.data);
+  });
+
+  it('equalised strides: the direct layout and the reweighting passes each even them out', () => {
+    const [ux, uz] = travelDirection(analysis);
+    const d = 0.35 * pathLength(analysis);
+    const N = analysis.path.controlPoints.length >> 1;
+    const moves = Array.from({ length: N - 2 }, (_, i) => {
+      const sign = i % 2 ? -1 : 1;
+      return { index: i + 1, dx: -sign * uz * d, dz: sign * ux * d };
+    });
+    const doc = editDoc(analysis, 'footpath', moves);
+    const worst = (mode: StrideLanding) => {
+      setStrideEqualisation(mode);
+      try {
+        const sr = applyEdit(analysis, doc).report.metrics.output.speedRatio!;
+        return Math.max(Math.abs(Math.log(sr.min)), Math.abs(Math.log(sr.max)));
+      } finally {
+        setStrideEqualisation('best');
+      }
+    };
+    const uniform = worst('uniform');
+    expect(uniform).toBeGreaterThan(0.05); // the bent cycles ≈ 7 % short
+    // Each landing alone brings the worst cycle within 2 %; the default keeps the better one.
+    expect(worst('layout')).toBeLessThan(0.02);
+    expect(worst('passes')).toBeLessThan(0.02);
+    expect(worst('best')).toBeLessThanOrEqual(Math.min(worst('layout'), worst('passes')) + 1e-3);
   });
 });
