@@ -727,7 +727,8 @@ function mapGlobally(
     phi = tl.phi as Float64Array;
   for (let o = 0; o < Fo; o++) sc.kept[o] = _cumKept[seg[o]] + phi[o] * tl.keptTravel[seg[o]];
   landFrames(sc, Fo, carriedArc, F, _cumKept[S]);
-  if (_strides !== 'uniform') equaliseStrides(base, tl, carried, carriedArc, carriedCS, sc, _cumKept[S]);
+  if (_strides !== 'uniform')
+    equaliseStrides(base, tl, carried, carriedArc, carriedCS, sc, _cumKept[S]);
   const { segOf } = base;
   for (let o = 0; o < Fo; o++) {
     const f = sc.landF[o],

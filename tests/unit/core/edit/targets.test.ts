@@ -34,6 +34,17 @@ function pull(a: Analysis, fraction: number): HandleMove[] {
   return [{ index: N - 1, dx: ux * d, dz: uz * d }];
 }
 
+/** Every interior handle sideways by `fraction` of the path length, alternately left and right. */
+function sCurve(a: Analysis, fraction: number): HandleMove[] {
+  const [ux, uz] = travelDirection(a);
+  const d = fraction * pathLength(a);
+  const N = a.path.controlPoints.length >> 1;
+  return Array.from({ length: N - 2 }, (_, i) => {
+    const sign = i % 2 ? -1 : 1;
+    return { index: i + 1, dx: -sign * uz * d, dz: sign * ux * d };
+  });
+}
+
 const EDITS: [string, (a: Analysis) => HandleMove[]][] = [
   ['bend 15%', (a) => bend(a, 0.15)],
   ['shorten 20%', (a) => pull(a, -0.2)],
@@ -125,16 +136,8 @@ describe('footpath quality targets on the sample', () => {
   });
 
   it('equalised strides: a sharp S-curve lands every cycle at the same stride, nothing else changes', () => {
-    // Every interior handle sideways by 35 % of the path length, alternately left and right:
-    // the carried path bends sharply, and the same arc is a shorter chord on a bend.
-    const [ux, uz] = travelDirection(analysis);
-    const d = 0.35 * pathLength(analysis);
-    const N = analysis.path.controlPoints.length >> 1;
-    const moves = Array.from({ length: N - 2 }, (_, i) => {
-      const sign = i % 2 ? -1 : 1;
-      return { index: i + 1, dx: -sign * uz * d, dz: sign * ux * d };
-    });
-    const doc = editDoc(analysis, 'footpath', moves);
+    // The carried path bends sharply, and the same arc is a shorter chord on a bend.
+    const doc = editDoc(analysis, 'footpath', sCurve(analysis, 0.35));
     setStrideEqualisation('uniform');
     let uniform;
     try {
@@ -164,14 +167,7 @@ describe('footpath quality targets on the sample', () => {
   });
 
   it('equalised strides: the direct layout and the reweighting passes each even them out', () => {
-    const [ux, uz] = travelDirection(analysis);
-    const d = 0.35 * pathLength(analysis);
-    const N = analysis.path.controlPoints.length >> 1;
-    const moves = Array.from({ length: N - 2 }, (_, i) => {
-      const sign = i % 2 ? -1 : 1;
-      return { index: i + 1, dx: -sign * uz * d, dz: sign * ux * d };
-    });
-    const doc = editDoc(analysis, 'footpath', moves);
+    const doc = editDoc(analysis, 'footpath', sCurve(analysis, 0.35));
     const worst = (mode: StrideLanding) => {
       setStrideEqualisation(mode);
       try {
