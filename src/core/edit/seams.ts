@@ -121,9 +121,12 @@ export function limitRotationRate(
  * a smoothstep change of velocity. The correction is antisymmetric about the step, so the
  * path is back on its own positions after the window (no drift), and unlike a smooth curve
  * laid over the window it keeps most of the sway there (only the curvature of the frames
- * smoothed goes); near the clip's ends the window shrinks to fit. A spread step leaves
- * smaller ones at the next frames, which the scan meets in turn; `sweeps` passes over the
- * path. Frames moved get changed[f] = 1. Returns the number of steps smoothed.
+ * smoothed goes). Where the window runs past the clip's first or last frame it is cut there
+ * and the correction is anchored on its other side instead, so the clip's end frames move
+ * rather than anything after the window (a window that fits on neither side shrinks). A
+ * spread step leaves smaller ones at the next frames, which the scan meets in turn;
+ * `sweeps` passes over the path. Frames moved get changed[f] = 1. Returns the number of
+ * steps smoothed.
  */
 export function smoothVelocitySteps(
   xyz: Float64Array,
@@ -138,26 +141,42 @@ export function smoothVelocitySteps(
   let steps = 0;
   for (let sweep = 0; sweep < sweeps; sweep++) {
     let found = 0;
-    for (let o = 2; o + 2 < F; o++) {
+    for (let o = 1; o + 1 < F; o++) {
       const ax = xyz[o * 3 + 3] - 2 * xyz[o * 3] + xyz[o * 3 - 3],
         az = xyz[o * 3 + 5] - 2 * xyz[o * 3 + 2] + xyz[o * 3 - 1];
       const m2 = ax * ax + az * az;
       if (m2 <= limit2) continue;
-      const H = Math.min(halfWidth, o - 1, F - 2 - o);
+      // Velocities j (frame j → j+1) in [o − H, o + H) change; cut at the clip's ends.
+      const fitsBefore = o >= halfWidth,
+        fitsAfter = o + halfWidth <= F - 1;
+      const H = fitsBefore || fitsAfter ? halfWidth : Math.min(o, F - 1 - o);
       if (H < 1) continue;
+      const from = Math.max(0, o - H),
+        to = Math.min(F - 1, o + H);
       const share = 1 - (0.5 * limit) / Math.sqrt(m2);
       const ex = ax * share,
         ez = az * share;
-      // Velocity of step j (frame j → j+1) gets e·(smoothstep − [j ≥ o]); positions integrate it.
+      // Velocity j gets e·(smoothstep − [j ≥ o]); positions integrate it from the side that
+      // fits (the window's sum is 0 when both do: no drift).
+      const dv = (j: number) => smoothstep((j - (o - H) + 0.5) / (2 * H)) - (j >= o ? 1 : 0);
       let dx = 0,
         dz = 0;
-      for (let j = o - H; j < o + H; j++) {
-        const s = smoothstep((j - (o - H) + 0.5) / (2 * H)) - (j >= o ? 1 : 0);
-        dx += ex * s;
-        dz += ez * s;
-        xyz[(j + 1) * 3] += dx;
-        xyz[(j + 1) * 3 + 2] += dz;
-        if (changed !== null) changed[j + 1] = 1;
+      if (fitsBefore || !fitsAfter) {
+        for (let j = from; j < to; j++) {
+          dx += ex * dv(j);
+          dz += ez * dv(j);
+          xyz[(j + 1) * 3] += dx;
+          xyz[(j + 1) * 3 + 2] += dz;
+          if (changed !== null) changed[j + 1] = 1;
+        }
+      } else {
+        for (let j = to - 1; j >= from; j--) {
+          dx += ex * dv(j);
+          dz += ez * dv(j);
+          xyz[j * 3] -= dx;
+          xyz[j * 3 + 2] -= dz;
+          if (changed !== null) changed[j] = 1;
+        }
       }
       found++;
     }

@@ -146,17 +146,46 @@ describe('root pops (smoothVelocitySteps)', () => {
     expect(Math.sqrt(miss / inside)).toBeLessThan(0.5);
   });
 
-  it('leaves a path without pops alone, and the clip ends where they are', () => {
+  it('leaves a path without pops alone', () => {
     const F = 80;
     const smooth = poppedWalk(F, F + 10); // no step inside
     const copy = smooth.slice();
     expect(smoothVelocitySteps(smooth, F, 0.01, 6, 3, null)).toBe(0);
     expect(smooth).toEqual(copy);
-    // A step on the second-to-last frame has no room for a window: nothing moves.
+  });
+
+  it('a step at the clip’s last or first frames: the window is cut there, the end frames move', () => {
+    const F = 80,
+      half = 6,
+      limit = 0.01;
+    const worstStep = (p: Float64Array) => {
+      let w = 0;
+      for (let f = 1; f + 1 < F; f++) w = Math.max(w, step(p, f));
+      return w;
+    };
+    // On the second-to-last frame: anchored before the window, so only the last frames move
+    // (later sweeps may widen it, by one window each).
     const late = poppedWalk(F, F - 2);
     const lateCopy = late.slice();
-    smoothVelocitySteps(late, F, 0.01, 6, 3, null);
-    expect(late[(F - 1) * 3]).toBe(lateCopy[(F - 1) * 3]);
-    expect(late[0]).toBe(lateCopy[0]);
+    const lateChanged = new Uint8Array(F);
+    expect(smoothVelocitySteps(late, F, limit, half, 3, lateChanged)).toBeGreaterThan(0);
+    expect(worstStep(late)).toBeLessThan(worstStep(lateCopy) / 4);
+    for (let f = 0; f < F - 2 - 3 * half; f++) {
+      expect(lateChanged[f]).toBe(0);
+      expect(late[f * 3]).toBe(lateCopy[f * 3]);
+    }
+    expect(late[(F - 1) * 3]).not.toBe(lateCopy[(F - 1) * 3]);
+    // On the second frame: anchored after the window, so the first frames move; no drift.
+    const early = poppedWalk(F, 1);
+    const earlyCopy = early.slice();
+    const earlyChanged = new Uint8Array(F);
+    expect(smoothVelocitySteps(early, F, limit, half, 3, earlyChanged)).toBeGreaterThan(0);
+    expect(worstStep(early)).toBeLessThan(worstStep(earlyCopy) / 4);
+    for (let f = 1 + 4 * half; f < F; f++) {
+      expect(earlyChanged[f]).toBe(0);
+      expect(early[f * 3]).toBe(earlyCopy[f * 3]);
+      expect(early[f * 3 + 2]).toBe(earlyCopy[f * 3 + 2]);
+    }
+    expect(early[0]).not.toBe(earlyCopy[0]);
   });
 });
