@@ -867,7 +867,7 @@ const STRETCH_MIN = 0.5;
 const STRETCH_MAX = 2;
 /** Root-finding steps of `layStrides`: for the gap stretch, then bisections for a shared ratio. */
 const STRIDE_SOLVE_STEPS = 8;
-const STRIDE_BISECTIONS = 12;
+const STRIDE_BISECTIONS = 10;
 /** A layout whose worst |ln ratio| is below this has every cycle on its λ. */
 const STRIDE_EXACT = 1e-6;
 
@@ -1049,40 +1049,53 @@ function layStrides(ctx: StrideRuns, knots: Knots): number {
     short = false; // a cycle of the last lay fell short of its target
   /**
    * Where on the carried path run i, starting at t0, has landed a chord of `target`, at or
-   * after `floor` (the end of the run before it).
+   * after `floor` (the end of the run before it): the crossing nearest its uniform stretch,
+   * searched outwards from there (both ways to the first crossing), within the stretch
+   * bounds; without one, the frame whose chord is nearest the target.
    */
   const reach = (i: number, t0: number, target: number, floor: number): number => {
     const r = runs[i];
     const expected = (ke[i] - ks[i]) * uniform;
-    const hi = Math.min(total, Math.max(floor, t0 + STRETCH_MAX * expected));
+    const lo = Math.min(total, Math.max(floor, t0 + STRETCH_MIN * expected)),
+      hi = Math.min(total, Math.max(floor, t0 + STRETCH_MAX * expected));
     landAt(carriedArc, F, t0, _land);
     landedRoot(base, tl, carried, carriedCS, r.outputStart, _land[0], _land[1], _rootA);
-    let prevT = Math.min(total, Math.max(floor, t0 + STRETCH_MIN * expected)),
-      prevC = chordTo(r.outputEnd, prevT);
+    const center = Math.min(hi, Math.max(lo, t0 + expected));
+    const centerC = chordTo(r.outputEnd, center);
+    landAt(carriedArc, F, center, _land);
+    const centerF = _land[0];
     let crossing = -1,
       crossingCost = Infinity,
-      nearestT = prevT,
-      nearestCost = Math.abs(Math.log(prevC / target));
-    landAt(carriedArc, F, prevT, _land);
-    for (let f = _land[0] + 1; f < F && prevT < hi; f++) {
-      const t = Math.min(carriedArc[f], hi);
-      if (!(t > prevT)) continue;
-      const c = chordTo(r.outputEnd, t, t === carriedArc[f] ? f : -1);
-      if ((prevC - target) * (c - target) <= 0 && c !== prevC) {
-        const at = prevT + ((target - prevC) / (c - prevC)) * (t - prevT);
-        const cost = Math.abs(Math.log((at - t0) / expected));
-        if (cost < crossingCost) {
-          crossingCost = cost;
-          crossing = at;
+      nearestT = center,
+      nearestCost = Math.abs(Math.log(centerC / target));
+    for (const dir of [1, -1]) {
+      let prevT = center,
+        prevC = centerC;
+      for (
+        let f = dir > 0 ? centerF + 1 : centerF;
+        f >= 0 && f < F && (dir > 0 ? prevT < hi : prevT > lo);
+        f += dir
+      ) {
+        const t = dir > 0 ? Math.min(carriedArc[f], hi) : Math.max(carriedArc[f], lo);
+        if (!(dir > 0 ? t > prevT : t < prevT)) continue;
+        const c = chordTo(r.outputEnd, t, t === carriedArc[f] ? f : -1);
+        if ((prevC - target) * (c - target) <= 0 && c !== prevC) {
+          const at = prevT + ((target - prevC) / (c - prevC)) * (t - prevT);
+          const cost = Math.abs(Math.log((at - t0) / expected));
+          if (cost < crossingCost) {
+            crossingCost = cost;
+            crossing = at;
+          }
+          break;
         }
+        const miss = Math.abs(Math.log(c / target));
+        if (miss < nearestCost) {
+          nearestCost = miss;
+          nearestT = t;
+        }
+        prevT = t;
+        prevC = c;
       }
-      const miss = Math.abs(Math.log(c / target));
-      if (miss < nearestCost) {
-        nearestCost = miss;
-        nearestT = t;
-      }
-      prevT = t;
-      prevC = c;
     }
     if (crossing >= 0) {
       chord[i] = target;
