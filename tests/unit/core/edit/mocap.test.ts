@@ -4,11 +4,8 @@ import { describe, expect, it } from 'vitest';
 import { analyzeMotion } from '../../../../src/core/analysis/analyze';
 import { parseBvh } from '../../../../src/core/bvh/parse';
 import { writeBvh } from '../../../../src/core/bvh/write';
-import {
-  applyEdit,
-  setStrideEqualisation,
-  type StrideLanding,
-} from '../../../../src/core/edit/pipeline';
+import { applyEdit } from '../../../../src/core/edit/pipeline';
+import { setStrideEqualisation, type StrideLanding } from '../../../../src/core/edit/strides';
 import { QUALITY_EDITS, largestVelocityStep } from '../../../../bench/qualityEdits';
 import { bend, editDoc, endPull, fullAssemblyEdit } from './fixtures';
 

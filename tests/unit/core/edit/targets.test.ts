@@ -5,11 +5,8 @@
  * against.
  */
 import { describe, expect, it } from 'vitest';
-import {
-  applyEdit,
-  setStrideEqualisation,
-  type StrideLanding,
-} from '../../../../src/core/edit/pipeline';
+import { applyEdit } from '../../../../src/core/edit/pipeline';
+import { setStrideEqualisation, type StrideLanding } from '../../../../src/core/edit/strides';
 import { poseFromMotion } from '../../../../src/core/motion/pose';
 import { jointChainPositions } from '../../../../src/core/motion/fk';
 import type { Analysis } from '../../../../src/core/analysis/types';

@@ -1,0 +1,515 @@
+/**
+ * Where the footpath method's output frames land on the carried path (issue 4, design §2):
+ * the uniform landing (`landFrames`) and the stride equalisation that corrects it
+ * (`equaliseStrides`: the direct layout `layStrides`, the reweighting passes). Used by
+ * pipeline.mapGlobally; pure, with grow-only module scratch that never leaves applyEdit.
+ */
+import { MIN_LAMBDA_LEG_FRACTION, cycleRuns, type CycleRun } from '../metrics/metrics';
+import { len2 } from '../math/vec';
+import type { EditBase } from './base';
+import type { Timeline } from './timeline';
+
+/** Grow-only scratch of mapGlobally (never leaves applyEdit). */
+export interface MapScratch {
+  /** F': kept source travel of each output frame. */
+  kept: Float64Array;
+  /** F': where it lands on the carried path, source frame f + u (u in [0, 1]). */
+  landF: Int32Array;
+  landU: Float64Array;
+  /** F: the re-weighted cumulative measure of the carried path, its steps, their weights. */
+  cum: Float64Array;
+  inc: Float64Array;
+  weight: Float64Array;
+  /** F: the measure of the best landing so far. */
+  bestCum: Float64Array;
+}
+let _map: MapScratch | null = null;
+
+export function mapScratch(Fo: number, F: number): MapScratch {
+  const m = _map;
+  if (m !== null && m.kept.length >= Fo && m.cum.length >= F) return m;
+  const o = Math.max(Fo, m?.kept.length ?? 0),
+    f = Math.max(F, m?.cum.length ?? 0);
+  _map = {
+    kept: new Float64Array(o),
+    landF: new Int32Array(o),
+    landU: new Float64Array(o),
+    cum: new Float64Array(f),
+    inc: new Float64Array(f),
+    weight: new Float64Array(f),
+    bestCum: new Float64Array(f),
+  };
+  return _map;
+}
+
+/** Lands every output frame's kept travel, stretched by cum[F−1] / totalKept, on `cum`. */
+export function landFrames(
+  sc: MapScratch,
+  Fo: number,
+  cum: Float64Array,
+  F: number,
+  totalKept: number,
+): void {
+  const scale = totalKept > 0 ? cum[F - 1] / totalKept : 0;
+  let f = 0;
+  for (let o = 0; o < Fo; o++) {
+    const t = sc.kept[o] * scale;
+    while (f > 0 && t < cum[f]) f--;
+    while (f < F - 2 && t >= cum[f + 1]) f++;
+    const span = cum[f + 1] - cum[f];
+    sc.landF[o] = f;
+    sc.landU[o] = span > 0 ? Math.min(1, Math.max(0, (t - cum[f]) / span)) : 0;
+  }
+}
+
+/** Source frame f and fraction u where arc length t falls on `cum` (as landFrames finds it). */
+function landAt(cum: Float64Array, F: number, t: number, out: Float64Array): void {
+  let lo = 0,
+    hi = F - 2; // the largest f in [0, F−2] with cum[f] ≤ t
+  while (lo < hi) {
+    const mid = (lo + hi + 1) >> 1;
+    if (cum[mid] <= t) lo = mid;
+    else hi = mid - 1;
+  }
+  const span = cum[lo + 1] - cum[lo];
+  out[0] = lo;
+  out[1] = span > 0 ? Math.min(1, Math.max(0, (t - cum[lo]) / span)) : 0;
+}
+
+/**
+ * Root (x, z) of output frame o as placeFootpath will put it when the frame lands at source
+ * frame f + u of the carried path: the landing point plus the frame's own sway in place of
+ * the landing frame's (seam blends left out). Written to out[0], out[1].
+ */
+function landedRoot(
+  base: EditBase,
+  tl: Timeline,
+  carried: Float64Array,
+  carriedCS: Float64Array,
+  o: number,
+  f: number,
+  u: number,
+  out: Float64Array,
+): void {
+  const { rel, relSlow: slow } = base;
+  const a = tl.fa[o],
+    b = tl.fb[o],
+    w = tl.w[o];
+  const g = u < 0.5 ? f : f + 1;
+  // Sway (offset minus its slow part) of the frame shown, minus that of the landing frame.
+  const lat =
+    rel[a * 3] +
+    w * (rel[b * 3] - rel[a * 3]) -
+    (slow[a * 2] + w * (slow[b * 2] - slow[a * 2])) -
+    (rel[g * 3] - slow[g * 2]);
+  const along =
+    rel[a * 3 + 2] +
+    w * (rel[b * 3 + 2] - rel[a * 3 + 2]) -
+    (slow[a * 2 + 1] + w * (slow[b * 2 + 1] - slow[a * 2 + 1])) -
+    (rel[g * 3 + 2] - slow[g * 2 + 1]);
+  const c = carriedCS[g * 2],
+    sn = carriedCS[g * 2 + 1];
+  out[0] = carried[f * 2] + u * (carried[f * 2 + 2] - carried[f * 2]) + lat * c + along * sn;
+  out[1] =
+    carried[f * 2 + 1] + u * (carried[f * 2 + 3] - carried[f * 2 + 1]) - lat * sn + along * c;
+}
+
+const _land = new Float64Array(2);
+const _rootA = new Float64Array(2);
+const _rootB = new Float64Array(2);
+/** Reweighting passes of `reweightStrides`. */
+const STRIDE_PASSES = 4;
+/** Bounds of a stretch of the carried path, relative to the uniform one (`layStrides`). */
+const STRETCH_MIN = 0.5;
+const STRETCH_MAX = 2;
+/** Root-finding steps of `layStrides`: for the gap stretch, then bisections for a shared ratio. */
+const STRIDE_SOLVE_STEPS = 8;
+const STRIDE_BISECTIONS = 10;
+/** A layout whose worst |ln ratio| is below this has every cycle on its λ. */
+const STRIDE_EXACT = 1e-6;
+
+/** What the two stride landings share: the output cycles and where they start and end. */
+export interface StrideRuns {
+  readonly base: EditBase;
+  readonly tl: Timeline;
+  readonly carried: Float64Array;
+  readonly carriedArc: Float64Array;
+  readonly carriedCS: Float64Array;
+  readonly runs: readonly CycleRun[];
+  /** Kept travel of each run's first and last output frame. */
+  readonly ks: Float64Array;
+  readonly ke: Float64Array;
+  readonly totalKept: number;
+}
+
+/**
+ * Corrects the landing: a uniform stretch gives every cycle the same carried ARC, but its
+ * speed ratio is the root's displacement over the cycle (its stride, design §5), and the
+ * carried path bends and curls where the edit swings a large root offset round — there the
+ * same arc is a shorter chord. Two landings are tried, each measured on the root as
+ * placement will put it (`landedRoot`): the direct layout (`layStrides`) and the reweighting
+ * passes (`reweightStrides`, which win where the carried path curls so that no cycle-by-cycle
+ * layout reaches every λ); the one whose worst cycle is nearest 1 is kept, or the uniform
+ * landing when neither beats it. The plan (cycle count, splices, time warp) is unchanged. The
+ * output cycles are the metric's (metrics.cycleRuns), in order.
+ */
+export function equaliseStrides(
+  base: EditBase,
+  tl: Timeline,
+  carried: Float64Array,
+  carriedArc: Float64Array,
+  carriedCS: Float64Array,
+  sc: MapScratch,
+  totalKept: number,
+): void {
+  const F = base.frames;
+  if (_strides === 'uniform' || !(totalKept > 0) || !(carriedArc[F - 1] > 0) || F < 3) return;
+  const minLambda = MIN_LAMBDA_LEG_FRACTION * base.analysis.legLength;
+  // Cycles may overlap (two of bandai2's running cycles share 5 frames); one that ends before
+  // the one before it ends is left out.
+  const runs: CycleRun[] = [];
+  let lastEnd = -Infinity;
+  for (const r of cycleRuns(tl.nearest, base.analysis.cycles, minLambda)) {
+    const k0 = sc.kept[r.outputStart],
+      k1 = sc.kept[r.outputEnd];
+    if (!(k1 > k0) || !(k1 > lastEnd)) continue;
+    runs.push(r);
+    lastEnd = k1;
+  }
+  const R = runs.length;
+  if (R === 0) return;
+  const ks = new Float64Array(R),
+    ke = new Float64Array(R);
+  for (let i = 0; i < R; i++) {
+    ks[i] = sc.kept[runs[i].outputStart];
+    ke[i] = sc.kept[runs[i].outputEnd];
+  }
+  const ctx: StrideRuns = { base, tl, carried, carriedArc, carriedCS, runs, ks, ke, totalKept };
+  const ratio = new Float64Array(R),
+    fromF = new Int32Array(R),
+    toF = new Int32Array(R);
+  const uniformWorst = landRuns(ctx, carriedArc, ratio, fromF, toF);
+  const knots: Knots = { k: new Float64Array(2 * R), t: new Float64Array(2 * R), n: 0 };
+  const laid = _strides !== 'passes' ? layStrides(ctx, knots) : Infinity;
+  // The passes only where the layout left some cycle off its λ.
+  const passes =
+    laid > STRIDE_EXACT && _strides !== 'layout'
+      ? reweightStrides(ctx, sc, uniformWorst, ratio, fromF, toF)
+      : Infinity;
+  if (laid < Math.min(uniformWorst, passes)) landByKnots(ctx, sc, knots);
+  else if (passes < uniformWorst) landFrames(sc, tl.count, sc.bestCum, F, totalKept);
+}
+
+/**
+ * Lands the runs' end frames on `measure` (as landFrames would): each run's ratio and the
+ * carried frames its ends land on; returns the worst |ln ratio|.
+ */
+function landRuns(
+  ctx: StrideRuns,
+  measure: Float64Array,
+  ratio: Float64Array,
+  fromF: Int32Array,
+  toF: Int32Array,
+): number {
+  const { base, tl, carried, carriedCS, runs, ks, ke, totalKept } = ctx;
+  const F = base.frames;
+  const scale = measure[F - 1] / totalKept;
+  let worst = 0;
+  for (let i = 0; i < runs.length; i++) {
+    const r = runs[i];
+    landAt(measure, F, ks[i] * scale, _land);
+    fromF[i] = _land[0];
+    landedRoot(base, tl, carried, carriedCS, r.outputStart, _land[0], _land[1], _rootA);
+    landAt(measure, F, ke[i] * scale, _land);
+    toF[i] = _land[0];
+    landedRoot(base, tl, carried, carriedCS, r.outputEnd, _land[0], _land[1], _rootB);
+    ratio[i] = len2(_rootB[0] - _rootA[0], _rootB[1] - _rootA[1]) / r.lambda;
+    worst = Math.max(worst, Math.abs(Math.log(ratio[i])));
+  }
+  return worst;
+}
+
+/**
+ * The reweighting passes: each weights every output cycle's stretch of the carried path by
+ * its ratio (clamped to [½, 2]), so fewer frames land where a cycle strides too far and more
+ * where it falls short — the frames between cycles (a turn on the spot, a stop) take up the
+ * difference — and lands the cycles' ends again. Leaves the best measure in sc.bestCum and
+ * returns its worst |ln ratio| (∞ when no pass beats `uniformWorst`). O(F + cycles log F) a
+ * pass.
+ */
+function reweightStrides(
+  ctx: StrideRuns,
+  sc: MapScratch,
+  uniformWorst: number,
+  ratio: Float64Array,
+  fromF: Int32Array,
+  toF: Int32Array,
+): number {
+  const F = ctx.base.frames;
+  const { carriedArc } = ctx;
+  const { cum, inc, weight, bestCum } = sc;
+  let best = uniformWorst,
+    improved = false;
+  for (let f = 1; f < F; f++) inc[f] = carriedArc[f] - carriedArc[f - 1];
+  for (let pass = 0; pass < STRIDE_PASSES; pass++) {
+    weight.fill(1, 0, F);
+    for (let i = 0; i < ratio.length; i++) {
+      const q = Math.min(2, Math.max(0.5, ratio[i]));
+      const b = Math.min(F - 1, toF[i] + 1);
+      for (let f = fromF[i] + 1; f <= b; f++) weight[f] *= q;
+    }
+    cum[0] = 0;
+    for (let f = 1; f < F; f++) {
+      inc[f] *= weight[f];
+      cum[f] = cum[f - 1] + inc[f];
+    }
+    const worst = landRuns(ctx, cum, ratio, fromF, toF);
+    if (worst < best) {
+      best = worst;
+      bestCum.set(cum.subarray(0, F));
+      improved = true;
+    }
+  }
+  return improved ? best : Infinity;
+}
+
+/**
+ * The direct layout. In order, each output cycle gets, from where it starts on the carried
+ * path, the stretch whose landed root covers ρ·λ — the crossing nearest its uniform stretch,
+ * within [STRETCH_MIN, STRETCH_MAX] of it (else the frame nearest the target) — and the
+ * frames between cycles share what is left at one stretch g within the same bounds. ρ = 1
+ * when such a g exists; otherwise g sits at its bound and the cycles share the ρ nearest 1
+ * that fits. Writes the map's knots (each run's start and end); returns the worst |ln ratio|.
+ */
+export function layStrides(ctx: StrideRuns, knots: Knots): number {
+  const { base, tl, carried, carriedArc, carriedCS, runs, ks, ke, totalKept } = ctx;
+  const F = base.frames;
+  const R = runs.length;
+  const total = carriedArc[F - 1];
+  const uniform = total / totalKept;
+  const chord = new Float64Array(R);
+  let runKept = 0; // kept travel inside some run
+  for (let i = 0; i < R; i++) runKept += ke[i] - Math.max(ks[i], i > 0 ? ke[i - 1] : -Infinity);
+  const gapKept = totalKept - runKept;
+  /** Chord from _rootA to output frame o landed at t (on carried frame f when t is its arc). */
+  const chordTo = (o: number, t: number, f = -1): number => {
+    if (f >= 0 && f < F - 1) landedRoot(base, tl, carried, carriedCS, o, f, 0, _rootB);
+    else {
+      landAt(carriedArc, F, t, _land);
+      landedRoot(base, tl, carried, carriedCS, o, _land[0], _land[1], _rootB);
+    }
+    return len2(_rootB[0] - _rootA[0], _rootB[1] - _rootA[1]);
+  };
+  // Arc length the last lay's cycles without a crossing would need beyond what they took,
+  // extrapolated from their nearest chord (negative when they overshoot).
+  let deficit = 0,
+    short = false; // a cycle of the last lay fell short of its target
+  /**
+   * Where on the carried path run i, starting at t0, has landed a chord of `target`, at or
+   * after `floor` (the end of the run before it): the crossing nearest its uniform stretch,
+   * searched outwards from there (both ways to the first crossing), within the stretch
+   * bounds; without one, the frame whose chord is nearest the target.
+   */
+  const reach = (i: number, t0: number, target: number, floor: number): number => {
+    const r = runs[i];
+    const expected = (ke[i] - ks[i]) * uniform;
+    const lo = Math.min(total, Math.max(floor, t0 + STRETCH_MIN * expected)),
+      hi = Math.min(total, Math.max(floor, t0 + STRETCH_MAX * expected));
+    landAt(carriedArc, F, t0, _land);
+    landedRoot(base, tl, carried, carriedCS, r.outputStart, _land[0], _land[1], _rootA);
+    const center = Math.min(hi, Math.max(lo, t0 + expected));
+    const centerC = chordTo(r.outputEnd, center);
+    landAt(carriedArc, F, center, _land);
+    const centerF = _land[0];
+    let crossing = -1,
+      crossingCost = Infinity,
+      nearestT = center,
+      nearestCost = Math.abs(Math.log(centerC / target));
+    for (const dir of [1, -1]) {
+      let prevT = center,
+        prevC = centerC;
+      for (
+        let f = dir > 0 ? centerF + 1 : centerF;
+        f >= 0 && f < F && (dir > 0 ? prevT < hi : prevT > lo);
+        f += dir
+      ) {
+        const t = dir > 0 ? Math.min(carriedArc[f], hi) : Math.max(carriedArc[f], lo);
+        if (!(dir > 0 ? t > prevT : t < prevT)) continue;
+        const c = chordTo(r.outputEnd, t, t === carriedArc[f] ? f : -1);
+        if ((prevC - target) * (c - target) <= 0 && c !== prevC) {
+          const at = prevT + ((target - prevC) / (c - prevC)) * (t - prevT);
+          const cost = Math.abs(Math.log((at - t0) / expected));
+          if (cost < crossingCost) {
+            crossingCost = cost;
+            crossing = at;
+          }
+          break;
+        }
+        const miss = Math.abs(Math.log(c / target));
+        if (miss < nearestCost) {
+          nearestCost = miss;
+          nearestT = t;
+        }
+        prevT = t;
+        prevC = c;
+      }
+    }
+    if (crossing >= 0) {
+      chord[i] = target;
+      return crossing;
+    }
+    chord[i] = chordTo(r.outputEnd, nearestT);
+    if (chord[i] > 0) deficit += (nearestT - t0) * (target / chord[i] - 1);
+    if (chord[i] < target) short = true;
+    return nearestT;
+  };
+  const { k: K, t: T } = knots;
+  /** Lays the cycles out with gap stretch g and chords ρ·λ; the carried arc length used. */
+  const lay = (g: number, rho: number): number => {
+    deficit = 0;
+    short = false;
+    let n = 0;
+    for (let i = 0; i < R; i++) {
+      // The start: after a gap at stretch g, or inside the run before it, on the map so far.
+      let j = n - 1;
+      while (j >= 0 && K[j] > ks[i]) j--;
+      const k0 = j >= 0 ? K[j] : 0,
+        t0 = j >= 0 ? T[j] : 0;
+      const start =
+        j === n - 1
+          ? Math.min(total, t0 + g * (ks[i] - k0))
+          : t0 + ((ks[i] - k0) / (K[j + 1] - k0)) * (T[j + 1] - t0);
+      K.copyWithin(j + 2, j + 1, n);
+      T.copyWithin(j + 2, j + 1, n);
+      K[j + 1] = ks[i];
+      T[j + 1] = start;
+      n++;
+      K[n] = ke[i];
+      T[n] = reach(i, start, rho * runs[i].lambda, T[n - 1]);
+      n++;
+    }
+    knots.n = n;
+    return T[n - 1] + g * (totalKept - K[n - 1]) + deficit;
+  };
+  const tolerance = 1e-4 * total;
+  const gMin = STRETCH_MIN * uniform,
+    gMax = STRETCH_MAX * uniform;
+  let laidAt = NaN, // the gap stretch of the last lay at ρ = 1, and its excess
+    laidExcess = NaN;
+  const excess = (g: number): number => {
+    laidAt = g;
+    return (laidExcess = lay(g, 1) - total);
+  };
+  // The gap stretch that uses up the carried path (where the cycles start moves with it, and
+  // not smoothly where a crossing appears or goes): from the uniform one, a first step along
+  // the slope of the gaps alone, steps on towards the bound until the excess changes sign,
+  // then Illinois regula falsi inside the bracket.
+  let g = uniform,
+    h = excess(g);
+  if (gapKept > 0 && Math.abs(h) > tolerance) {
+    const bound = h > 0 ? gMin : gMax;
+    let a = g,
+      ha = h,
+      b = Math.min(gMax, Math.max(gMin, g - h / gapKept)),
+      hb = excess(b);
+    for (let it = 0; it < STRIDE_SOLVE_STEPS && ha * hb > 0 && b !== bound; it++) {
+      const slope = (hb - ha) / (b - a);
+      let next = slope > 0 ? b - hb / slope : bound;
+      if ((next - b) * (bound - b) <= 0) next = bound; // keep heading for the bound
+      next = Math.min(gMax, Math.max(gMin, next));
+      a = b;
+      ha = hb;
+      b = next;
+      hb = excess(b);
+    }
+    if (Math.abs(hb) <= tolerance || ha * hb > 0) {
+      g = b;
+      h = hb;
+    } else {
+      let side = 0;
+      for (let it = 0; it < STRIDE_SOLVE_STEPS; it++) {
+        const x = (a * hb - b * ha) / (hb - ha);
+        const hx = excess(x);
+        if (Math.abs(hx) <= tolerance) break;
+        if (hx * hb > 0) {
+          b = x;
+          hb = hx;
+          if (side === -1) ha *= 0.5;
+          side = -1;
+        } else {
+          a = x;
+          ha = hx;
+          if (side === 1) hb *= 0.5;
+          side = 1;
+        }
+      }
+      g = laidAt;
+      h = laidExcess;
+    }
+  }
+  if (Math.abs(h) > tolerance) {
+    // No gap stretch in bounds lets every cycle keep its λ: they share the ratio nearest 1
+    // that fits (bisection: lay is not smooth in ρ where a crossing appears or goes).
+    const shrink = h > 0;
+    let lo = shrink ? STRETCH_MIN : 1,
+      hi = shrink ? 1 : STRETCH_MAX;
+    for (let it = 0; it < STRIDE_BISECTIONS; it++) {
+      const mid = 0.5 * (lo + hi);
+      if (lay(g, mid) <= total && !short) lo = mid;
+      else hi = mid;
+    }
+    lay(g, shrink ? lo : hi);
+  }
+  let worst = 0;
+  for (let i = 0; i < R; i++)
+    worst = Math.max(worst, Math.abs(Math.log(chord[i] / runs[i].lambda)));
+  return worst;
+}
+
+/** The knots of a piecewise-linear map from kept travel (k) to carried arc length (t). */
+export interface Knots {
+  readonly k: Float64Array;
+  readonly t: Float64Array;
+  n: number;
+}
+
+/**
+ * Lands every output frame by the piecewise-linear map from kept travel to the carried path
+ * through the origin, the knots, and the end.
+ */
+function landByKnots(ctx: StrideRuns, sc: MapScratch, knots: Knots): void {
+  const { carriedArc, totalKept } = ctx;
+  const F = ctx.base.frames;
+  const total = carriedArc[F - 1];
+  const { k: K, t: T, n } = knots; // knot j < 0 is the origin, j ≥ n the end
+  const knotK = (j: number): number => (j < 0 ? 0 : j >= n ? totalKept : K[j]);
+  const knotT = (j: number): number => (j < 0 ? 0 : j >= n ? total : T[j]);
+  let j = -1,
+    f = 0;
+  for (let o = 0; o < ctx.tl.count; o++) {
+    const k = sc.kept[o];
+    while (j > -1 && k < knotK(j)) j--;
+    while (j < n && k >= knotK(j + 1)) j++;
+    const k0 = knotK(j),
+      k1 = knotK(j + 1),
+      t0 = knotT(j);
+    const t = j >= n ? total : k1 > k0 ? t0 + ((k - k0) / (k1 - k0)) * (knotT(j + 1) - t0) : t0;
+    while (f > 0 && t < carriedArc[f]) f--;
+    while (f < F - 2 && t >= carriedArc[f + 1]) f++;
+    const span = carriedArc[f + 1] - carriedArc[f];
+    sc.landF[o] = f;
+    sc.landU[o] = span > 0 ? Math.min(1, Math.max(0, (t - carriedArc[f]) / span)) : 0;
+  }
+}
+
+/** Which landings equaliseStrides may keep (a test hook; 'best' in use). */
+export type StrideLanding = 'best' | 'layout' | 'passes' | 'uniform';
+let _strides: StrideLanding = 'best';
+
+/**
+ * Test hook: 'uniform' lands every frame by the uniform stretch alone; 'layout' / 'passes'
+ * let equaliseStrides keep only that landing (or the uniform one); 'best' is the default.
+ */
+export function setStrideEqualisation(mode: StrideLanding): void {
+  _strides = mode;
+}

@@ -1,0 +1,111 @@
+/**
+ * The direct stride layout (strides.layStrides) on a straight carried path without sway,
+ * where every chord is its arc and the layout can be worked out by hand.
+ */
+import { describe, expect, it } from 'vitest';
+import type { EditBase } from '../../../../src/core/edit/base';
+import { layStrides, type Knots, type StrideRuns } from '../../../../src/core/edit/strides';
+import type { Timeline } from '../../../../src/core/edit/timeline';
+import type { CycleRun } from '../../../../src/core/metrics/metrics';
+
+/** A straight carried path of `length` units over length + 1 frames, runs in kept travel. */
+function straight(
+  length: number,
+  totalKept: number,
+  runs: { ks: number; ke: number; lambda: number }[],
+): { ctx: StrideRuns; knots: Knots } {
+  const F = length + 1;
+  const carried = new Float64Array(F * 2);
+  const carriedArc = new Float64Array(F);
+  const carriedCS = new Float64Array(F * 2);
+  for (let f = 0; f < F; f++) {
+    carried[f * 2] = f;
+    carriedArc[f] = f;
+    carriedCS[f * 2] = 1;
+  }
+  // No sway anywhere: every output frame's landed root is its landing point.
+  const base = {
+    frames: F,
+    rel: new Float64Array(F * 3),
+    relSlow: new Float64Array(F * 2),
+  } as unknown as EditBase;
+  const Fo = 2 * runs.length;
+  const tl = {
+    count: Fo,
+    fa: new Int32Array(Fo),
+    fb: new Int32Array(Fo),
+    w: new Float64Array(Fo),
+  } as unknown as Timeline;
+  const cycleRuns: CycleRun[] = runs.map((r, i) => ({
+    sourceStart: 0,
+    sourceEnd: 1,
+    outputStart: 2 * i,
+    outputEnd: 2 * i + 1,
+    lambda: r.lambda,
+  }));
+  const ctx: StrideRuns = {
+    base,
+    tl,
+    carried,
+    carriedArc,
+    carriedCS,
+    runs: cycleRuns,
+    ks: Float64Array.from(runs, (r) => r.ks),
+    ke: Float64Array.from(runs, (r) => r.ke),
+    totalKept,
+  };
+  const R = runs.length;
+  return { ctx, knots: { k: new Float64Array(2 * R), t: new Float64Array(2 * R), n: 0 } };
+}
+
+describe('stride layout (layStrides)', () => {
+  it('one cycle gets its λ, the frames around it share the rest at one stretch', () => {
+    // 100 units of path for 100 of kept travel; the cycle covers 20 of travel, λ = 15.
+    const { ctx, knots } = straight(100, 100, [{ ks: 10, ke: 30, lambda: 15 }]);
+    expect(layStrides(ctx, knots)).toBeLessThan(1e-9);
+    expect(knots.n).toBe(2);
+    expect(Array.from(knots.k)).toEqual([10, 30]);
+    // The gaps' 80 of travel take the other 85 units: g = 85 / 80.
+    const g = 85 / 80;
+    expect(knots.t[0]).toBeCloseTo(10 * g, 2);
+    expect(knots.t[1] - knots.t[0]).toBeCloseTo(15, 9);
+    expect(knots.t[1] + g * 70).toBeCloseTo(100, 1);
+  });
+
+  it('too little path at the gaps’ bound: the cycles share the ratio nearest 1 that fits', () => {
+    // Two cycles of λ = 45 and 60 of gap travel at no less than half the uniform stretch (30
+    // units) leave 70 units for 90 of λ: ρ = 7/9 for both.
+    const { ctx, knots } = straight(100, 100, [
+      { ks: 10, ke: 30, lambda: 45 },
+      { ks: 50, ke: 70, lambda: 45 },
+    ]);
+    const rho = 7 / 9;
+    expect(layStrides(ctx, knots)).toBeCloseTo(-Math.log(rho), 2);
+    const first = knots.t[1] - knots.t[0],
+      second = knots.t[3] - knots.t[2];
+    expect(first).toBeCloseTo(second, 9);
+    expect(first / 45).toBeLessThanOrEqual(rho + 1e-9); // it fits
+    expect(first / 45).toBeGreaterThan(rho - 2e-3);
+    expect(knots.t[0]).toBeCloseTo(5, 9); // 10 of travel at stretch ½
+    expect(knots.t[2] - knots.t[1]).toBeCloseTo(10, 9);
+  });
+
+  it('a cycle starting inside the one before starts where the map laid so far puts it', () => {
+    // A: travel 10–30, λ 24; B: travel 25–45, λ 20 (they share 25–30).
+    const { ctx, knots } = straight(100, 100, [
+      { ks: 10, ke: 30, lambda: 24 },
+      { ks: 25, ke: 45, lambda: 20 },
+    ]);
+    expect(layStrides(ctx, knots)).toBeLessThan(1e-9);
+    expect(knots.n).toBe(4);
+    expect(Array.from(knots.k)).toEqual([10, 25, 30, 45]);
+    const t0 = knots.t[0];
+    // B starts 15/20 of the way through A's 24 units; the gaps (65 of travel) take the rest.
+    expect(knots.t[1] - t0).toBeCloseTo(18, 9);
+    expect(knots.t[2] - t0).toBeCloseTo(24, 9);
+    expect(knots.t[3] - knots.t[1]).toBeCloseTo(20, 9);
+    const g = 62 / 65; // 10·g + 38 + 55·g = 100
+    expect(t0).toBeCloseTo(10 * g, 2);
+    for (let j = 1; j < knots.n; j++) expect(knots.t[j]).toBeGreaterThan(knots.t[j - 1]);
+  });
+});
