@@ -366,9 +366,10 @@ export function applyEdit(
   );
   stage('write');
   const rootPath = new Float64Array(tl.count * 2); // F'×2, i = o*2
+  const shift = plants.rootShift;
   for (let o = 0; o < tl.count; o++) {
-    rootPath[o * 2] = rootWorld[o * 3];
-    rootPath[o * 2 + 1] = rootWorld[o * 3 + 2];
+    rootPath[o * 2] = rootWorld[o * 3] + (shift ? shift[o * 2] : 0);
+    rootPath[o * 2 + 1] = rootWorld[o * 3 + 2] + (shift ? shift[o * 2 + 1] : 0);
   }
   const editedCurve = S > 0 ? (carried ?? carriedFinePath(base, edited)) : moved.slice();
   const footPositions =

@@ -25,7 +25,7 @@ import {
   DEFAULT_MAX_STRETCH,
   LEG_IK_SLOTS,
 } from '../ik/twoBone';
-import { rootLoweringForReach } from '../ik/rootLowering';
+import { rootLoweringForReach, rootShiftForReach } from '../ik/rootLowering';
 import type { EditBase } from './base';
 import type { Timeline } from './timeline';
 import type { OutputFlags } from './output';
@@ -37,6 +37,11 @@ export interface PlantResult {
   readonly maxMiss: number;
   /** Largest root lowering applied, clip units. */
   readonly maxDrop: number;
+  /**
+   * footpath only: the root's horizontal move for reach (x, z), F'×2, when any frame needed
+   * one (the lowering is in y alone). Module scratch, valid until the next call.
+   */
+  readonly rootShift?: Float64Array;
   /**
    * footpath only: the output foot points F'×4×3 (layout of Analysis.footPositions: left
    * ankle, left toe, right ankle, right toe) of the pose as the plants left it — the IK's
@@ -133,6 +138,7 @@ let _fkRot = new Float64Array(0);
 let _targets = new Float64Array(0); // F'×2×3
 let _hips = new Float64Array(0); // F'×2×3
 let _drop = new Float64Array(0); // F'
+let _shift = new Float64Array(0); // F'×2: the root's horizontal move for reach
 let _toeFk = new Float64Array(0); // F'×2×3: placed toe point (joint or End Site) per side
 let _toeOwnerRot = new Float64Array(0); // F'×2×4
 let _feetOut = new Float64Array(0); // F'×4×3: ankleL, toeL, ankleR, toeR
@@ -178,6 +184,7 @@ function ensure(F: number): void {
   _targets = new Float64Array(F * 6);
   _hips = new Float64Array(F * 6);
   _drop = new Float64Array(F);
+  _shift = new Float64Array(F * 2);
   _toeFk = new Float64Array(F * 6);
   _toeOwnerRot = new Float64Array(F * 8);
   _feetOut = new Float64Array(F * 12);
@@ -419,40 +426,9 @@ export function footpathPlants(
       _hips[t + 2] = fkPos[hi + 2];
     }
   }
-  // Root lowering where a leg cannot reach (Kovar 2002), smooth over ≈ 0.1 s.
-  const reach = new Float64Array(2);
-  for (let s = 0; s < 2; s++) {
-    legChainLengths(_lengths, skeleton, base.analysis.pose, 0, legs[s]);
-    reach[s] = DEFAULT_MAX_STRETCH * (_lengths[0] + _lengths[1]);
-  }
-  const drop = _drop.subarray(0, Fo);
-  rootLoweringForReach(drop, _hips.subarray(0, Fo * 6), _targets.subarray(0, Fo * 6), reach, {
-    active: need,
-    smoothFrames: Math.max(1, Math.round(0.1 / base.analysis.motion.frameTime)),
-  });
-  let maxDrop = 0;
-  const J = pose.jointCount;
-  const m = base.motionRoot;
-  // A lowered BVH ROOT moves every leg joint by (0, −d, 0) in the world: the FK slots are
-  // shifted instead of recomputed. Otherwise (a motion root below another joint) the IK
-  // recomputes that frame's chain itself.
-  const shiftSlots = base.rootParent < 0 && legsBelow(base, m, legs);
-  const recompute = _has; // F': 1 where the FK slots are stale (reused scratch)
-  recompute.fill(0, 0, Fo);
-  for (let o = 0; o < Fo; o++) {
-    const d = drop[o];
-    if (!(d > 0)) continue;
-    maxDrop = Math.max(maxDrop, d);
-    lowerRoot(base, pose, o, tl.nearest[o], d, J, m);
-    flags.rootChanged[o] = 1;
-    need[o * 2] = 1;
-    need[o * 2 + 1] = 1;
-    if (!shiftSlots) {
-      recompute[o] = 1;
-      continue;
-    }
-    for (let n = 0; n < CHAIN; n++) fkPos[(o * CHAIN + n) * 3 + 1] -= d;
-  }
+  const { maxDrop, shifted } = moveRootForReach(base, tl, pose, flags, legs, Fo, need, fkPos);
+  const recompute = _has; // F': 1 where moveRootForReach left the FK slots stale
+  const shift = _shift.subarray(0, Fo * 2);
   let unreachable = 0;
   let maxMiss = 0;
   // The output feet from what is known here: a solved leg's ankle from the IK, its rotation
@@ -501,7 +477,7 @@ export function footpathPlants(
       }
     }
   }
-  return { unreachable, maxMiss, maxDrop, feet };
+  return { unreachable, maxMiss, maxDrop, feet, rootShift: shifted ? shift : undefined };
 }
 
 const _ankle = new Float64Array(3);
@@ -557,32 +533,101 @@ function legsBelow(base: EditBase, m: number, legs: readonly [FootJoints, FootJo
   return true;
 }
 
-/** Lowers the motion root's world position by d at output frame o (local y if it is a ROOT). */
-function lowerRoot(
+/**
+ * Root lowering where a leg cannot reach its target (Kovar 2002), smoothed over ≈ 0.1 s, and
+ * where lowering alone cannot bring a target within reach (a planted foot the edit swung the
+ * pelvis away from) a horizontal move of the root towards it. Moves the root in the pose,
+ * marks both legs of every moved frame for IK and shifts their FK slots (or flags the frame
+ * in `_has` for the IK to recompute its chain); the horizontal move is left in `_shift`.
+ */
+function moveRootForReach(
+  base: EditBase,
+  tl: Timeline,
+  pose: Pose,
+  flags: OutputFlags,
+  legs: readonly [FootJoints, FootJoints],
+  Fo: number,
+  need: Float64Array,
+  fkPos: Float64Array,
+): { maxDrop: number; shifted: boolean } {
+  const { skeleton } = base;
+  const reach = new Float64Array(2);
+  for (let s = 0; s < 2; s++) {
+    legChainLengths(_lengths, skeleton, base.analysis.pose, 0, legs[s]);
+    reach[s] = DEFAULT_MAX_STRETCH * (_lengths[0] + _lengths[1]);
+  }
+  const drop = _drop.subarray(0, Fo);
+  const smoothFrames = Math.max(1, Math.round(0.1 / base.analysis.motion.frameTime));
+  const hips = _hips.subarray(0, Fo * 6),
+    targets = _targets.subarray(0, Fo * 6);
+  rootLoweringForReach(drop, hips, targets, reach, { active: need, smoothFrames });
+  const shift = _shift.subarray(0, Fo * 2);
+  const shifted = rootShiftForReach(shift, hips, targets, reach, drop, {
+    active: need,
+    smoothFrames,
+  });
+  let maxDrop = 0;
+  const J = pose.jointCount;
+  const m = base.motionRoot;
+  // A moved BVH ROOT moves every leg joint by (sx, −d, sz) in the world: the FK slots are
+  // shifted instead of recomputed. Otherwise (a motion root below another joint) the IK
+  // recomputes that frame's chain itself.
+  const shiftSlots = base.rootParent < 0 && legsBelow(base, m, legs);
+  const recompute = _has; // F': 1 where the FK slots are stale (reused scratch)
+  recompute.fill(0, 0, Fo);
+  for (let o = 0; o < Fo; o++) {
+    const d = drop[o] > 0 ? drop[o] : 0;
+    const sx = shifted ? shift[o * 2] : 0,
+      sz = shifted ? shift[o * 2 + 1] : 0;
+    if (d === 0 && sx === 0 && sz === 0) continue;
+    maxDrop = Math.max(maxDrop, d);
+    moveRoot(base, pose, o, tl.nearest[o], sx, -d, sz, J, m);
+    flags.rootChanged[o] = 1;
+    need[o * 2] = 1;
+    need[o * 2 + 1] = 1;
+    if (!shiftSlots) {
+      recompute[o] = 1;
+      continue;
+    }
+    for (let n = 0; n < CHAIN; n++) {
+      const i = (o * CHAIN + n) * 3;
+      fkPos[i] += sx;
+      fkPos[i + 1] -= d;
+      fkPos[i + 2] += sz;
+    }
+  }
+  return { maxDrop, shifted };
+}
+
+/**
+ * Moves the motion root's world position by (vx, vy, vz) at output frame o (its local
+ * translation if it is a ROOT, else that offset in its parent's frame at the source frame).
+ */
+function moveRoot(
   base: EditBase,
   pose: Pose,
   o: number,
   source: number,
-  d: number,
+  vx: number,
+  vy: number,
+  vz: number,
   J: number,
   m: number,
 ): void {
   const p = (o * J + m) * 3;
   if (base.rootParent < 0) {
-    pose.lpos[p + 1] -= d;
+    pose.lpos[p] += vx;
+    pose.lpos[p + 1] += vy;
+    pose.lpos[p + 2] += vz;
     return;
   }
-  // World offset (0, −d, 0) in the parent's frame: conj(parentRot)·(0, −d, 0).
+  // conj(parentRot)·v
   const q = base.parentRot;
   const f = source;
   const x = -q[f * 4],
     y = -q[f * 4 + 1],
     z = -q[f * 4 + 2],
     w = q[f * 4 + 3];
-  // rotate v = (0, −d, 0) by (x, y, z, w)
-  const vx = 0,
-    vy = -d,
-    vz = 0;
   const tx = 2 * (y * vz - z * vy),
     ty = 2 * (z * vx - x * vz),
     tz = 2 * (x * vy - y * vx);

@@ -104,25 +104,16 @@ export function rootLoweringForReach(
 
 let _deque = new Int32Array(0); // indices of a decreasing run of src values (sliding max)
 let _nonZero = new Int32Array(0); // F + 1: count of non-zero src values before each index
+let _arg = new Int32Array(0); // F: index of the window's largest value
 
 /**
- * out[f] = max(0, max of src over [f−r, f+r] ∩ [0, F)). Sliding-window maximum with a deque
- * of candidate indices: O(F) whatever r, and exact (a max does not round).
+ * out[f] = max(0, max of src over [f−r, f+r] ∩ [0, F)). Exact (a max does not round).
  */
 function dilate(out: Float64Array, src: Float64Array, F: number, r: number): void {
-  if (_deque.length < F) _deque = new Int32Array(F);
-  const dq = _deque;
-  let head = 0,
-    tail = 0; // dq[head, tail): indices with decreasing src values
-  let next = 0; // next index to enter the window
+  if (_arg.length < F) _arg = new Int32Array(F);
+  argDilate(_arg, src, F, r);
   for (let f = 0; f < F; f++) {
-    const hi = f + r >= F ? F - 1 : f + r;
-    for (; next <= hi; next++) {
-      while (tail > head && src[dq[tail - 1]] <= src[next]) tail--;
-      dq[tail++] = next;
-    }
-    while (dq[head] < f - r) head++;
-    const m = src[dq[head]];
+    const m = src[_arg[f]];
     out[f] = m > 0 ? m : 0;
   }
 }
@@ -148,5 +139,115 @@ function boxAverage(out: Float64Array, src: Float64Array, F: number, r: number):
     let sum = 0;
     for (let g = f - r; g <= f + r; g++) sum += src[g < 0 ? 0 : g >= F ? F - 1 : g];
     out[f] = sum / n;
+  }
+}
+
+/** Misses below this × the reach are rounding, not a reason to move the root. */
+const SHIFT_TOLERANCE = 1e-6;
+let _shift = new Float64Array(0); // F×2 raw shifts
+let _shiftB = new Float64Array(0); // F×2: the longest shift in each frame's window
+let _len = new Float64Array(0); // F: length of each raw shift
+
+/**
+ * Per-frame horizontal root shift (x, z) where the lowering alone leaves a leg out of reach
+ * (Kovar, Schreiner & Gleicher 2002 move the root towards where the constraints can be met,
+ * not only down): each active leg whose target lies farther than its reach from the lowered
+ * hip moves the hip horizontally towards the target until the distance is the reach (when
+ * the height difference alone is within it; else as far as the height allows); the two
+ * legs' shifts add. Smoothed like the lowering: the longest shift within ±2w, then two box
+ * averages of half-width w per component (a turn of the shift's direction inside the window
+ * averages it a little short). Returns false, out all zeros, when no frame needs a shift.
+ *
+ * out: F×2 (x, z). hipPositions, ankleTargets: F×2×3 as for rootLoweringForReach (hips
+ * before lowering); drop: the lowering, F.
+ */
+export function rootShiftForReach(
+  out: Float64Array,
+  hipPositions: ArrayLike<number>,
+  ankleTargets: ArrayLike<number>,
+  reach: ArrayLike<number>,
+  drop: ArrayLike<number>,
+  options?: Pick<RootLoweringOptions, 'active' | 'smoothFrames'>,
+): boolean {
+  const F = drop.length;
+  const active = options?.active;
+  const w = Math.max(0, Math.round(options?.smoothFrames ?? DEFAULT_SMOOTH_FRAMES));
+  if (_len.length < F) {
+    _shift = new Float64Array(F * 2);
+    _shiftB = new Float64Array(F * 2);
+    _len = new Float64Array(F);
+  }
+  if (_a.length < F) {
+    _a = new Float64Array(F);
+    _b = new Float64Array(F);
+  }
+  if (_arg.length < F) _arg = new Int32Array(F);
+  let any = false;
+  for (let f = 0; f < F; f++) {
+    let sx = 0,
+      sz = 0;
+    for (let s = 0; s < 2; s++) {
+      if (active && !active[f * 2 + s]) continue;
+      const i = (f * 2 + s) * 3;
+      const dx = ankleTargets[i] - hipPositions[i],
+        dz = ankleTargets[i + 2] - hipPositions[i + 2];
+      const v = hipPositions[i + 1] - drop[f] - ankleTargets[i + 1];
+      const h2 = dx * dx + dz * dz;
+      const room = reach[s] * reach[s] - v * v; // the horizontal reach, squared
+      if (!(h2 > room) || !(h2 > 0)) continue; // within reach (the usual case: no sqrt)
+      const h = Math.sqrt(h2);
+      const hMax = room > 0 ? Math.sqrt(room) : 0;
+      // A lowering that just reaches leaves rounding-level misses: not a move.
+      if (h - hMax <= SHIFT_TOLERANCE * reach[s]) continue;
+      sx += ((h - hMax) * dx) / h;
+      sz += ((h - hMax) * dz) / h;
+    }
+    if (!Number.isFinite(sx) || !Number.isFinite(sz)) sx = sz = 0;
+    _shift[f * 2] = sx;
+    _shift[f * 2 + 1] = sz;
+    _len[f] = Math.sqrt(sx * sx + sz * sz);
+    if (_len[f] > 0) any = true;
+  }
+  if (!any) {
+    out.fill(0, 0, F * 2);
+    return false;
+  }
+  if (w === 0) {
+    out.set(_shift.subarray(0, F * 2));
+    return true;
+  }
+  argDilate(_arg, _len, F, 2 * w);
+  for (let f = 0; f < F; f++) {
+    const g = _arg[f];
+    _shiftB[f * 2] = _shift[g * 2];
+    _shiftB[f * 2 + 1] = _shift[g * 2 + 1];
+  }
+  for (let c = 0; c < 2; c++) {
+    for (let f = 0; f < F; f++) _a[f] = _shiftB[f * 2 + c];
+    boxAverage(_b, _a, F, w);
+    boxAverage(_a, _b, F, w);
+    for (let f = 0; f < F; f++) out[f * 2 + c] = _a[f];
+  }
+  return true;
+}
+
+/**
+ * out[f] = the index of the largest src over [f−r, f+r] ∩ [0, F): a sliding-window maximum
+ * with a deque of candidate indices, O(F) whatever r.
+ */
+function argDilate(out: Int32Array, src: Float64Array, F: number, r: number): void {
+  if (_deque.length < F) _deque = new Int32Array(F);
+  const dq = _deque;
+  let head = 0,
+    tail = 0,
+    next = 0;
+  for (let f = 0; f < F; f++) {
+    const hi = f + r >= F ? F - 1 : f + r;
+    for (; next <= hi; next++) {
+      while (tail > head && src[dq[tail - 1]] <= src[next]) tail--;
+      dq[tail++] = next;
+    }
+    while (dq[head] < f - r) head++;
+    out[f] = dq[head];
   }
 }

@@ -103,6 +103,27 @@ describe.skipIf(!existsSync(MOCAP))(
         expect(res.report.metrics.output.pathFidelity!.meanCm).toBeLessThanOrEqual(5);
       },
     );
+
+    // The bend swings the pelvis 46 cm off the spline round the turn's pivot foot: lowering
+    // alone left 41 leg-frames short by up to 6.4 cm; the root moves towards the foot too.
+    it.each(['bend 15%', 'S-curve'])('%s: every leg reaches its target', (name) => {
+      const analysis = load('cmu_131_01.bvh');
+      const edit = QUALITY_EDITS.find((e) => e.name === name)!;
+      const res = applyEdit(analysis, editDoc(analysis, 'footpath', edit.moves(analysis)));
+      expect(res.report.metrics.output.reach.frames).toBe(0);
+      expect(res.report.warnings.some((w) => w.includes('could not reach'))).toBe(false);
+      // rootPath is the output root: the move for reach is in it.
+      const C = res.motion.skeleton.channelCount; // Hips: Xposition Yposition Zposition first, OFFSET 0
+      let worst = 0;
+      for (let o = 0; o < res.motion.frameCount; o++) {
+        worst = Math.max(
+          worst,
+          Math.abs(res.rootPath[o * 2] - res.motion.data[o * C]),
+          Math.abs(res.rootPath[o * 2 + 1] - res.motion.data[o * C + 2]),
+        );
+      }
+      expect(worst).toBeLessThan(1e-9);
+    });
   },
 );
 

@@ -1,5 +1,9 @@
 import { describe, expect, it } from 'vitest';
-import { requiredDrop, rootLoweringForReach } from '../../../../src/core/ik/rootLowering';
+import {
+  requiredDrop,
+  rootLoweringForReach,
+  rootShiftForReach,
+} from '../../../../src/core/ik/rootLowering';
 
 /** F frames, both hips at (±1, 10, 0), both targets under them at y = 1 (distance 9). */
 function scene(F: number): { hips: Float64Array; targets: Float64Array } {
@@ -128,5 +132,76 @@ describe('rootLoweringForReach', () => {
     expect(out.every(Number.isFinite)).toBe(true);
     expect(hips).toEqual(h0);
     expect(Array.from(targets).map(String)).toEqual(Array.from(t0).map(String));
+  });
+});
+
+describe('rootShiftForReach', () => {
+  /** Distance from frame f's leg-s hip, lowered by drop and moved by shift, to its target. */
+  const distance = (
+    hips: Float64Array,
+    targets: Float64Array,
+    drop: Float64Array,
+    shift: Float64Array,
+    f: number,
+    s: number,
+  ) => {
+    const i = (f * 2 + s) * 3;
+    return Math.hypot(
+      targets[i] - hips[i] - shift[f * 2],
+      targets[i + 1] - hips[i + 1] + drop[f],
+      targets[i + 2] - hips[i + 2] - shift[f * 2 + 1],
+    );
+  };
+
+  it('moves the hip towards a target the lowering cannot bring within reach, just enough', () => {
+    // Hip at (0, 10, 0), target at (12, 0, 0), reach 11: with the hip 10 above the target,
+    // the horizontal reach is √(121 − 100); the hip moves 12 − √21 along +x.
+    const hips = Float64Array.of(0, 10, 0, 0, 10, 0);
+    const targets = Float64Array.of(12, 0, 0, 0, 1, 0); // the right leg reaches already
+    const drop = new Float64Array(1);
+    const shift = new Float64Array(2);
+    expect(rootShiftForReach(shift, hips, targets, [11, 11], drop, { smoothFrames: 0 })).toBe(true);
+    expect(shift[0]).toBeCloseTo(12 - Math.sqrt(21), 12);
+    expect(shift[1]).toBe(0);
+    expect(distance(hips, targets, drop, shift, 0, 0)).toBeCloseTo(11, 12);
+    // A lowering counts: lowered by 2, the hip is 8 above and needs only 12 − √57.
+    drop[0] = 2;
+    rootShiftForReach(shift, hips, targets, [11, 11], drop, { smoothFrames: 0 });
+    expect(shift[0]).toBeCloseTo(12 - Math.sqrt(57), 12);
+  });
+
+  it('is false and all zeros when every target is within reach, or its leg inactive', () => {
+    const { hips, targets } = scene(20); // targets 9 below their hips
+    const drop = new Float64Array(20);
+    const shift = new Float64Array(40).fill(7);
+    expect(rootShiftForReach(shift, hips, targets, [9.5, 9.5], drop)).toBe(false);
+    expect(shift.every((v) => v === 0)).toBe(true);
+    targets[(5 * 2 + 0) * 3] += 30; // far out, but the leg is inactive there
+    const active = new Uint8Array(40).fill(1);
+    active[5 * 2] = 0;
+    expect(rootShiftForReach(shift, hips, targets, [9.5, 9.5], drop, { active })).toBe(false);
+  });
+
+  it('smooths the shift over time and still reaches at the frame that needs it', () => {
+    const F = 60,
+      at = 30,
+      w = 4;
+    const { hips, targets } = scene(F);
+    targets[(at * 2 + 0) * 3 + 2] += 6; // the left target 6 ahead at one frame: out of reach
+    const drop = new Float64Array(F);
+    const shift = new Float64Array(F * 2);
+    expect(rootShiftForReach(shift, hips, targets, [9.5, 9.5], drop, { smoothFrames: w })).toBe(
+      true,
+    );
+    expect(distance(hips, targets, drop, shift, at, 0)).toBeLessThanOrEqual(9.5 + 1e-9);
+    // 9 above the target, reach 9.5: the hip must come within √(9.5² − 81) of it horizontally.
+    const need = 6 - Math.sqrt(9.5 ** 2 - 81);
+    expect(shift[at * 2 + 1]).toBeCloseTo(need, 9);
+    // Zero outside ±4w, no frame-to-frame step larger than the need / (w + 1), nothing in x.
+    for (let f = 0; f < F; f++) {
+      expect(shift[f * 2]).toBe(0);
+      if (Math.abs(f - at) > 4 * w) expect(shift[f * 2 + 1]).toBe(0);
+      if (f > 0) expect(Math.abs(shift[f * 2 + 1] - shift[f * 2 - 1])).toBeLessThan(need / (w + 1));
+    }
   });
 });
