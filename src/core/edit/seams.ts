@@ -163,16 +163,18 @@ export function smoothVelocitySteps(
         dz = 0;
       if (fitsBefore || !fitsAfter) {
         for (let j = from; j < to; j++) {
-          dx += ex * dv(j);
-          dz += ez * dv(j);
+          const v = dv(j);
+          dx += ex * v;
+          dz += ez * v;
           xyz[(j + 1) * 3] += dx;
           xyz[(j + 1) * 3 + 2] += dz;
           if (changed !== null) changed[j + 1] = 1;
         }
       } else {
         for (let j = to - 1; j >= from; j--) {
-          dx += ex * dv(j);
-          dz += ez * dv(j);
+          const v = dv(j);
+          dx += ex * v;
+          dz += ez * v;
           xyz[j * 3] -= dx;
           xyz[j * 3 + 2] -= dz;
           if (changed !== null) changed[j] = 1;
