@@ -9,7 +9,7 @@ import { len2 } from '../math/vec';
 import type { EditBase } from './base';
 import type { Timeline } from './timeline';
 
-/** Grow-only scratch of mapGlobally (never leaves applyEdit). */
+/** Grow-only scratch of pipeline.mapGlobally (never leaves applyEdit). */
 export interface MapScratch {
   /** F': kept source travel of each output frame. */
   kept: Float64Array;
@@ -79,7 +79,8 @@ function landAt(cum: Float64Array, F: number, t: number, out: Float64Array): voi
 /**
  * Root (x, z) of output frame o as placeFootpath will put it when the frame lands at source
  * frame f + u of the carried path: the landing point plus the frame's own sway in place of
- * the landing frame's (seam blends left out). Written to out[0], out[1].
+ * the landing frame's (left out: seam blends, the root-pop smoothing, the plants' move for
+ * reach). Written to out[0], out[1].
  */
 function landedRoot(
   base: EditBase,
