@@ -126,6 +126,8 @@ const STRETCH_MAX = 2;
 /** Root-finding steps of `layStrides`: for the gap stretch, then bisections for a shared ratio. */
 const STRIDE_SOLVE_STEPS = 8;
 const STRIDE_BISECTIONS = 10;
+/** Half-width of the stretch's turn at a knot, × the seam blend's half-width, in frames. */
+const KNOT_TRANSITION = 3;
 /** A layout whose worst |ln ratio| is below this has every cycle on its λ. */
 const STRIDE_EXACT = 1e-6;
 
@@ -197,7 +199,9 @@ export function equaliseStrides(
     laid > STRIDE_EXACT && _strides !== 'layout'
       ? reweightStrides(ctx, sc, uniformWorst, ratio, fromF, toF)
       : Infinity;
-  if (laid < Math.min(uniformWorst, passes)) landByKnots(ctx, sc, knots);
+  // The stretch turns over the pop smoothing's half-width around each knot, in kept travel.
+  const transition = (KNOT_TRANSITION * base.blendHalf * totalKept) / tl.count;
+  if (laid < Math.min(uniformWorst, passes)) landByKnots(ctx, sc, knots, transition);
   else if (passes < uniformWorst) landFrames(sc, tl.count, sc.bestCum, F, totalKept);
 }
 
@@ -475,26 +479,88 @@ export interface Knots {
 }
 
 /**
- * Lands every output frame by the piecewise-linear map from kept travel to the carried path
- * through the origin, the knots, and the end.
+ * Lands every output frame by a monotone C¹ map from kept travel to the carried path through
+ * the origin, the knots and the end. Each cycle's ends land where the layout put them, so its
+ * chord is the one laid; between knots the map is straight (one stretch), but within
+ * `transition` of a knot a cubic turns one side's stretch into the other's instead of a step
+ * there — a step would be a velocity step of the root, which the pop smoothing would spread
+ * over the cycle's ends and so shorten or lengthen its chord again. (A cubic over the whole
+ * interval would vary the stretch inside the cycle: up to 1.5× its mean.)
  */
-function landByKnots(ctx: StrideRuns, sc: MapScratch, knots: Knots): void {
+export function landByKnots(
+  ctx: StrideRuns,
+  sc: MapScratch,
+  knots: Knots,
+  transition: number,
+): void {
   const { carriedArc, totalKept } = ctx;
   const F = ctx.base.frames;
   const total = carriedArc[F - 1];
-  const { k: K, t: T, n } = knots; // knot j < 0 is the origin, j ≥ n the end
-  const knotK = (j: number): number => (j < 0 ? 0 : j >= n ? totalKept : K[j]);
-  const knotT = (j: number): number => (j < 0 ? 0 : j >= n ? total : T[j]);
-  let j = -1,
+  const { k: K, t: T, n } = knots;
+  // The map's points: the origin, the knots and the end, plus inside every interval one
+  // point `d` from each end on the straight line between them.
+  const PK = new Float64Array(3 * (n + 1) + 1),
+    PT = new Float64Array(3 * (n + 1) + 1);
+  let P = 0;
+  const push = (k: number, t: number) => {
+    PK[P] = k;
+    PT[P++] = t;
+  };
+  let k0 = 0,
+    t0 = 0;
+  push(0, 0);
+  for (let j = 0; j <= n; j++) {
+    const k1 = j < n ? K[j] : totalKept,
+      t1 = j < n ? T[j] : total;
+    const h = k1 - k0,
+      d = Math.min(0.25 * h, transition);
+    if (h > 0 && d > 0) {
+      push(k0 + d, t0 + ((t1 - t0) * d) / h);
+      push(k1 - d, t1 - ((t1 - t0) * d) / h);
+    }
+    push(k1, t1);
+    k0 = k1;
+    t0 = t1;
+  }
+  const secant = (i: number): number => {
+    const h = PK[i + 1] - PK[i];
+    return h > 0 ? (PT[i + 1] - PT[i]) / h : NaN;
+  };
+  // Tangent at each point: the harmonic mean of the secants either side (0 where one is
+  // flat), which keeps the cubic Hermite monotone (Fritsch & Butland 1984) and equal to the
+  // stretch where both sides share it; one side only at the ends and beside a zero-length
+  // interval.
+  const slope = new Float64Array(P);
+  for (let i = 0; i < P; i++) {
+    const a = i > 0 ? secant(i - 1) : NaN,
+      b = i < P - 1 ? secant(i) : NaN;
+    let m: number;
+    if (Number.isNaN(a)) m = Number.isNaN(b) ? 0 : b;
+    else if (Number.isNaN(b)) m = a;
+    else m = a > 0 && b > 0 ? (2 * a * b) / (a + b) : 0;
+    slope[i] = m;
+  }
+  let i = 0, // the interval [PK[i], PK[i + 1]] holding the frame's kept travel
     f = 0;
   for (let o = 0; o < ctx.tl.count; o++) {
     const k = sc.kept[o];
-    while (j > -1 && k < knotK(j)) j--;
-    while (j < n && k >= knotK(j + 1)) j++;
-    const k0 = knotK(j),
-      k1 = knotK(j + 1),
-      t0 = knotT(j);
-    const t = j >= n ? total : k1 > k0 ? t0 + ((k - k0) / (k1 - k0)) * (knotT(j + 1) - t0) : t0;
+    while (i > 0 && k < PK[i]) i--;
+    while (i < P - 2 && k >= PK[i + 1]) i++;
+    const ka = PK[i],
+      h = PK[i + 1] - ka;
+    let t: number;
+    if (k >= PK[P - 1]) t = total;
+    else if (!(h > 0)) t = PT[i];
+    else {
+      const x = Math.min(1, Math.max(0, (k - ka) / h)),
+        x2 = x * x,
+        x3 = x2 * x;
+      t =
+        (2 * x3 - 3 * x2 + 1) * PT[i] +
+        (x3 - 2 * x2 + x) * h * slope[i] +
+        (-2 * x3 + 3 * x2) * PT[i + 1] +
+        (x3 - x2) * h * slope[i + 1];
+    }
     while (f > 0 && t < carriedArc[f]) f--;
     while (f < F - 2 && t >= carriedArc[f + 1]) f++;
     const span = carriedArc[f + 1] - carriedArc[f];

@@ -90,7 +90,8 @@ describe.skipIf(!existsSync(MOCAP))(
   () => {
     // cmu_131_01: three measurable cycles, one with λ = 27 cm just before a 280-frame turn on
     // the spot, the root 46 cm off the 4-handle spline there. The frames between the cycles take
-    // up what the cycles must not. (Shorten 20 % is left out: 0.86, see the issue-4 note.)
+    // up what the cycles must not. (Shorten 20 % is left out, 0.88: it leaves the two cycles
+    // after the turn ≈ 33.5 units of chord for 39.3 of λ; see the issue-4 note.)
     it.each(QUALITY_EDITS.filter((e) => e.name !== 'shorten 20%').map((e) => [e.name, e] as const))(
       '%s: every cycle’s speed ratio is within [0.9, 1.1]',
       (_name, edit) => {

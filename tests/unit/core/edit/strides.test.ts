@@ -4,7 +4,13 @@
  */
 import { describe, expect, it } from 'vitest';
 import type { EditBase } from '../../../../src/core/edit/base';
-import { layStrides, type Knots, type StrideRuns } from '../../../../src/core/edit/strides';
+import {
+  landByKnots,
+  layStrides,
+  mapScratch,
+  type Knots,
+  type StrideRuns,
+} from '../../../../src/core/edit/strides';
 import type { Timeline } from '../../../../src/core/edit/timeline';
 import type { CycleRun } from '../../../../src/core/metrics/metrics';
 
@@ -107,5 +113,32 @@ describe('stride layout (layStrides)', () => {
     const g = 62 / 65; // 10·g + 38 + 55·g = 100
     expect(t0).toBeCloseTo(10 * g, 2);
     for (let j = 1; j < knots.n; j++) expect(knots.t[j]).toBeGreaterThan(knots.t[j - 1]);
+  });
+});
+
+describe('landing through the knots (landByKnots)', () => {
+  it('passes through every knot, never runs back, and turns the stretch smoothly near a knot only', () => {
+    // Knots (kept → carried): (10, 5), (30, 40) — stretch ½ before, 1.75 between, 6/7 after;
+    // the stretch turns within 2 of kept travel of each knot.
+    const { ctx } = straight(100, 100, []);
+    const knots: Knots = { k: Float64Array.of(10, 30), t: Float64Array.of(5, 40), n: 2 };
+    const Fo = 1001; // kept travel 0, 0.1, … 100
+    const sc = mapScratch(Fo, 101);
+    for (let o = 0; o < Fo; o++) sc.kept[o] = o / 10;
+    landByKnots({ ...ctx, tl: { ...ctx.tl, count: Fo } }, sc, knots, 2);
+    const t = (o: number) => sc.landF[o] + sc.landU[o]; // carriedArc[f] = f
+    expect(t(0)).toBe(0);
+    expect(t(100)).toBeCloseTo(5, 9);
+    expect(t(300)).toBeCloseTo(40, 9);
+    expect(t(1000)).toBeCloseTo(100, 9);
+    for (let o = 1; o < Fo; o++) expect(t(o)).toBeGreaterThanOrEqual(t(o - 1));
+    const stretch = (o: number) => (t(o + 1) - t(o)) * 10;
+    // No step at a knot: a piecewise-linear map steps from ½ to 1.75 at kept 10 and from 1.75
+    // to 6/7 at kept 30; here the stretch turns over ±2, by < 0.25 a sample of 0.1 …
+    for (let o = 1; o < Fo - 1; o++)
+      expect(Math.abs(stretch(o) - stretch(o - 1))).toBeLessThan(0.25);
+    // … and away from the knots each interval keeps its own stretch.
+    for (let o = 125; o < 275; o++) expect(stretch(o)).toBeCloseTo(1.75, 9);
+    for (let o = 325; o < 990; o++) expect(stretch(o)).toBeCloseTo(60 / 70, 9);
   });
 });
