@@ -471,7 +471,7 @@ export function layStrides(ctx: StrideRuns, knots: Knots): number {
   return worst;
 }
 
-/** The knots of a piecewise-linear map from kept travel (k) to carried arc length (t). */
+/** The knots of the map from kept travel (k) to carried arc length (t): each run's ends. */
 export interface Knots {
   readonly k: Float64Array;
   readonly t: Float64Array;
