@@ -119,9 +119,10 @@ function dilate(out: Float64Array, src: Float64Array, F: number, r: number): voi
 }
 
 /**
- * out[f] = mean of src over [f−r, f+r], indices clamped to [0, F−1] (edges repeat). Summed
- * afresh per frame (no running sum) so zeros stay exactly zero; a window without a non-zero
- * value (counted by prefix sums) is 0 without summing.
+ * out[f] = mean of src over [f−r, f+r], indices clamped to [0, F−1] (edges repeat), by a
+ * running sum (O(F) whatever r). A window without a non-zero value (counted by prefix sums)
+ * is exactly 0, and the sum restarts from exactly 0 there, so zeros stay zeros and the
+ * rounding of the running sum cannot build up across a stretch of them.
  */
 function boxAverage(out: Float64Array, src: Float64Array, F: number, r: number): void {
   const n = 2 * r + 1;
@@ -129,15 +130,18 @@ function boxAverage(out: Float64Array, src: Float64Array, F: number, r: number):
   const nz = _nonZero;
   nz[0] = 0;
   for (let f = 0; f < F; f++) nz[f + 1] = nz[f] + (src[f] !== 0 ? 1 : 0);
+  const at = (g: number): number => src[g < 0 ? 0 : g >= F ? F - 1 : g];
+  let sum = 0;
+  for (let g = -r; g <= r; g++) sum += at(g);
   for (let f = 0; f < F; f++) {
+    if (f > 0) sum += at(f + r) - at(f - r - 1);
     const lo = f - r < 0 ? 0 : f - r;
     const hi = f + r >= F ? F - 1 : f + r;
     if (nz[hi + 1] === nz[lo]) {
       out[f] = 0;
+      sum = 0;
       continue;
     }
-    let sum = 0;
-    for (let g = f - r; g <= f + r; g++) sum += src[g < 0 ? 0 : g >= F ? F - 1 : g];
     out[f] = sum / n;
   }
 }
