@@ -100,7 +100,8 @@ export function segmentParameter(curve: EditCurve, k: number, phi: number): numb
 /**
  * Point and heading at arc-length fraction phi of segment k: out[o] = x, out[o+1] = z,
  * out[o+2] = heading (yaw of the tangent, direction (sin h, cos h)). Where the tangent
- * vanishes (coincident control points) the heading is the chord's, else 0.
+ * vanishes (coincident control points) the heading is the chord's, else 0. With `cs`, also
+ * cs[co] = cos h and cs[co+1] = sin h, from the unit tangent (no cos / sin of h).
  */
 export function pointAtFraction(
   out: Float64Array,
@@ -108,6 +109,8 @@ export function pointAtFraction(
   curve: EditCurve,
   k: number,
   phi: number,
+  cs: Float64Array | null = null,
+  co = 0,
 ): Float64Array {
   const u = segmentParameter(curve, k, phi);
   curve.spline.evaluateSegment(_p, k, u);
@@ -124,6 +127,11 @@ export function pointAtFraction(
     dz = P[b * 2 + 1] - P[a * 2 + 1];
   }
   out[o + 2] = dx === 0 && dz === 0 ? 0 : Math.atan2(dx, dz);
+  if (cs !== null) {
+    const len = Math.sqrt(dx * dx + dz * dz);
+    cs[co] = len > 0 ? dz / len : 1;
+    cs[co + 1] = len > 0 ? dx / len : 0;
+  }
   return out;
 }
 

@@ -124,6 +124,7 @@ const _ref = new Float64Array(3);
 const _q = new Float64Array(4);
 const _v = new Float64Array(3);
 const _p2 = new Float64Array(2);
+const _cs = new Float64Array(2); // cos, sin of a heading
 
 interface Placed {
   readonly tl: Timeline;
@@ -796,9 +797,9 @@ function carriedFinePath(
   const out = new Float64Array(F * 2); // F×2, i = f*2
   const { rel, segOf, phi } = base;
   for (let f = 0; f < F; f++) {
-    pointAtFraction(_ref, 0, edited, segOf[f], phi[f]);
-    const c = Math.cos(_ref[2]),
-      s = Math.sin(_ref[2]);
+    pointAtFraction(_ref, 0, edited, segOf[f], phi[f], _cs);
+    const c = _cs[0],
+      s = _cs[1];
     if (headingCS !== null) {
       headingCS[f * 2] = c;
       headingCS[f * 2 + 1] = s;
@@ -1409,7 +1410,8 @@ function placeFootpath(
       h = ref[n * 3 + 2];
     }
     if (S > 0) {
-      pointAtFraction(refNew, o * 3, edited, tl.seg[o], tl.phi[o]);
+      pointAtFraction(refNew, o * 3, edited, tl.seg[o], tl.phi[o], headCS, o * 2);
+      let turned = false; // the heading is no longer the tangent's: headCS is stale
       if (limitTurn) {
         // Where the edited curve turns faster than the clip ever did (a cusp where a handle
         // was pulled back past its neighbour) the heading lags the tangent instead of
@@ -1417,17 +1419,21 @@ function placeFootpath(
         const d = angleDiff(refNew[o * 3 + 2], h);
         if (o > 0 && tl.jump[o] === 0) {
           const step = angleDiff(d, prevTurn);
-          if (step > maxTurn) refNew[o * 3 + 2] = h + prevTurn + maxTurn;
-          else if (step < -maxTurn) refNew[o * 3 + 2] = h + prevTurn - maxTurn;
+          if (step > maxTurn || step < -maxTurn) {
+            refNew[o * 3 + 2] = h + prevTurn + (step > 0 ? maxTurn : -maxTurn);
+            turned = true;
+          }
         }
         prevTurn = angleDiff(refNew[o * 3 + 2], h);
       }
       if (shift !== null) {
         // The slow part of the root's offset from the carried path's frame (see mapGlobally).
-        const c = Math.cos(refNew[o * 3 + 2]),
-          sn = Math.sin(refNew[o * 3 + 2]);
-        headCS[o * 2] = c;
-        headCS[o * 2 + 1] = sn;
+        if (turned) {
+          headCS[o * 2] = Math.cos(refNew[o * 3 + 2]);
+          headCS[o * 2 + 1] = Math.sin(refNew[o * 3 + 2]);
+        }
+        const c = headCS[o * 2],
+          sn = headCS[o * 2 + 1];
         const lat = shift[o * 2],
           along = shift[o * 2 + 1];
         refNew[o * 3] += lat * c + along * sn;
