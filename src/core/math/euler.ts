@@ -74,6 +74,8 @@ export function eulerToQuat<T extends NumArray>(
 }
 
 const TWO_PI = 2 * Math.PI;
+/** |q|² within this of 1 is taken as a unit quaternion (rounding of slerp / IK output). */
+const UNIT_TOLERANCE = 1e-12;
 /** Below this cos(a1) the first and last axes align (gimbal lock) and a2 is taken from `near`. */
 const GIMBAL_COS = 1e-7;
 
@@ -127,12 +129,14 @@ export function quatToEuler<T extends NumArray>(
     y = q[qOffset + 1],
     z = q[qOffset + 2],
     w = q[qOffset + 3];
-  const n = Math.sqrt(x * x + y * y + z * z + w * w);
-  if (n > 0 && n !== 1) {
-    x /= n;
-    y /= n;
-    z /= n;
-    w /= n;
+  // Unit to rounding (slerp, IK): the angles would move by ~1e-16 rad; skip the sqrt.
+  const n2 = x * x + y * y + z * z + w * w;
+  if (n2 > 0 && Math.abs(n2 - 1) > UNIT_TOLERANCE) {
+    const inv = 1 / Math.sqrt(n2);
+    x *= inv;
+    y *= inv;
+    z *= inv;
+    w *= inv;
   }
   matrixFromQuat(x, y, z, w);
   const mii = _m[i * 3 + i],
@@ -215,12 +219,14 @@ export function quatToEulerNear<T extends NumArray>(
     y = q[qOffset + 1],
     z = q[qOffset + 2],
     w = q[qOffset + 3];
-  const n = Math.sqrt(x * x + y * y + z * z + w * w);
-  if (n > 0 && n !== 1) {
-    x /= n;
-    y /= n;
-    z /= n;
-    w /= n;
+  // Unit to rounding (slerp, IK): the angles would move by ~1e-16 rad; skip the sqrt.
+  const n2 = x * x + y * y + z * z + w * w;
+  if (n2 > 0 && Math.abs(n2 - 1) > UNIT_TOLERANCE) {
+    const inv = 1 / Math.sqrt(n2);
+    x *= inv;
+    y *= inv;
+    z *= inv;
+    w *= inv;
   }
   // The five elements of matrixFromQuat that quatToEuler reads: m_ii, m_ij, m_ik, m_jk, m_kk.
   let mii: number, mij: number, mik: number, mjk: number, mkk: number, e: number;
