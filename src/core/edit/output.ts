@@ -170,32 +170,6 @@ function channelRuns(list: ArrayLike<number>): Int32Array {
   return Int32Array.from(runs);
 }
 
-const movingCache = new WeakMap<Float64Array, Int32Array>();
-
-/**
- * The channels of the source data that are not the same value at every frame (a constant
- * channel's lerp is that value: a + w·0 = a), cached per data array. A channel holding −0
- * anywhere counts as moving (the lerp turns −0 into +0), so copying instead of lerping stays
- * bit-identical.
- */
-function movingChannels(template: Motion): Int32Array {
-  const src = template.data;
-  const cached = movingCache.get(src);
-  if (cached) return cached;
-  const F = template.frameCount;
-  const C = template.skeleton.channelCount;
-  const list: number[] = [];
-  for (let c = 0; c < C; c++) {
-    const v = src[c];
-    let moving = Object.is(v, -0);
-    for (let f = 1; f < F && !moving; f++) moving = !Object.is(src[f * C + c], v);
-    if (moving) list.push(c);
-  }
-  const out = Int32Array.from(list);
-  movingCache.set(src, out);
-  return out;
-}
-
 /**
  * True when every channel of every joint is rewritten by writeJoint: each joint has three
  * distinct rotation channels and no repeated position channel.
@@ -255,21 +229,21 @@ export function buildOutputMotion(
   const legSide = new Uint8Array(J); // 1 left leg joint, 2 right
   legJoints.forEach((list, s) => list.forEach((j) => (legSide[j] = s + 1)));
   const far = farSteps(template, layout);
-  // Moving channels, and those outside the motion root and the leg joints (the usual set to
-  // lerp on a time-warped frame: those joints are converted from the pose there), as runs of
-  // consecutive channels; the constant ones are copied (their lerp is the value itself).
-  const moving = movingChannels(template);
+  // The channels to lerp on a time-warped frame, as runs of consecutive channels: all of them,
+  // or those outside the motion root and the leg joints when those are converted from the pose
+  // there. A constant channel's lerp is its value bit for bit (a + w·0 = a, and a = −0 only
+  // turns into +0 as a moving channel's −0 always did), so lerping it costs less than copying
+  // its short runs apart.
   const owner = new Int32Array(C); // channel → joint
   for (let j = 0; j < J; j++) owner.fill(j, chStart[j], chEnd[j]);
-  const movingRuns = channelRuns(moving);
-  const movingRestRuns = channelRuns(
-    moving.filter((c) => owner[c] !== motionRoot && legSide[owner[c]] === 0),
-  );
-  const isMoving = new Uint8Array(C);
-  for (let k = 0; k < moving.length; k++) isMoving[moving[k]] = 1;
-  const constant: number[] = [];
-  for (let c = 0; c < C; c++) if (isMoving[c] === 0) constant.push(c);
-  const constantRuns = channelRuns(constant);
+  const all: number[] = [],
+    rest: number[] = [];
+  for (let c = 0; c < C; c++) {
+    all.push(c);
+    if (owner[c] !== motionRoot && legSide[owner[c]] === 0) rest.push(c);
+  }
+  const allRuns = channelRuns(all);
+  const restRuns = channelRuns(rest);
   const writeOne = (o: number, j: number, row: number): void => {
     if (written[j] === o - 1) {
       // The previous frame's angles are the branch reference (read before being overwritten).
@@ -309,15 +283,10 @@ export function buildOutputMotion(
       const legL = flags.legChanged[o * 2] === 1,
         legR = flags.legChanged[o * 2 + 1] === 1;
       if (rowWritable) {
-        // Every channel belongs to exactly one Euler joint's write: the constant channels
-        // copied (their lerp), the moving ones lerped (all but the root's and the legs' when
-        // those are converted anyway), then the joints that need the conversion.
-        for (let r = 0; r < constantRuns.length; r += 2) {
-          for (let c = constantRuns[r], e = constantRuns[r + 1]; c < e; c++) {
-            data[row + c] = src[arow + c];
-          }
-        }
-        const runs = rootOut && legL && legR ? movingRestRuns : movingRuns;
+        // Every channel belongs to exactly one Euler joint's write: the channels lerped (all
+        // but the root's and the legs' when those are converted anyway), then the joints that
+        // need the conversion.
+        const runs = rootOut && legL && legR ? restRuns : allRuns;
         for (let r = 0; r < runs.length; r += 2) {
           for (let c = runs[r], e = runs[r + 1]; c < e; c++) {
             data[row + c] = src[arow + c] + w * (src[brow + c] - src[arow + c]);
