@@ -25,7 +25,7 @@ import {
   DEFAULT_MAX_STRETCH,
   LEG_IK_SLOTS,
 } from '../ik/twoBone';
-import { rootLoweringForReach, rootShiftForReach } from '../ik/rootLowering';
+import { loweringLeftShort, rootLoweringForReach, rootShiftForReach } from '../ik/rootLowering';
 import type { EditBase } from './base';
 import type { Timeline } from './timeline';
 import type { OutputFlags } from './output';
@@ -562,10 +562,9 @@ function moveRootForReach(
     targets = _targets.subarray(0, Fo * 6);
   rootLoweringForReach(drop, hips, targets, reach, { active: need, smoothFrames });
   const shift = _shift.subarray(0, Fo * 2);
-  const shifted = rootShiftForReach(shift, hips, targets, reach, drop, {
-    active: need,
-    smoothFrames,
-  });
+  const shifted =
+    loweringLeftShort() &&
+    rootShiftForReach(shift, hips, targets, reach, drop, { active: need, smoothFrames });
   let maxDrop = 0;
   const J = pose.jointCount;
   const m = base.motionRoot;

@@ -71,11 +71,15 @@ export function rootLoweringForReach(
     _b = new Float64Array(F);
   }
   let any = false;
+  _leftShort = false;
   for (let f = 0; f < F; f++) {
     let need = 0;
     for (let s = 0; s < 2; s++) {
       if (active && !active[f * 2 + s]) continue;
       const i = (f * 2 + s) * 3;
+      const dx = ankleTargets[i] - hipPositions[i],
+        dz = ankleTargets[i + 2] - hipPositions[i + 2];
+      if (dx * dx + dz * dz >= reach[s] * reach[s]) _leftShort = true; // lowering cannot help
       const d = requiredDrop(
         hipPositions[i],
         hipPositions[i + 1],
@@ -87,7 +91,10 @@ export function rootLoweringForReach(
       );
       if (d > need) need = d;
     }
-    if (need > maxDrop) need = maxDrop;
+    if (need > maxDrop) {
+      need = maxDrop;
+      _leftShort = true;
+    }
     if (!(need >= 0)) need = 0; // non-finite input never leaks out as NaN
     _a[f] = need;
     if (need > 0) any = true;
@@ -100,6 +107,17 @@ export function rootLoweringForReach(
   boxAverage(_a, _b, F, w);
   boxAverage(out, _a, F, w);
   return out;
+}
+
+let _leftShort = false;
+
+/**
+ * Whether the last rootLoweringForReach call left some active target out of reach: its drop
+ * hit maxDrop, or the target lay farther than the reach horizontally. Only then can
+ * rootShiftForReach find a frame to move.
+ */
+export function loweringLeftShort(): boolean {
+  return _leftShort;
 }
 
 let _deque = new Int32Array(0); // indices of a decreasing run of src values (sliding max)

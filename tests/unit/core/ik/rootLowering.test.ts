@@ -1,5 +1,6 @@
 import { describe, expect, it } from 'vitest';
 import {
+  loweringLeftShort,
   requiredDrop,
   rootLoweringForReach,
   rootShiftForReach,
@@ -136,6 +137,18 @@ describe('rootLoweringForReach', () => {
 });
 
 describe('rootShiftForReach', () => {
+  it('is needed only where the lowering left a target short (loweringLeftShort)', () => {
+    const { hips, targets } = scene(10); // 9 below the hips
+    const drop = new Float64Array(10);
+    rootLoweringForReach(drop, hips, targets, [8.5, 8.5]); // a drop of 0.5 reaches
+    expect(loweringLeftShort()).toBe(false);
+    rootLoweringForReach(drop, hips, targets, [8.5, 8.5], { maxDrop: 0.2 }); // capped
+    expect(loweringLeftShort()).toBe(true);
+    targets[(3 * 2 + 1) * 3] += 20; // horizontally beyond the reach: lowering cannot help
+    rootLoweringForReach(drop, hips, targets, [9.5, 9.5]);
+    expect(loweringLeftShort()).toBe(true);
+  });
+
   /** Distance from frame f's leg-s hip, lowered by drop and moved by shift, to its target. */
   const distance = (
     hips: Float64Array,
