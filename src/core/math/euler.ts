@@ -76,6 +76,15 @@ export function eulerToQuat<T extends NumArray>(
 const TWO_PI = 2 * Math.PI;
 /** |q|² within this of 1 is taken as a unit quaternion (rounding of slerp / IK output). */
 const UNIT_TOLERANCE = 1e-12;
+
+/**
+ * The factor that makes (x, y, z, w) unit: 1 when it is unit to rounding (slerp, IK: the
+ * angles would move by ~1e-16 rad, so no sqrt), else 1/|q| (a zero quaternion stays zero).
+ */
+function unitScale(x: number, y: number, z: number, w: number): number {
+  const n2 = x * x + y * y + z * z + w * w;
+  return n2 > 0 && Math.abs(n2 - 1) > UNIT_TOLERANCE ? 1 / Math.sqrt(n2) : 1;
+}
 /** Below this cos(a1) the first and last axes align (gimbal lock) and a2 is taken from `near`. */
 const GIMBAL_COS = 1e-7;
 
@@ -129,14 +138,12 @@ export function quatToEuler<T extends NumArray>(
     y = q[qOffset + 1],
     z = q[qOffset + 2],
     w = q[qOffset + 3];
-  // Unit to rounding (slerp, IK): the angles would move by ~1e-16 rad; skip the sqrt.
-  const n2 = x * x + y * y + z * z + w * w;
-  if (n2 > 0 && Math.abs(n2 - 1) > UNIT_TOLERANCE) {
-    const inv = 1 / Math.sqrt(n2);
-    x *= inv;
-    y *= inv;
-    z *= inv;
-    w *= inv;
+  const scale = unitScale(x, y, z, w);
+  if (scale !== 1) {
+    x *= scale;
+    y *= scale;
+    z *= scale;
+    w *= scale;
   }
   matrixFromQuat(x, y, z, w);
   const mii = _m[i * 3 + i],
@@ -219,14 +226,12 @@ export function quatToEulerNear<T extends NumArray>(
     y = q[qOffset + 1],
     z = q[qOffset + 2],
     w = q[qOffset + 3];
-  // Unit to rounding (slerp, IK): the angles would move by ~1e-16 rad; skip the sqrt.
-  const n2 = x * x + y * y + z * z + w * w;
-  if (n2 > 0 && Math.abs(n2 - 1) > UNIT_TOLERANCE) {
-    const inv = 1 / Math.sqrt(n2);
-    x *= inv;
-    y *= inv;
-    z *= inv;
-    w *= inv;
+  const scale = unitScale(x, y, z, w);
+  if (scale !== 1) {
+    x *= scale;
+    y *= scale;
+    z *= scale;
+    w *= scale;
   }
   // The five elements of matrixFromQuat that quatToEuler reads: m_ii, m_ij, m_ik, m_jk, m_kk.
   let mii: number, mij: number, mik: number, mjk: number, mkk: number, e: number;
