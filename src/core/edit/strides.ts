@@ -329,6 +329,7 @@ export function layStrides(ctx: StrideRuns, knots: Knots): number {
     let crossing = -1,
       crossingCost = Infinity,
       nearestT = center,
+      nearestC = centerC,
       nearestCost = Math.abs(Math.log(centerC / target));
     for (const dir of [1, -1]) {
       let prevT = center,
@@ -354,6 +355,7 @@ export function layStrides(ctx: StrideRuns, knots: Knots): number {
         if (miss < nearestCost) {
           nearestCost = miss;
           nearestT = t;
+          nearestC = c;
         }
         prevT = t;
         prevC = c;
@@ -363,7 +365,7 @@ export function layStrides(ctx: StrideRuns, knots: Knots): number {
       chord[i] = target;
       return crossing;
     }
-    chord[i] = chordTo(r.outputEnd, nearestT);
+    chord[i] = nearestC;
     if (chord[i] > 0) deficit += (nearestT - t0) * (target / chord[i] - 1);
     if (chord[i] < target) short = true;
     return nearestT;
