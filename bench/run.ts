@@ -383,12 +383,19 @@ function editRecompute(out: Result, outRows: (string | number)[][], clipOnly = f
     const times = fresh.times;
     const ours = median(times);
     const peer = median(peerRun.times);
+    // The fastest rounds: this VM's throughput swings up to 2× within one run (a plain array
+    // sum took 5.2–10.9 ms round to round), so the median alone does not say whether a quiet
+    // phase would meet the target.
+    const fastest = Math.min(...times);
+    const peerFastest = Math.min(...peerRun.times);
     out[long ? 'recomputeLong' : 'recompute'] = {
       file: name,
       frames: motion.frameCount,
       medianMs: round(ours),
       p95Ms: round(percentile(times, 95)),
+      fastestMs: round(fastest),
       threeMixerMs: round(peer),
+      threeMixerFastestMs: round(peerFastest),
       ratioToThree: round(ours / peer, 3),
       pageFaultsPerEdit: fresh.faults,
     };
@@ -397,7 +404,7 @@ function editRecompute(out: Result, outRows: (string | number)[][], clipOnly = f
       `${round(ours)} (p95 ${round(percentile(times, 95))})`,
       `${round(peer)} (three mixer, all frames)`,
       round(ours / peer, 3),
-      `${long ? 'linear scaling' : 'target ≤ 10 ms median'}; ${fresh.faults} page faults an edit`,
+      `${long ? 'linear scaling' : 'target ≤ 10 ms median'}; fastest ${round(fastest)} (mixer ${round(peerFastest)}); ${fresh.faults} page faults an edit`,
     ]);
     const recycled = recycledRun.times;
     out[long ? 'recomputeLongRecycled' : 'recomputeRecycled'] = {
