@@ -275,7 +275,7 @@ export function applyEdit(
     }
     const shift =
       global !== null && carried !== null && carriedArc !== null && carriedCS !== null
-        ? mapGlobally(base, tl, carried, carriedArc, carriedCS)
+        ? mapGlobally(base, tl, carried, carriedArc, carriedCS, warnings)
         : null;
     stage('plan');
     placed = placeFootpath(
@@ -694,6 +694,9 @@ function cumulativeArc(xz: Float64Array): Float64Array {
   return out;
 }
 
+/** Path left unreached beyond this fraction of the leg length is reported (≈ 9 cm). */
+const STOP_SHORT_WARNING = 0.1;
+
 /**
  * ONE arc-length mapping for the whole path: every output frame's kept source travel (the
  * kept travel of the segments before it plus its share of its own) is stretched uniformly by
@@ -710,6 +713,7 @@ function mapGlobally(
   carried: Float64Array,
   carriedArc: Float64Array,
   carriedCS: Float64Array,
+  warnings: string[],
 ): Float64Array {
   const Fo = tl.count;
   const F = base.frames;
@@ -725,6 +729,18 @@ function mapGlobally(
   for (let o = 0; o < Fo; o++) sc.kept[o] = _cumKept[seg[o]] + phi[o] * tl.keptTravel[seg[o]];
   landFrames(sc, Fo, carriedArc, F, _cumKept[S]);
   equaliseStrides(base, tl, carried, carriedArc, carriedCS, sc, _cumKept[S]);
+  // The stride layout may stop short of the path's end rather than make a stand glide there.
+  const fEnd = sc.landF[Fo - 1];
+  const short =
+    carriedArc[F - 1] -
+    (carriedArc[fEnd] +
+      sc.landU[Fo - 1] * (carriedArc[Math.min(F - 1, fEnd + 1)] - carriedArc[fEnd]));
+  if (short > STOP_SHORT_WARNING * base.analysis.legLength) {
+    warnings.push(
+      `the walk stops ${(short * base.analysis.cmPerUnit).toFixed(0)} cm before the path's end: ` +
+        'the frames after its last cycle would glide there',
+    );
+  }
   const { segOf } = base;
   for (let o = 0; o < Fo; o++) {
     const f = sc.landF[o],

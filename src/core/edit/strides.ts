@@ -192,7 +192,12 @@ export function equaliseStrides(
     fromF = new Int32Array(R),
     toF = new Int32Array(R);
   const uniformWorst = landRuns(ctx, carriedArc, ratio, fromF, toF);
-  const knots: Knots = { k: new Float64Array(2 * R), t: new Float64Array(2 * R), n: 0 };
+  const knots: Knots = {
+    k: new Float64Array(2 * R),
+    t: new Float64Array(2 * R),
+    n: 0,
+    end: carriedArc[F - 1],
+  };
   const laid = _strides !== 'passes' ? layStrides(ctx, knots) : Infinity;
   // The passes only where the layout left some cycle off its λ.
   const passes =
@@ -371,6 +376,9 @@ export function layStrides(ctx: StrideRuns, knots: Knots): number {
     return nearestT;
   };
   const { k: K, t: T } = knots;
+  const tolerance = 1e-4 * total;
+  const gMin = STRETCH_MIN * uniform,
+    gMax = STRETCH_MAX * uniform;
   /** Lays the cycles out with gap stretch g and chords ρ·λ; the carried arc length used. */
   const lay = (g: number, rho: number): number => {
     deficit = 0;
@@ -396,11 +404,11 @@ export function layStrides(ctx: StrideRuns, knots: Knots): number {
       n++;
     }
     knots.n = n;
+    // The frames after the last cycle (a stand, a last step) stretch at most as far as a gap
+    // may: beyond that they would glide, so the map stops short of the path's end instead.
+    knots.end = Math.min(total, T[n - 1] + gMax * (totalKept - K[n - 1]));
     return T[n - 1] + g * (totalKept - K[n - 1]) + deficit;
   };
-  const tolerance = 1e-4 * total;
-  const gMin = STRETCH_MIN * uniform,
-    gMax = STRETCH_MAX * uniform;
   let laidAt = NaN, // the gap stretch of the last lay at ρ = 1, and its excess
     laidExcess = NaN;
   const excess = (g: number): number => {
@@ -478,11 +486,16 @@ export interface Knots {
   readonly k: Float64Array;
   readonly t: Float64Array;
   n: number;
+  /**
+   * Where the last frame lands: the carried path's end, or short of it when the frames after
+   * the last cycle at the gaps' largest stretch do not reach it (they would glide there).
+   */
+  end: number;
 }
 
 /**
  * Lands every output frame by a monotone C¹ map from kept travel to the carried path through
- * the origin, the knots and the end. Each cycle's ends land where the layout put them, so its
+ * the origin, the knots and `knots.end`. Each cycle's ends land where the layout put them, so its
  * chord is the one laid; between knots the map is straight (one stretch), but within
  * `transition` of a knot a cubic turns one side's stretch into the other's instead of a step
  * there — a step would be a velocity step of the root, which the pop smoothing would spread
@@ -497,7 +510,6 @@ export function landByKnots(
 ): void {
   const { carriedArc, totalKept } = ctx;
   const F = ctx.base.frames;
-  const total = carriedArc[F - 1];
   const { k: K, t: T, n } = knots;
   // The map's points: the origin, the knots and the end, plus inside every interval one
   // point `d` from each end on the straight line between them.
@@ -513,7 +525,7 @@ export function landByKnots(
   push(0, 0);
   for (let j = 0; j <= n; j++) {
     const k1 = j < n ? K[j] : totalKept,
-      t1 = j < n ? T[j] : total;
+      t1 = j < n ? T[j] : knots.end;
     const h = k1 - k0,
       d = Math.min(0.25 * h, transition);
     if (h > 0 && d > 0) {
@@ -551,7 +563,7 @@ export function landByKnots(
     const ka = PK[i],
       h = PK[i + 1] - ka;
     let t: number;
-    if (k >= PK[P - 1]) t = total;
+    if (k >= PK[P - 1]) t = PT[P - 1];
     else if (!(h > 0)) t = PT[i];
     else {
       const x = Math.min(1, Math.max(0, (k - ka) / h)),

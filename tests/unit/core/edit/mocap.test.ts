@@ -5,6 +5,7 @@ import { analyzeMotion } from '../../../../src/core/analysis/analyze';
 import { parseBvh } from '../../../../src/core/bvh/parse';
 import { writeBvh } from '../../../../src/core/bvh/write';
 import { applyEdit } from '../../../../src/core/edit/pipeline';
+import { DEFAULT_ANALYSIS_PARAMS } from '../../../../src/core/gait/types';
 import { setStrideEqualisation, type StrideLanding } from '../../../../src/core/edit/strides';
 import { QUALITY_EDITS, largestVelocityStep } from '../../../../bench/qualityEdits';
 import { bend, editDoc, endPull, fullAssemblyEdit } from './fixtures';
@@ -159,6 +160,31 @@ describe.skipIf(!existsSync(MOCAP))('the direct stride layout (../shared/mocap)'
     const laid = ratios('bandai2_run_normal_001.bvh', 'bend 15%', 'layout');
     expect(laid.min).toBeGreaterThanOrEqual(0.99);
     expect(laid.max).toBeLessThanOrEqual(1.01);
+  });
+});
+
+describe.skipIf(!existsSync(MOCAP))('a stand after the last cycle (../shared/mocap)', () => {
+  it('cmu_131_01, 8 handles, end pushed into its closing stand: the stand stays put, the walk stops short', () => {
+    // With 8 handles the last segment holds only the 200-frame stand (its root travels 2.3
+    // units): "lengthen 20 %" stretches it to 16 units, which the frames after the last
+    // cycle used to cover by gliding ~68 cm while standing.
+    const motion = parseBvh(readFileSync(path.join(MOCAP, 'cmu_131_01.bvh'), 'utf8')).motion;
+    const analysis = analyzeMotion(motion, { ...DEFAULT_ANALYSIS_PARAMS, controls: 8 });
+    const edit = QUALITY_EDITS.find((e) => e.name === 'lengthen 20%')!;
+    const result = applyEdit(analysis, editDoc(analysis, 'footpath', edit.moves(analysis)));
+    const lastEnd = Math.max(...analysis.cycles.map((c) => c.end));
+    const F = motion.frameCount;
+    const sourceTail = analysis.path.arcLength[F - 1] - analysis.path.arcLength[lastEnd];
+    const { frameMap } = result.report;
+    const root = result.rootPath;
+    let o = frameMap.length - 1;
+    while (o > 0 && frameMap[o - 1] >= lastEnd) o--;
+    let outputTail = 0;
+    for (let p = o + 1; p < frameMap.length; p++)
+      outputTail += Math.hypot(root[p * 2] - root[p * 2 - 2], root[p * 2 + 1] - root[p * 2 - 1]);
+    expect(outputTail).toBeLessThan(2.5 * sourceTail);
+    const stop = result.report.warnings.find((w) => /the walk stops \d+ cm before/.test(w));
+    expect(stop).toBeDefined();
   });
 });
 

@@ -61,7 +61,10 @@ function straight(
     totalKept,
   };
   const R = runs.length;
-  return { ctx, knots: { k: new Float64Array(2 * R), t: new Float64Array(2 * R), n: 0 } };
+  return {
+    ctx,
+    knots: { k: new Float64Array(2 * R), t: new Float64Array(2 * R), n: 0, end: 0 },
+  };
 }
 
 describe('stride layout (layStrides)', () => {
@@ -76,6 +79,7 @@ describe('stride layout (layStrides)', () => {
     expect(knots.t[0]).toBeCloseTo(10 * g, 2);
     expect(knots.t[1] - knots.t[0]).toBeCloseTo(15, 9);
     expect(knots.t[1] + g * 70).toBeCloseTo(100, 1);
+    expect(knots.end).toBe(100); // the frames after it reach the path's end
   });
 
   it('too little path at the gaps’ bound: the cycles share the ratio nearest 1 that fits', () => {
@@ -94,6 +98,25 @@ describe('stride layout (layStrides)', () => {
     expect(first / 45).toBeGreaterThan(rho - 2e-3);
     expect(knots.t[0]).toBeCloseTo(5, 9); // 10 of travel at stretch ½
     expect(knots.t[2] - knots.t[1]).toBeCloseTo(10, 9);
+  });
+
+  it('stops short of the path’s end rather than let the frames after the last cycle glide', () => {
+    // One cycle over kept travel 0–98 (uniform arc 98), λ = 10: even at ρ = 2 its chord is
+    // held at the stretch bound, 49 units. The 2 of travel after it may take 2 × 2 units (the
+    // gaps' upper bound, twice the uniform stretch), not the 51 left: they would glide.
+    const { ctx, knots } = straight(100, 100, [{ ks: 0, ke: 98, lambda: 10 }]);
+    layStrides(ctx, knots);
+    expect(knots.t[1]).toBeCloseTo(49, 9);
+    expect(knots.end).toBeCloseTo(49 + 2 * 2, 9);
+    const Fo = 1001;
+    const sc = mapScratch(Fo, 101);
+    for (let o = 0; o < Fo; o++) sc.kept[o] = o / 10;
+    landByKnots({ ...ctx, tl: { ...ctx.tl, count: Fo } }, sc, knots, 2);
+    const t = (o: number) => sc.landF[o] + sc.landU[o];
+    expect(t(980)).toBeCloseTo(49, 9);
+    expect(t(1000)).toBeCloseTo(53, 9);
+    // (the cubic turning the stretch at the knot may pass the bound by a little on its way)
+    for (let o = 981; o <= 1000; o++) expect(t(o) - t(o - 1)).toBeLessThan(0.1 * 2.5);
   });
 
   it('a cycle starting inside the one before starts where the map laid so far puts it', () => {
@@ -121,7 +144,12 @@ describe('landing through the knots (landByKnots)', () => {
     // Knots (kept → carried): (10, 5), (30, 40) — stretch ½ before, 1.75 between, 6/7 after;
     // the stretch turns within 2 of kept travel of each knot.
     const { ctx } = straight(100, 100, []);
-    const knots: Knots = { k: Float64Array.of(10, 30), t: Float64Array.of(5, 40), n: 2 };
+    const knots: Knots = {
+      k: Float64Array.of(10, 30),
+      t: Float64Array.of(5, 40),
+      n: 2,
+      end: 100,
+    };
     const Fo = 1001; // kept travel 0, 0.1, … 100
     const sc = mapScratch(Fo, 101);
     for (let o = 0; o < Fo; o++) sc.kept[o] = o / 10;
