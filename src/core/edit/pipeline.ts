@@ -728,13 +728,8 @@ function mapGlobally(
     phi = tl.phi as Float64Array;
   for (let o = 0; o < Fo; o++) sc.kept[o] = _cumKept[seg[o]] + phi[o] * tl.keptTravel[seg[o]];
   landFrames(sc, Fo, carriedArc, F, _cumKept[S]);
-  equaliseStrides(base, tl, carried, carriedArc, carriedCS, sc, _cumKept[S]);
   // The stride layout may stop short of the path's end rather than make a stand glide there.
-  const fEnd = sc.landF[Fo - 1];
-  const short =
-    carriedArc[F - 1] -
-    (carriedArc[fEnd] +
-      sc.landU[Fo - 1] * (carriedArc[Math.min(F - 1, fEnd + 1)] - carriedArc[fEnd]));
+  const short = equaliseStrides(base, tl, carried, carriedArc, carriedCS, sc, _cumKept[S]);
   if (short > STOP_SHORT_WARNING * base.analysis.legLength) {
     warnings.push(
       `the walk stops ${(short * base.analysis.cmPerUnit).toFixed(0)} cm before the path's end: ` +

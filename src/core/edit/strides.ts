@@ -154,7 +154,8 @@ export interface StrideRuns {
  * passes (`reweightStrides`, which win where the carried path curls so that no cycle-by-cycle
  * layout reaches every λ); the one whose worst cycle is nearest 1 is kept, or the uniform
  * landing when neither beats it. The plan (cycle count, splices, time warp) is unchanged. The
- * output cycles are the metric's (metrics.cycleRuns), in order.
+ * output cycles are the metric's (metrics.cycleRuns), in order. Returns the carried arc the
+ * last frame leaves unreached (the layout may stop short rather than let a stand glide).
  */
 export function equaliseStrides(
   base: EditBase,
@@ -164,9 +165,9 @@ export function equaliseStrides(
   carriedCS: Float64Array,
   sc: MapScratch,
   totalKept: number,
-): void {
+): number {
   const F = base.frames;
-  if (_strides === 'uniform' || !(totalKept > 0) || !(carriedArc[F - 1] > 0) || F < 3) return;
+  if (_strides === 'uniform' || !(totalKept > 0) || !(carriedArc[F - 1] > 0) || F < 3) return 0;
   const minLambda = MIN_LAMBDA_LEG_FRACTION * base.analysis.legLength;
   // Cycles may overlap (two of bandai2's running cycles share 5 frames); one that ends before
   // the one before it ends is left out.
@@ -180,7 +181,7 @@ export function equaliseStrides(
     lastEnd = k1;
   }
   const R = runs.length;
-  if (R === 0) return;
+  if (R === 0) return 0;
   const ks = new Float64Array(R),
     ke = new Float64Array(R);
   for (let i = 0; i < R; i++) {
@@ -206,8 +207,12 @@ export function equaliseStrides(
       : Infinity;
   // The stretch turns over the pop smoothing's half-width around each knot, in kept travel.
   const transition = (KNOT_TRANSITION * base.blendHalf * totalKept) / tl.count;
-  if (laid < Math.min(uniformWorst, passes)) landByKnots(ctx, sc, knots, transition);
-  else if (passes < uniformWorst) landFrames(sc, tl.count, sc.bestCum, F, totalKept);
+  if (laid < Math.min(uniformWorst, passes)) {
+    landByKnots(ctx, sc, knots, transition);
+    return carriedArc[F - 1] - knots.end;
+  }
+  if (passes < uniformWorst) landFrames(sc, tl.count, sc.bestCum, F, totalKept);
+  return 0;
 }
 
 /**
