@@ -13,6 +13,7 @@ import { METHODS, type EditDocument, type Method } from '../src/core/doc/types';
 import { fitControls } from '../src/core/edit/fit';
 import { applyEdit } from '../src/core/edit/pipeline';
 import { DEFAULT_ANALYSIS_PARAMS } from '../src/core/gait/types';
+import { directionFidelity, rootTrack } from '../src/core/metrics/direction';
 import type { Motion } from '../src/core/motion/types';
 import { generateSampleWalk } from '../src/core/sample/walk';
 import { MOCAP, hasMocap, round, table } from './lib';
@@ -45,6 +46,12 @@ interface Row {
   unreachable: number;
   /** Largest frame-to-frame change of the root's (x, z) velocity, over the input's (not a target). */
   rootJerkVsInput: number;
+  /**
+   * Moving frames, and those whose root moves more than 60° off the source's direction turned
+   * by the edit's heading change (metrics/direction.ts; not a target).
+   */
+  movingFrames: number;
+  offDirection: number;
   ms: number;
   /** Measured with the handle count fitControls picks (`--controls auto`), not 4. */
   auto: boolean;
@@ -147,6 +154,7 @@ function measureEdits(
   base: Omit<EditDocument, 'moves' | 'method'>,
   auto: boolean,
 ): void {
+  const sourceTrack = rootTrack(analysis.motion, analysis.motionRoot);
   for (const edit of EDITS) {
     if (editFilter !== null && !edit.name.includes(editFilter)) continue;
     const moves = edit.moves(analysis);
@@ -155,6 +163,13 @@ function measureEdits(
       const result = applyEdit(analysis, { ...base, method, moves });
       const { report } = result;
       const m = report.metrics;
+      const direction = directionFidelity(
+        sourceTrack,
+        rootTrack(result.motion, analysis.motionRoot),
+        report.frameMap,
+        analysis.legLength,
+        analysis.motion.frameTime,
+      );
       const before = report.segments.reduce((s, x) => s + x.lengthBefore, 0);
       const after = report.segments.reduce((s, x) => s + x.lengthAfter, 0);
       const row: Row = {
@@ -181,6 +196,8 @@ function measureEdits(
             Math.max(1e-12, largestVelocityStep(analysis.path.points)),
           2,
         ),
+        movingFrames: direction.moving,
+        offDirection: direction.off,
         ms: round(report.ms, 1),
       };
       byMethod.set(method, row);
@@ -216,6 +233,7 @@ if (process.argv.includes('--json')) {
     'max Δrot° (in)',
     'IK miss',
     'root Δv ×in',
+    'off-dir',
     'ms',
     'targets',
   ];
@@ -233,6 +251,7 @@ if (process.argv.includes('--json')) {
     `${r.poseMaxDeg} (${r.inputPoseMaxDeg})`,
     r.unreachable,
     r.rootJerkVsInput,
+    `${r.offDirection}/${r.movingFrames}`,
     r.ms,
     r.checks
       ? Object.values(r.checks).every(Boolean)
