@@ -26,7 +26,7 @@ import { len2 } from '../math/vec';
 import { angleBetween, fromYaw, multiply, conjugate, rotateVec3, slerp } from '../math/quat';
 import type { FootJoints } from '../gait/types';
 import { editBase, type EditBase, type SpliceCandidate } from './base';
-import { buildCurve, pointAtFraction, type EditCurve } from './curve';
+import { buildCurve, pointAtFraction, sameSegment, type EditCurve } from './curve';
 import { EditError } from './errors';
 import { buildOutputMotion, farSteps, type OutputFlags } from './output';
 import {
@@ -42,7 +42,7 @@ import {
 import { angleDiff, placeDelta, referenceTransform } from './placement';
 import { footpathPlants, paperPlants, type PlantResult } from './plants';
 import { blendSeamJoints, limitRotationRate, seamWeight, smoothVelocitySteps } from './seams';
-import { equaliseStrides, landFrames, mapScratch } from './strides';
+import { anchorArc, equaliseStrides, landFrames, mapScratch, type PrefixAnchor } from './strides';
 import {
   buildTimeline,
   keptTotals,
@@ -275,7 +275,15 @@ export function applyEdit(
     }
     const shift =
       global !== null && carried !== null && carriedArc !== null && carriedCS !== null
-        ? mapGlobally(base, tl, carried, carriedArc, carriedCS, warnings)
+        ? mapGlobally(
+            base,
+            tl,
+            carried,
+            carriedArc,
+            carriedCS,
+            firstMovedSegment(base, moved),
+            warnings,
+          )
         : null;
     stage('plan');
     placed = placeFootpath(
@@ -694,6 +702,79 @@ function cumulativeArc(xz: Float64Array): Float64Array {
   return out;
 }
 
+/** First segment of the edited spline whose Cardinal support moved (S when none did). */
+function firstMovedSegment(base: EditBase, moved: Float64Array): number {
+  const S = base.segStart.length;
+  const n = base.curve.count;
+  for (let k = 0; k < S; k++) if (!sameSegment(base.curve.points, moved, n, k)) return k;
+  return S;
+}
+
+/**
+ * The output frames that stay where they were: the longest run from output frame 0 whose
+ * source lies before the first moved segment (where the carried path is the source's own)
+ * and whose kept travel is its own arc length there — no splice, trim or seam blend before
+ * it. Moving a handle then leaves the walk before the spline's change as it was, instead of
+ * restretching the whole clip (the rest of the path takes the length change). Null when
+ * the first segment moved or output frame 0 is not its source's.
+ */
+function untouchedPrefix(
+  base: EditBase,
+  tl: Timeline,
+  carriedArc: Float64Array,
+  kept: Float64Array,
+  firstMoved: number,
+): PrefixAnchor | null {
+  if (firstMoved <= 0 || firstMoved >= base.segStart.length) return null;
+  const fA = base.segStart[firstMoved];
+  const total = carriedArc[base.frames - 1];
+  const tolerance = 1e-9 * total;
+  // A seam blend reaches this many frames before its seam.
+  let end = tl.count;
+  for (const seam of tl.seams) end = Math.min(end, seam.output - 2 * base.blendHalf);
+  let last = -1;
+  for (let o = 0; o < end; o++) {
+    const a = tl.fa[o],
+      b = tl.fb[o],
+      w = tl.w[o];
+    if (b >= fA || (b !== a + 1 && w !== 0)) break;
+    const own = carriedArc[a] + w * (carriedArc[b] - carriedArc[a]);
+    if (!(Math.abs(own - kept[o]) <= tolerance)) break;
+    last = o;
+  }
+  if (last < 1) return null;
+  return { output: last, kept: kept[last] };
+}
+
+let _prefixAnchoring = true;
+/**
+ * Test hook: false lets the whole clip share a length change again (no untouched prefix), so
+ * a test can measure a landing without it.
+ */
+export function setPrefixAnchoring(on: boolean): void {
+  _prefixAnchoring = on;
+}
+
+/** |ln ratio| up to which a cycle may stray so that the walk before the edit stays put. */
+const LOCAL_STRIDE_BAND = Math.log(1.05);
+
+/**
+ * The longest part of `whole` whose rest of the path stretches by at most TRIM_BAND (null
+ * when that is all of it or none of it).
+ */
+function shorterPrefix(
+  kept: Float64Array,
+  whole: PrefixAnchor,
+  restStretch: (a: PrefixAnchor) => number,
+): PrefixAnchor | null {
+  if (restStretch(whole) <= TRIM_BAND) return null;
+  for (let o = whole.output - 1; o >= 1; o--) {
+    const a = { output: o, kept: kept[o] };
+    if (restStretch(a) <= TRIM_BAND) return a;
+  }
+  return null;
+}
+
 /** Path left unreached beyond this fraction of the leg length is reported (≈ 9 cm). */
 const STOP_SHORT_WARNING = 0.1;
 
@@ -713,6 +794,7 @@ function mapGlobally(
   carried: Float64Array,
   carriedArc: Float64Array,
   carriedCS: Float64Array,
+  firstMoved: number,
   warnings: string[],
 ): Float64Array {
   const Fo = tl.count;
@@ -727,9 +809,44 @@ function mapGlobally(
   const seg = tl.seg as Int32Array,
     phi = tl.phi as Float64Array;
   for (let o = 0; o < Fo; o++) sc.kept[o] = _cumKept[seg[o]] + phi[o] * tl.keptTravel[seg[o]];
-  landFrames(sc, Fo, carriedArc, F, _cumKept[S]);
   // The stride layout may stop short of the path's end rather than make a stand glide there.
-  const short = equaliseStrides(base, tl, carried, carriedArc, carriedCS, sc, _cumKept[S]);
+  const K = _cumKept[S];
+  landFrames(sc, tl, carriedArc, F, K);
+  const shared = equaliseStrides(base, tl, carried, carriedArc, carriedCS, sc, K);
+  const worst = shared.worst;
+  let short = shared.unreached;
+  // The walk before the first moved segment stays as it was where that lands the cycles
+  // better than when the whole clip shares the length change, or keeps them within
+  // LOCAL_STRIDE_BAND with the rest of the path stretched by at most TRIM_BAND (a larger
+  // stretch there is spread by the seams and the pop smoothing onto the cycles' chords);
+  // failing both, a shorter prefix whose rest stretches by at most TRIM_BAND is tried.
+  const whole = _prefixAnchoring
+    ? untouchedPrefix(base, tl, carriedArc, sc.kept, firstMoved)
+    : null;
+  if (whole !== null) {
+    const landF = sc.landF.slice(0, Fo),
+      landU = sc.landU.slice(0, Fo);
+    const total = carriedArc[F - 1];
+    const restStretch = (a: PrefixAnchor): number =>
+      Math.abs(Math.log((total - anchorArc(tl, a, carriedArc)) / (K - a.kept)));
+    let kept = false;
+    for (const anchor of [whole, shorterPrefix(sc.kept, whole, restStretch)]) {
+      if (anchor === null) continue;
+      landFrames(sc, tl, carriedArc, F, K, anchor);
+      const local = equaliseStrides(base, tl, carried, carriedArc, carriedCS, sc, K, anchor);
+      const fits =
+        local.worst <= Math.max(worst, LOCAL_STRIDE_BAND) && restStretch(anchor) <= TRIM_BAND;
+      if (local.worst < worst || fits) {
+        short = local.unreached;
+        kept = true;
+        break;
+      }
+    }
+    if (!kept) {
+      sc.landF.set(landF);
+      sc.landU.set(landU);
+    }
+  }
   if (short > STOP_SHORT_WARNING * base.analysis.legLength) {
     warnings.push(
       `the walk stops ${(short * base.analysis.cmPerUnit).toFixed(0)} cm before the path's end: ` +

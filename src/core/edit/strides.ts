@@ -42,24 +42,65 @@ export function mapScratch(Fo: number, F: number): MapScratch {
   return _map;
 }
 
-/** Lands every output frame's kept travel, stretched by cum[F−1] / totalKept, on `cum`. */
+/**
+ * Output frames 0 … `output` stay where their own source frames stand (pipeline's
+ * untouchedPrefix: before the first moved segment, no splice before them); `kept` is the
+ * last one's kept travel. The landings map the rest of the kept travel onto the rest of the
+ * path.
+ */
+export interface PrefixAnchor {
+  readonly output: number;
+  readonly kept: number;
+}
+
+/** Where the anchor's last frame stands on `measure`: its own source position (0 without). */
+export function anchorArc(
+  tl: Timeline,
+  anchor: PrefixAnchor | null,
+  measure: Float64Array,
+): number {
+  if (anchor === null) return 0;
+  const o = anchor.output;
+  const a = tl.fa[o],
+    b = tl.fb[o];
+  return measure[a] + tl.w[o] * (measure[b] - measure[a]);
+}
+
+/**
+ * Lands every output frame's kept travel, stretched uniformly, on `cum`: the anchored prefix
+ * on its own source positions, the kept travel after it by (cum[F−1] − its arc) / (totalKept −
+ * its kept travel) from there.
+ */
 export function landFrames(
   sc: MapScratch,
-  Fo: number,
+  tl: Timeline,
   cum: Float64Array,
   F: number,
   totalKept: number,
+  anchor: PrefixAnchor | null = null,
 ): void {
-  const scale = totalKept > 0 ? cum[F - 1] / totalKept : 0;
-  let f = 0;
-  for (let o = 0; o < Fo; o++) {
-    const t = sc.kept[o] * scale;
+  const Fo = tl.count;
+  const k0 = anchor !== null ? anchor.kept : 0,
+    t0 = anchorArc(tl, anchor, cum);
+  const scale = totalKept > k0 ? (cum[F - 1] - t0) / (totalKept - k0) : 0;
+  const own = anchor !== null ? anchor.output : -1;
+  for (let o = 0; o <= own; o++) landOwn(sc, tl, o);
+  let f = own >= 0 ? sc.landF[own] : 0;
+  for (let o = own + 1; o < Fo; o++) {
+    const t = t0 + (sc.kept[o] - k0) * scale;
     while (f > 0 && t < cum[f]) f--;
     while (f < F - 2 && t >= cum[f + 1]) f++;
     const span = cum[f + 1] - cum[f];
     sc.landF[o] = f;
     sc.landU[o] = span > 0 ? Math.min(1, Math.max(0, (t - cum[f]) / span)) : 0;
   }
+}
+
+/** Output frame o lands on its own source position fa + w. */
+function landOwn(sc: MapScratch, tl: Timeline, o: number): void {
+  const a = tl.fa[o];
+  sc.landF[o] = a;
+  sc.landU[o] = tl.fb[o] === a + 1 ? tl.w[o] : 0;
 }
 
 /** Source frame f and fraction u where arc length t falls on `cum` (as landFrames finds it). */
@@ -143,6 +184,8 @@ export interface StrideRuns {
   readonly ks: Float64Array;
   readonly ke: Float64Array;
   readonly totalKept: number;
+  /** The untouched prefix (runs are after it): the landings start from its end. */
+  readonly anchor?: PrefixAnchor | null;
 }
 
 /**
@@ -154,8 +197,10 @@ export interface StrideRuns {
  * passes (`reweightStrides`, which win where the carried path curls so that no cycle-by-cycle
  * layout reaches every λ); the one whose worst cycle is nearest 1 is kept, or the uniform
  * landing when neither beats it. The plan (cycle count, splices, time warp) is unchanged. The
- * output cycles are the metric's (metrics.cycleRuns), in order. Returns the carried arc the
- * last frame leaves unreached (the layout may stop short rather than let a stand glide).
+ * output cycles are the metric's (metrics.cycleRuns), in order. With `prefix`, its frames
+ * keep their own places and the landings start from its end. Returns the carried arc the
+ * last frame leaves unreached (the layout may stop short rather than let a stand glide) and
+ * the kept landing's worst |ln ratio| (0 with no cycle to measure).
  */
 export function equaliseStrides(
   base: EditBase,
@@ -165,30 +210,54 @@ export function equaliseStrides(
   carriedCS: Float64Array,
   sc: MapScratch,
   totalKept: number,
-): number {
+  prefix: PrefixAnchor | null = null,
+): StrideOutcome {
   const F = base.frames;
-  if (_strides === 'uniform' || !(totalKept > 0) || !(carriedArc[F - 1] > 0) || F < 3) return 0;
+  const none = { unreached: 0, worst: 0 };
+  if (_strides === 'uniform' || !(totalKept > 0) || !(carriedArc[F - 1] > 0) || F < 3) return none;
   const minLambda = MIN_LAMBDA_LEG_FRACTION * base.analysis.legLength;
   // Cycles may overlap (two of bandai2's running cycles share 5 frames); one that ends before
-  // the one before it ends is left out.
+  // the one before it ends is left out. Those inside the untouched prefix keep their own
+  // strides; one it cuts through pulls the prefix back to the cycle's start.
+  let anchor = prefix;
+  const all = cycleRuns(tl.nearest, base.analysis.cycles, minLambda);
+  // Overlapping cycles may pull it back more than once: from the last cycle to the first.
+  for (let i = all.length - 1; i >= 0 && anchor !== null; i--) {
+    const r = all[i];
+    if (r.outputStart < anchor.output && r.outputEnd > anchor.output)
+      anchor = r.outputStart >= 1 ? { output: r.outputStart, kept: sc.kept[r.outputStart] } : null;
+  }
+  if (anchor !== prefix) landFrames(sc, tl, carriedArc, F, totalKept, anchor);
   const runs: CycleRun[] = [];
-  let lastEnd = -Infinity;
-  for (const r of cycleRuns(tl.nearest, base.analysis.cycles, minLambda)) {
+  let lastEnd = anchor !== null ? anchor.kept : -Infinity;
+  for (const r of all) {
     const k0 = sc.kept[r.outputStart],
       k1 = sc.kept[r.outputEnd];
+    if (anchor !== null && r.outputEnd <= anchor.output) continue;
     if (!(k1 > k0) || !(k1 > lastEnd)) continue;
     runs.push(r);
     lastEnd = k1;
   }
   const R = runs.length;
-  if (R === 0) return 0;
+  if (R === 0) return none;
   const ks = new Float64Array(R),
     ke = new Float64Array(R);
   for (let i = 0; i < R; i++) {
     ks[i] = sc.kept[runs[i].outputStart];
     ke[i] = sc.kept[runs[i].outputEnd];
   }
-  const ctx: StrideRuns = { base, tl, carried, carriedArc, carriedCS, runs, ks, ke, totalKept };
+  const ctx: StrideRuns = {
+    base,
+    tl,
+    carried,
+    carriedArc,
+    carriedCS,
+    runs,
+    ks,
+    ke,
+    totalKept,
+    anchor,
+  };
   const ratio = new Float64Array(R),
     fromF = new Int32Array(R),
     toF = new Int32Array(R);
@@ -209,10 +278,19 @@ export function equaliseStrides(
   const transition = (KNOT_TRANSITION * base.blendHalf * totalKept) / tl.count;
   if (laid < Math.min(uniformWorst, passes)) {
     landByKnots(ctx, sc, knots, transition);
-    return carriedArc[F - 1] - knots.end;
+    return { unreached: carriedArc[F - 1] - knots.end, worst: laid };
   }
-  if (passes < uniformWorst) landFrames(sc, tl.count, sc.bestCum, F, totalKept);
-  return 0;
+  if (passes < uniformWorst) {
+    landFrames(sc, tl, sc.bestCum, F, totalKept, anchor);
+    return { unreached: 0, worst: passes };
+  }
+  return { unreached: 0, worst: uniformWorst };
+}
+
+/** What equaliseStrides left: carried arc the last frame does not reach, worst |ln ratio|. */
+export interface StrideOutcome {
+  readonly unreached: number;
+  readonly worst: number;
 }
 
 /**
@@ -228,14 +306,17 @@ function landRuns(
 ): number {
   const { base, tl, carried, carriedCS, runs, ks, ke, totalKept } = ctx;
   const F = base.frames;
-  const scale = measure[F - 1] / totalKept;
+  const anchor = ctx.anchor ?? null;
+  const k0 = anchor !== null ? anchor.kept : 0,
+    t0 = anchorArc(tl, anchor, measure);
+  const scale = (measure[F - 1] - t0) / (totalKept - k0);
   let worst = 0;
   for (let i = 0; i < runs.length; i++) {
     const r = runs[i];
-    landAt(measure, F, ks[i] * scale, _land);
+    landAt(measure, F, t0 + (ks[i] - k0) * scale, _land);
     fromF[i] = _land[0];
     landedRoot(base, tl, carried, carriedCS, r.outputStart, _land[0], _land[1], _rootA);
-    landAt(measure, F, ke[i] * scale, _land);
+    landAt(measure, F, t0 + (ke[i] - k0) * scale, _land);
     toF[i] = _land[0];
     landedRoot(base, tl, carried, carriedCS, r.outputEnd, _land[0], _land[1], _rootB);
     ratio[i] = len2(_rootB[0] - _rootA[0], _rootB[1] - _rootA[1]) / r.lambda;
@@ -301,11 +382,15 @@ export function layStrides(ctx: StrideRuns, knots: Knots): number {
   const F = base.frames;
   const R = runs.length;
   const total = carriedArc[F - 1];
-  const uniform = total / totalKept;
+  // The origin: the end of the untouched prefix, or the path's start.
+  const anchor = ctx.anchor ?? null;
+  const kOrigin = anchor !== null ? anchor.kept : 0,
+    tOrigin = anchorArc(tl, anchor, carriedArc);
+  const uniform = (total - tOrigin) / (totalKept - kOrigin);
   const chord = new Float64Array(R);
   let runKept = 0; // kept travel inside some run
-  for (let i = 0; i < R; i++) runKept += ke[i] - Math.max(ks[i], i > 0 ? ke[i - 1] : -Infinity);
-  const gapKept = totalKept - runKept;
+  for (let i = 0; i < R; i++) runKept += ke[i] - Math.max(ks[i], i > 0 ? ke[i - 1] : kOrigin);
+  const gapKept = totalKept - kOrigin - runKept;
   /** Chord from _rootA to output frame o landed at t (on carried frame f when t is its arc). */
   const chordTo = (o: number, t: number, f = -1): number => {
     if (f >= 0 && f < F - 1) landedRoot(base, tl, carried, carriedCS, o, f, 0, _rootB);
@@ -393,8 +478,8 @@ export function layStrides(ctx: StrideRuns, knots: Knots): number {
       // The start: after a gap at stretch g, or inside the run before it, on the map so far.
       let j = n - 1;
       while (j >= 0 && K[j] > ks[i]) j--;
-      const k0 = j >= 0 ? K[j] : 0,
-        t0 = j >= 0 ? T[j] : 0;
+      const k0 = j >= 0 ? K[j] : kOrigin,
+        t0 = j >= 0 ? T[j] : tOrigin;
       const start =
         j === n - 1
           ? Math.min(total, t0 + g * (ks[i] - k0))
@@ -525,9 +610,12 @@ export function landByKnots(
     PK[P] = k;
     PT[P++] = t;
   };
-  let k0 = 0,
-    t0 = 0;
-  push(0, 0);
+  // From the origin: the end of the untouched prefix (whose frames land on their own
+  // source positions), or the path's start.
+  const anchor = ctx.anchor ?? null;
+  let k0 = anchor !== null ? anchor.kept : 0,
+    t0 = anchorArc(ctx.tl, anchor, carriedArc);
+  push(k0, t0);
   for (let j = 0; j <= n; j++) {
     const k1 = j < n ? K[j] : totalKept,
       t1 = j < n ? T[j] : knots.end;
@@ -559,9 +647,14 @@ export function landByKnots(
     else m = a > 0 && b > 0 ? (2 * a * b) / (a + b) : 0;
     slope[i] = m;
   }
+  // The prefix runs at its own stretch, 1: the map leaves it with that slope.
+  const first = P > 1 ? secant(0) : NaN;
+  if (anchor !== null && first > 0) slope[0] = Math.min(1, 3 * first);
+  const own = anchor !== null ? anchor.output : -1;
+  for (let o = 0; o <= own; o++) landOwn(sc, ctx.tl, o);
   let i = 0, // the interval [PK[i], PK[i + 1]] holding the frame's kept travel
-    f = 0;
-  for (let o = 0; o < ctx.tl.count; o++) {
+    f = own >= 0 ? sc.landF[own] : 0;
+  for (let o = own + 1; o < ctx.tl.count; o++) {
     const k = sc.kept[o];
     while (i > 0 && k < PK[i]) i--;
     while (i < P - 2 && k >= PK[i + 1]) i++;

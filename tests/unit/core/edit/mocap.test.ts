@@ -4,7 +4,7 @@ import { describe, expect, it } from 'vitest';
 import { analyzeMotion } from '../../../../src/core/analysis/analyze';
 import { parseBvh } from '../../../../src/core/bvh/parse';
 import { writeBvh } from '../../../../src/core/bvh/write';
-import { applyEdit } from '../../../../src/core/edit/pipeline';
+import { applyEdit, setPrefixAnchoring } from '../../../../src/core/edit/pipeline';
 import { DEFAULT_ANALYSIS_PARAMS } from '../../../../src/core/gait/types';
 import { setStrideEqualisation, type StrideLanding } from '../../../../src/core/edit/strides';
 import { QUALITY_EDITS, largestVelocityStep } from '../../../../bench/qualityEdits';
@@ -130,15 +130,19 @@ describe.skipIf(!existsSync(MOCAP))(
 );
 
 describe.skipIf(!existsSync(MOCAP))('the direct stride layout (../shared/mocap)', () => {
+  // The landings compared on the whole clip (the untouched prefix off: it changes where the
+  // layout starts, not how it lays the cycles).
   const ratios = (name: string, editName: string, mode: StrideLanding) => {
     const analysis = load(name);
     const edit = QUALITY_EDITS.find((e) => e.name === editName)!;
     setStrideEqualisation(mode);
+    setPrefixAnchoring(false);
     try {
       return applyEdit(analysis, editDoc(analysis, 'footpath', edit.moves(analysis))).report.metrics
         .output.speedRatio!;
     } finally {
       setStrideEqualisation('best');
+      setPrefixAnchoring(true);
     }
   };
 
@@ -164,7 +168,7 @@ describe.skipIf(!existsSync(MOCAP))('the direct stride layout (../shared/mocap)'
 });
 
 describe.skipIf(!existsSync(MOCAP))('a stand after the last cycle (../shared/mocap)', () => {
-  it('cmu_131_01, 8 handles, end pushed into its closing stand: the stand stays put, the walk stops short', () => {
+  it('cmu_131_01, 8 handles, end pushed into its closing stand: the stand stays put, the walk reaches the end or says where it stops', () => {
     // With 8 handles the last segment holds only the 200-frame stand (its root travels 2.3
     // units): "lengthen 20 %" stretches it to 16 units, which the frames after the last
     // cycle used to cover by gliding ~68 cm while standing.
@@ -183,8 +187,15 @@ describe.skipIf(!existsSync(MOCAP))('a stand after the last cycle (../shared/moc
     for (let p = o + 1; p < frameMap.length; p++)
       outputTail += Math.hypot(root[p * 2] - root[p * 2 - 2], root[p * 2 + 1] - root[p * 2 - 1]);
     expect(outputTail).toBeLessThan(2.5 * sourceTail);
-    const stop = result.report.warnings.find((w) => /the walk stops \d+ cm before/.test(w));
-    expect(stop).toBeDefined();
+    // The walk reaches the path's end, or says how far short it stops.
+    const curve = result.editedCurve;
+    const last = frameMap.length - 1;
+    const gap = Math.hypot(
+      root[last * 2] - curve[curve.length - 2],
+      root[last * 2 + 1] - curve[curve.length - 1],
+    );
+    const stop = result.report.warnings.some((w) => /the walk stops \d+ cm before/.test(w));
+    expect(gap < 0.1 * analysis.legLength || stop).toBe(true);
   });
 });
 

@@ -1,5 +1,9 @@
 import { describe, expect, it, vi } from 'vitest';
-import { applyEdit, editedControlPoints } from '../../../../src/core/edit/pipeline';
+import {
+  applyEdit,
+  editedControlPoints,
+  setPrefixAnchoring,
+} from '../../../../src/core/edit/pipeline';
 import { EditError } from '../../../../src/core/edit/errors';
 import { buildCurve, sampleCurve } from '../../../../src/core/edit/curve';
 import { editBase } from '../../../../src/core/edit/base';
@@ -12,6 +16,7 @@ import type { Analysis } from '../../../../src/core/analysis/types';
 import type { Method } from '../../../../src/core/doc/types';
 import type { Motion } from '../../../../src/core/motion/types';
 import { analyzeMotion } from '../../../../src/core/analysis/analyze';
+import { DEFAULT_ANALYSIS_PARAMS } from '../../../../src/core/gait/types';
 import { boneLengthError } from '../../../../src/core/metrics/metrics';
 import {
   bend,
@@ -589,4 +594,65 @@ describe('applyEdit — tiny clips', () => {
       }
     },
   );
+});
+
+describe('applyEdit — the walk before the edit stays put (footpath)', () => {
+  // Six handles: moving the last one changes the spline from segment 3 on (a Cardinal segment
+  // depends on the handles k − 1 … k + 2), so segments 0–2 carry the source path unchanged.
+  const { sample: walk } = sample();
+  const analysis = analyzeMotion(walk.motion, { ...DEFAULT_ANALYSIS_PARAMS, controls: 6 });
+  const N = 6;
+  const p = analysis.path.controlPoints;
+  const length = analysis.path.segmentLengths.reduce((a, b) => a + b, 0);
+  const dx = p[(N - 1) * 2] - p[(N - 2) * 2],
+    dz = p[(N - 1) * 2 + 1] - p[(N - 2) * 2 + 1];
+  const n = Math.hypot(dx, dz);
+  const source = applyEdit(analysis, editDoc(analysis, 'footpath', [])).rootPath;
+  const firstSegmentEnd = analysis.path.controlFrames[1];
+
+  /** Largest root move (clip units) of the output frames showing segment 0, and their count. */
+  const firstSegmentMove = (fraction: number, anchored: boolean) => {
+    const d = fraction * length;
+    setPrefixAnchoring(anchored);
+    try {
+      const r = applyEdit(
+        analysis,
+        editDoc(analysis, 'footpath', [{ index: N - 1, dx: (dx / n) * d, dz: (dz / n) * d }]),
+      );
+      let move = 0,
+        frames = 0;
+      const map = r.report.frameMap;
+      for (let o = 0; o < map.length && map[o] < firstSegmentEnd; o++) {
+        expect(map[o]).toBe(o);
+        const s = map[o];
+        move = Math.max(
+          move,
+          Math.hypot(r.rootPath[o * 2] - source[s * 2], r.rootPath[o * 2 + 1] - source[s * 2 + 1]),
+        );
+        frames++;
+      }
+      return { move, frames, ratio: r.report.metrics.output.speedRatio! };
+    } finally {
+      setPrefixAnchoring(true);
+    }
+  };
+
+  it('moving the end handle out by 5 % leaves the first segment exactly where it was', () => {
+    const local = firstSegmentMove(0.05, true);
+    expect(local.frames).toBeGreaterThan(100);
+    expect(local.move).toBeLessThan(1e-9 * length);
+    expect(local.ratio.min).toBeGreaterThanOrEqual(0.95);
+    expect(local.ratio.max).toBeLessThanOrEqual(1.05);
+    // Sharing the length change over the whole clip moves it by centimetres.
+    const shared = firstSegmentMove(0.05, false);
+    expect(shared.move * analysis.cmPerUnit).toBeGreaterThan(1);
+  });
+
+  it('pulling it back by 10 % too (a cycle deleted after the prefix)', () => {
+    const local = firstSegmentMove(-0.1, true);
+    expect(local.move).toBeLessThan(1e-9 * length);
+    expect(local.ratio.min).toBeGreaterThanOrEqual(0.95);
+    expect(local.ratio.max).toBeLessThanOrEqual(1.05);
+    expect(firstSegmentMove(-0.1, false).move * analysis.cmPerUnit).toBeGreaterThan(1);
+  });
 });
