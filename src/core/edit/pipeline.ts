@@ -42,7 +42,14 @@ import {
 import { angleDiff, placeDelta, referenceTransform } from './placement';
 import { footpathPlants, paperPlants, type PlantResult } from './plants';
 import { blendSeamJoints, limitRotationRate, seamWeight, smoothVelocitySteps } from './seams';
-import { anchorArc, equaliseStrides, landFrames, mapScratch, type PrefixAnchor } from './strides';
+import {
+  equaliseStrides,
+  landFrames,
+  mapScratch,
+  spanOf,
+  type Anchor,
+  type Anchors,
+} from './strides';
 import {
   buildTimeline,
   keptTotals,
@@ -281,7 +288,7 @@ export function applyEdit(
             carried,
             carriedArc,
             carriedCS,
-            firstMovedSegment(base, moved),
+            movedSegments(base, moved),
             warnings,
           )
         : null;
@@ -702,12 +709,18 @@ function cumulativeArc(xz: Float64Array): Float64Array {
   return out;
 }
 
-/** First segment of the edited spline whose Cardinal support moved (S when none did). */
-function firstMovedSegment(base: EditBase, moved: Float64Array): number {
+/** First and last segment of the edited spline whose Cardinal support moved ([S, −1]: none). */
+function movedSegments(base: EditBase, moved: Float64Array): [number, number] {
   const S = base.segStart.length;
   const n = base.curve.count;
-  for (let k = 0; k < S; k++) if (!sameSegment(base.curve.points, moved, n, k)) return k;
-  return S;
+  let first = S,
+    last = -1;
+  for (let k = 0; k < S; k++) {
+    if (sameSegment(base.curve.points, moved, n, k)) continue;
+    first = Math.min(first, k);
+    last = k;
+  }
+  return [first, last];
 }
 
 /**
@@ -724,7 +737,7 @@ function untouchedPrefix(
   carriedArc: Float64Array,
   kept: Float64Array,
   firstMoved: number,
-): PrefixAnchor | null {
+): Anchor | null {
   if (firstMoved <= 0 || firstMoved >= base.segStart.length) return null;
   const fA = base.segStart[firstMoved];
   const total = carriedArc[base.frames - 1];
@@ -746,31 +759,76 @@ function untouchedPrefix(
   return { output: last, kept: kept[last] };
 }
 
-let _prefixAnchoring = true;
 /**
- * Test hook: false lets the whole clip share a length change again (no untouched prefix), so
- * a test can measure a landing without it.
+ * The same at the clip's end: the longest run of output frames up to the last whose source
+ * lies after the last moved segment and whose kept travel to the end is their own arc length
+ * to the end (no splice, trim or seam blend after them). Null when the last segment moved.
  */
-export function setPrefixAnchoring(on: boolean): void {
-  _prefixAnchoring = on;
+function untouchedSuffix(
+  base: EditBase,
+  tl: Timeline,
+  carriedArc: Float64Array,
+  kept: Float64Array,
+  totalKept: number,
+  lastMoved: number,
+): Anchor | null {
+  if (lastMoved < 0 || lastMoved >= base.segStart.length - 1) return null;
+  const fB = base.segEnd[lastMoved];
+  const total = carriedArc[base.frames - 1];
+  const tolerance = 1e-9 * total;
+  // A seam blend reaches this many frames after its seam.
+  let start = 0;
+  for (const seam of tl.seams) start = Math.max(start, seam.output + 2 * base.blendHalf);
+  let first = tl.count;
+  for (let o = tl.count - 1; o >= start; o--) {
+    const a = tl.fa[o],
+      b = tl.fb[o],
+      w = tl.w[o];
+    if (a < fB || (b !== a + 1 && w !== 0)) break;
+    const own = carriedArc[a] + w * (carriedArc[b] - carriedArc[a]);
+    if (!(Math.abs(total - own - (totalKept - kept[o])) <= tolerance)) break;
+    first = o;
+  }
+  if (first > tl.count - 2) return null;
+  return { output: first, kept: kept[first] };
+}
+
+let _untouchedEnds = true;
+/**
+ * Test hook: false lets the whole clip share a length change again (no untouched prefix or
+ * suffix), so a test can measure a landing without them.
+ */
+export function setUntouchedEnds(on: boolean): void {
+  _untouchedEnds = on;
 }
 
 /** |ln ratio| up to which a cycle may stray so that the walk before the edit stays put. */
 const LOCAL_STRIDE_BAND = Math.log(1.05);
 
 /**
- * The longest part of `whole` whose rest of the path stretches by at most TRIM_BAND (null
- * when that is all of it or none of it).
+ * `anchors` with the untouched ends shortened, the longer one first, until the span between
+ * them stretches by at most TRIM_BAND (null when it already does, or never does).
  */
-function shorterPrefix(
+function shorterAnchors(
   kept: Float64Array,
-  whole: PrefixAnchor,
-  restStretch: (a: PrefixAnchor) => number,
-): PrefixAnchor | null {
-  if (restStretch(whole) <= TRIM_BAND) return null;
-  for (let o = whole.output - 1; o >= 1; o--) {
-    const a = { output: o, kept: kept[o] };
-    if (restStretch(a) <= TRIM_BAND) return a;
+  Fo: number,
+  anchors: Anchors,
+  stretch: (a: Anchors) => number,
+): Anchors | null {
+  if (stretch(anchors) <= TRIM_BAND) return null;
+  let { head, tail } = anchors;
+  const total = kept[Fo - 1];
+  while (head !== null || tail !== null) {
+    const headLonger = head !== null && (tail === null || head.kept >= total - tail.kept);
+    if (headLonger) {
+      const o = head!.output - 1;
+      head = o >= 1 ? { output: o, kept: kept[o] } : null;
+    } else {
+      const o = tail!.output + 1;
+      tail = o <= Fo - 2 ? { output: o, kept: kept[o] } : null;
+    }
+    const next = { head, tail };
+    if ((head !== null || tail !== null) && stretch(next) <= TRIM_BAND) return next;
   }
   return null;
 }
@@ -794,7 +852,7 @@ function mapGlobally(
   carried: Float64Array,
   carriedArc: Float64Array,
   carriedCS: Float64Array,
-  firstMoved: number,
+  moved: readonly [number, number],
   warnings: string[],
 ): Float64Array {
   const Fo = tl.count;
@@ -815,27 +873,37 @@ function mapGlobally(
   const shared = equaliseStrides(base, tl, carried, carriedArc, carriedCS, sc, K);
   const worst = shared.worst;
   let short = shared.unreached;
-  // The walk before the first moved segment stays as it was where that lands the cycles
-  // better than when the whole clip shares the length change, or keeps them within
-  // LOCAL_STRIDE_BAND with the rest of the path stretched by at most TRIM_BAND (a larger
-  // stretch there is spread by the seams and the pop smoothing onto the cycles' chords);
-  // failing both, a shorter prefix whose rest stretches by at most TRIM_BAND is tried.
-  const whole = _prefixAnchoring
-    ? untouchedPrefix(base, tl, carriedArc, sc.kept, firstMoved)
-    : null;
-  if (whole !== null) {
+  // The walk before the first and after the last moved segment stays as it was where that
+  // lands the cycles better than when the whole clip shares the length change, or keeps
+  // them within LOCAL_STRIDE_BAND with the span between stretched by at most TRIM_BAND (a
+  // larger stretch there is spread by the seams and the pop smoothing onto the cycles'
+  // chords). Both ends are tried, then the prefix, then the suffix, each also shortened
+  // until its span stretches by at most TRIM_BAND; failing all, the whole clip shares it.
+  const head = _untouchedEnds ? untouchedPrefix(base, tl, carriedArc, sc.kept, moved[0]) : null;
+  const tail = _untouchedEnds ? untouchedSuffix(base, tl, carriedArc, sc.kept, K, moved[1]) : null;
+  if (head !== null || tail !== null) {
     const landF = sc.landF.slice(0, Fo),
       landU = sc.landU.slice(0, Fo);
-    const total = carriedArc[F - 1];
-    const restStretch = (a: PrefixAnchor): number =>
-      Math.abs(Math.log((total - anchorArc(tl, a, carriedArc)) / (K - a.kept)));
+    const stretch = (a: Anchors): number => {
+      const { k0, t0, k1, t1 } = spanOf(tl, a, carriedArc, F, K);
+      return Math.abs(Math.log((t1 - t0) / (k1 - k0)));
+    };
+    const wholeEnds: Anchors[] = [];
+    if (head !== null && tail !== null) wholeEnds.push({ head, tail });
+    if (head !== null) wholeEnds.push({ head, tail: null });
+    if (tail !== null) wholeEnds.push({ head: null, tail });
+    const tries: Anchors[] = [];
+    for (const ends of wholeEnds) {
+      tries.push(ends);
+      const shorter = shorterAnchors(sc.kept, Fo, ends, stretch);
+      if (shorter !== null) tries.push(shorter);
+    }
     let kept = false;
-    for (const anchor of [whole, shorterPrefix(sc.kept, whole, restStretch)]) {
-      if (anchor === null) continue;
-      landFrames(sc, tl, carriedArc, F, K, anchor);
-      const local = equaliseStrides(base, tl, carried, carriedArc, carriedCS, sc, K, anchor);
+    for (const anchors of tries) {
+      landFrames(sc, tl, carriedArc, F, K, anchors);
+      const local = equaliseStrides(base, tl, carried, carriedArc, carriedCS, sc, K, anchors);
       const fits =
-        local.worst <= Math.max(worst, LOCAL_STRIDE_BAND) && restStretch(anchor) <= TRIM_BAND;
+        local.worst <= Math.max(worst, LOCAL_STRIDE_BAND) && stretch(anchors) <= TRIM_BAND;
       if (local.worst < worst || fits) {
         short = local.unreached;
         kept = true;

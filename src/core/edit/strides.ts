@@ -42,34 +42,60 @@ export function mapScratch(Fo: number, F: number): MapScratch {
   return _map;
 }
 
-/**
- * Output frames 0 … `output` stay where their own source frames stand (pipeline's
- * untouchedPrefix: before the first moved segment, no splice before them); `kept` is the
- * last one's kept travel. The landings map the rest of the kept travel onto the rest of the
- * path.
- */
-export interface PrefixAnchor {
+/** An output frame that stands on its own source position, and its kept travel. */
+export interface Anchor {
   readonly output: number;
   readonly kept: number;
 }
 
-/** Where the anchor's last frame stands on `measure`: its own source position (0 without). */
-export function anchorArc(
-  tl: Timeline,
-  anchor: PrefixAnchor | null,
-  measure: Float64Array,
-): number {
-  if (anchor === null) return 0;
+/**
+ * The untouched ends of the walk (pipeline's untouchedPrefix / untouchedSuffix: before the
+ * first or after the last moved segment, no splice between them and the clip's end): output
+ * frames 0 … head.output and tail.output … F′−1 land on their own source positions, and the
+ * landings map the kept travel between them onto the path between them.
+ */
+export interface Anchors {
+  readonly head: Anchor | null;
+  readonly tail: Anchor | null;
+}
+
+export const NO_ANCHORS: Anchors = { head: null, tail: null };
+
+/** Where an anchor frame stands on `measure`: its own source position. */
+export function anchorArc(tl: Timeline, anchor: Anchor, measure: Float64Array): number {
   const o = anchor.output;
   const a = tl.fa[o],
     b = tl.fb[o];
   return measure[a] + tl.w[o] * (measure[b] - measure[a]);
 }
 
+/** The stretched span between the anchors: kept travel k0 … k1 onto t0 … t1 of `measure`. */
+export interface Span {
+  readonly k0: number;
+  readonly t0: number;
+  readonly k1: number;
+  readonly t1: number;
+}
+
+export function spanOf(
+  tl: Timeline,
+  anchors: Anchors,
+  measure: Float64Array,
+  F: number,
+  totalKept: number,
+): Span {
+  const { head, tail } = anchors;
+  return {
+    k0: head !== null ? head.kept : 0,
+    t0: head !== null ? anchorArc(tl, head, measure) : 0,
+    k1: tail !== null ? tail.kept : totalKept,
+    t1: tail !== null ? anchorArc(tl, tail, measure) : measure[F - 1],
+  };
+}
+
 /**
- * Lands every output frame's kept travel, stretched uniformly, on `cum`: the anchored prefix
- * on its own source positions, the kept travel after it by (cum[F−1] − its arc) / (totalKept −
- * its kept travel) from there.
+ * Lands every output frame's kept travel, stretched uniformly, on `cum`: the anchored ends on
+ * their own source positions, the kept travel between them by (t1 − t0) / (k1 − k0).
  */
 export function landFrames(
   sc: MapScratch,
@@ -77,16 +103,17 @@ export function landFrames(
   cum: Float64Array,
   F: number,
   totalKept: number,
-  anchor: PrefixAnchor | null = null,
+  anchors: Anchors = NO_ANCHORS,
 ): void {
   const Fo = tl.count;
-  const k0 = anchor !== null ? anchor.kept : 0,
-    t0 = anchorArc(tl, anchor, cum);
-  const scale = totalKept > k0 ? (cum[F - 1] - t0) / (totalKept - k0) : 0;
-  const own = anchor !== null ? anchor.output : -1;
-  for (let o = 0; o <= own; o++) landOwn(sc, tl, o);
-  let f = own >= 0 ? sc.landF[own] : 0;
-  for (let o = own + 1; o < Fo; o++) {
+  const { k0, t0, k1, t1 } = spanOf(tl, anchors, cum, F, totalKept);
+  const scale = k1 > k0 ? (t1 - t0) / (k1 - k0) : 0;
+  const first = anchors.head !== null ? anchors.head.output + 1 : 0,
+    end = anchors.tail !== null ? anchors.tail.output : Fo;
+  for (let o = 0; o < first; o++) landOwn(sc, tl, o, F);
+  for (let o = end; o < Fo; o++) landOwn(sc, tl, o, F);
+  let f = first > 0 ? sc.landF[first - 1] : 0;
+  for (let o = first; o < end; o++) {
     const t = t0 + (sc.kept[o] - k0) * scale;
     while (f > 0 && t < cum[f]) f--;
     while (f < F - 2 && t >= cum[f + 1]) f++;
@@ -96,11 +123,17 @@ export function landFrames(
   }
 }
 
-/** Output frame o lands on its own source position fa + w. */
-function landOwn(sc: MapScratch, tl: Timeline, o: number): void {
+/** Output frame o lands on its own source position fa + w (the last frame as F−2 + 1). */
+function landOwn(sc: MapScratch, tl: Timeline, o: number, F: number): void {
   const a = tl.fa[o];
-  sc.landF[o] = a;
-  sc.landU[o] = tl.fb[o] === a + 1 ? tl.w[o] : 0;
+  const u = tl.fb[o] === a + 1 ? tl.w[o] : 0;
+  if (a >= F - 1) {
+    sc.landF[o] = F - 2;
+    sc.landU[o] = 1;
+  } else {
+    sc.landF[o] = a;
+    sc.landU[o] = u;
+  }
 }
 
 /** Source frame f and fraction u where arc length t falls on `cum` (as landFrames finds it). */
@@ -184,8 +217,8 @@ export interface StrideRuns {
   readonly ks: Float64Array;
   readonly ke: Float64Array;
   readonly totalKept: number;
-  /** The untouched prefix (runs are after it): the landings start from its end. */
-  readonly anchor?: PrefixAnchor | null;
+  /** The untouched ends (the runs lie between them): the landings span the path between. */
+  readonly anchors?: Anchors;
 }
 
 /**
@@ -197,8 +230,8 @@ export interface StrideRuns {
  * passes (`reweightStrides`, which win where the carried path curls so that no cycle-by-cycle
  * layout reaches every λ); the one whose worst cycle is nearest 1 is kept, or the uniform
  * landing when neither beats it. The plan (cycle count, splices, time warp) is unchanged. The
- * output cycles are the metric's (metrics.cycleRuns), in order. With `prefix`, its frames
- * keep their own places and the landings start from its end. Returns the carried arc the
+ * output cycles are the metric's (metrics.cycleRuns), in order. With `given` anchors, the
+ * untouched ends keep their own places and the landings span the path between them. Returns the carried arc the
  * last frame leaves unreached (the layout may stop short rather than let a stand glide) and
  * the kept landing's worst |ln ratio| (0 with no cycle to measure).
  */
@@ -210,30 +243,41 @@ export function equaliseStrides(
   carriedCS: Float64Array,
   sc: MapScratch,
   totalKept: number,
-  prefix: PrefixAnchor | null = null,
+  given: Anchors = NO_ANCHORS,
 ): StrideOutcome {
   const F = base.frames;
   const none = { unreached: 0, worst: 0 };
   if (_strides === 'uniform' || !(totalKept > 0) || !(carriedArc[F - 1] > 0) || F < 3) return none;
   const minLambda = MIN_LAMBDA_LEG_FRACTION * base.analysis.legLength;
   // Cycles may overlap (two of bandai2's running cycles share 5 frames); one that ends before
-  // the one before it ends is left out. Those inside the untouched prefix keep their own
-  // strides; one it cuts through pulls the prefix back to the cycle's start.
-  let anchor = prefix;
+  // the one before it ends is left out. Those inside an untouched end keep their own
+  // strides; one an end cuts through pulls the prefix back to the cycle's start, or the
+  // suffix on past the cycle's end (overlapping cycles may do so more than once).
+  let head = given.head,
+    tail = given.tail;
   const all = cycleRuns(tl.nearest, base.analysis.cycles, minLambda);
-  // Overlapping cycles may pull it back more than once: from the last cycle to the first.
-  for (let i = all.length - 1; i >= 0 && anchor !== null; i--) {
+  for (let i = all.length - 1; i >= 0 && head !== null; i--) {
     const r = all[i];
-    if (r.outputStart < anchor.output && r.outputEnd > anchor.output)
-      anchor = r.outputStart >= 1 ? { output: r.outputStart, kept: sc.kept[r.outputStart] } : null;
+    if (r.outputStart < head.output && r.outputEnd > head.output)
+      head = r.outputStart >= 1 ? { output: r.outputStart, kept: sc.kept[r.outputStart] } : null;
   }
-  if (anchor !== prefix) landFrames(sc, tl, carriedArc, F, totalKept, anchor);
+  for (let i = 0; i < all.length && tail !== null; i++) {
+    const r = all[i];
+    if (r.outputStart < tail.output && r.outputEnd >= tail.output) {
+      const o = r.outputEnd + 1;
+      tail = o < tl.count - 1 ? { output: o, kept: sc.kept[o] } : null;
+    }
+  }
+  if (head !== null && tail !== null && tail.output <= head.output + 1) tail = null;
+  const anchors: Anchors = head === given.head && tail === given.tail ? given : { head, tail };
+  if (anchors !== given) landFrames(sc, tl, carriedArc, F, totalKept, anchors);
   const runs: CycleRun[] = [];
-  let lastEnd = anchor !== null ? anchor.kept : -Infinity;
+  let lastEnd = head !== null ? head.kept : -Infinity;
   for (const r of all) {
     const k0 = sc.kept[r.outputStart],
       k1 = sc.kept[r.outputEnd];
-    if (anchor !== null && r.outputEnd <= anchor.output) continue;
+    if (head !== null && r.outputEnd <= head.output) continue;
+    if (tail !== null && r.outputStart >= tail.output) continue;
     if (!(k1 > k0) || !(k1 > lastEnd)) continue;
     runs.push(r);
     lastEnd = k1;
@@ -256,7 +300,7 @@ export function equaliseStrides(
     ks,
     ke,
     totalKept,
-    anchor,
+    anchors,
   };
   const ratio = new Float64Array(R),
     fromF = new Int32Array(R),
@@ -278,10 +322,13 @@ export function equaliseStrides(
   const transition = (KNOT_TRANSITION * base.blendHalf * totalKept) / tl.count;
   if (laid < Math.min(uniformWorst, passes)) {
     landByKnots(ctx, sc, knots, transition);
-    return { unreached: carriedArc[F - 1] - knots.end, worst: laid };
+    if (tail === null) return { unreached: carriedArc[F - 1] - knots.end, worst: laid };
+    // The frames before an untouched suffix cannot stop short of it: that layout is no use.
+    const t1 = anchorArc(tl, tail, carriedArc);
+    return { unreached: 0, worst: knots.end < t1 - 1e-6 * t1 ? Infinity : laid };
   }
   if (passes < uniformWorst) {
-    landFrames(sc, tl, sc.bestCum, F, totalKept, anchor);
+    landFrames(sc, tl, sc.bestCum, F, totalKept, anchors);
     return { unreached: 0, worst: passes };
   }
   return { unreached: 0, worst: uniformWorst };
@@ -306,10 +353,8 @@ function landRuns(
 ): number {
   const { base, tl, carried, carriedCS, runs, ks, ke, totalKept } = ctx;
   const F = base.frames;
-  const anchor = ctx.anchor ?? null;
-  const k0 = anchor !== null ? anchor.kept : 0,
-    t0 = anchorArc(tl, anchor, measure);
-  const scale = (measure[F - 1] - t0) / (totalKept - k0);
+  const { k0, t0, k1, t1 } = spanOf(tl, ctx.anchors ?? NO_ANCHORS, measure, F, totalKept);
+  const scale = (t1 - t0) / (k1 - k0);
   let worst = 0;
   for (let i = 0; i < runs.length; i++) {
     const r = runs[i];
@@ -381,16 +426,19 @@ export function layStrides(ctx: StrideRuns, knots: Knots): number {
   const { base, tl, carried, carriedArc, carriedCS, runs, ks, ke, totalKept } = ctx;
   const F = base.frames;
   const R = runs.length;
-  const total = carriedArc[F - 1];
-  // The origin: the end of the untouched prefix, or the path's start.
-  const anchor = ctx.anchor ?? null;
-  const kOrigin = anchor !== null ? anchor.kept : 0,
-    tOrigin = anchorArc(tl, anchor, carriedArc);
-  const uniform = (total - tOrigin) / (totalKept - kOrigin);
+  // The span laid: from the untouched prefix's end (or the path's start) to the untouched
+  // suffix's start (or the path's end), in kept travel kOrigin … kEnd, carried arc … total.
+  const {
+    k0: kOrigin,
+    t0: tOrigin,
+    k1: kEnd,
+    t1: total,
+  } = spanOf(tl, ctx.anchors ?? NO_ANCHORS, carriedArc, F, totalKept);
+  const uniform = (total - tOrigin) / (kEnd - kOrigin);
   const chord = new Float64Array(R);
   let runKept = 0; // kept travel inside some run
   for (let i = 0; i < R; i++) runKept += ke[i] - Math.max(ks[i], i > 0 ? ke[i - 1] : kOrigin);
-  const gapKept = totalKept - kOrigin - runKept;
+  const gapKept = kEnd - kOrigin - runKept;
   /** Chord from _rootA to output frame o landed at t (on carried frame f when t is its arc). */
   const chordTo = (o: number, t: number, f = -1): number => {
     if (f >= 0 && f < F - 1) landedRoot(base, tl, carried, carriedCS, o, f, 0, _rootB);
@@ -496,8 +544,8 @@ export function layStrides(ctx: StrideRuns, knots: Knots): number {
     knots.n = n;
     // The frames after the last cycle (a stand, a last step) stretch at most as far as a gap
     // may: beyond that they would glide, so the map stops short of the path's end instead.
-    knots.end = Math.min(total, T[n - 1] + gMax * (totalKept - K[n - 1]));
-    return T[n - 1] + g * (totalKept - K[n - 1]) + deficit;
+    knots.end = Math.min(total, T[n - 1] + gMax * (kEnd - K[n - 1]));
+    return T[n - 1] + g * (kEnd - K[n - 1]) + deficit;
   };
   let laidAt = NaN, // the gap stretch of the last lay at ρ = 1, and its excess
     laidExcess = NaN;
@@ -610,15 +658,16 @@ export function landByKnots(
     PK[P] = k;
     PT[P++] = t;
   };
-  // From the origin: the end of the untouched prefix (whose frames land on their own
-  // source positions), or the path's start.
-  const anchor = ctx.anchor ?? null;
-  let k0 = anchor !== null ? anchor.kept : 0,
-    t0 = anchorArc(ctx.tl, anchor, carriedArc);
+  // From the origin (the untouched prefix's end, whose frames land on their own source
+  // positions, or the path's start) to the untouched suffix's start or the end.
+  const anchors = ctx.anchors ?? NO_ANCHORS;
+  const span = spanOf(ctx.tl, anchors, carriedArc, F, totalKept);
+  let k0 = span.k0,
+    t0 = span.t0;
   push(k0, t0);
   for (let j = 0; j <= n; j++) {
-    const k1 = j < n ? K[j] : totalKept,
-      t1 = j < n ? T[j] : knots.end;
+    const k1 = j < n ? K[j] : span.k1,
+      t1 = j < n ? T[j] : anchors.tail !== null ? span.t1 : knots.end;
     const h = k1 - k0,
       d = Math.min(0.25 * h, transition);
     if (h > 0 && d > 0) {
@@ -647,14 +696,20 @@ export function landByKnots(
     else m = a > 0 && b > 0 ? (2 * a * b) / (a + b) : 0;
     slope[i] = m;
   }
-  // The prefix runs at its own stretch, 1: the map leaves it with that slope.
-  const first = P > 1 ? secant(0) : NaN;
-  if (anchor !== null && first > 0) slope[0] = Math.min(1, 3 * first);
-  const own = anchor !== null ? anchor.output : -1;
-  for (let o = 0; o <= own; o++) landOwn(sc, ctx.tl, o);
+  // The untouched ends run at their own stretch, 1: the map meets them with that slope
+  // (within the cubic's monotone range, 3× the secant).
+  const first = P > 1 ? secant(0) : NaN,
+    last = P > 1 ? secant(P - 2) : NaN;
+  if (anchors.head !== null && first > 0) slope[0] = Math.min(1, 3 * first);
+  if (anchors.tail !== null && last > 0) slope[P - 1] = Math.min(1, 3 * last);
+  const Fo = ctx.tl.count;
+  const from = anchors.head !== null ? anchors.head.output + 1 : 0,
+    to = anchors.tail !== null ? anchors.tail.output : Fo;
+  for (let o = 0; o < from; o++) landOwn(sc, ctx.tl, o, F);
+  for (let o = to; o < Fo; o++) landOwn(sc, ctx.tl, o, F);
   let i = 0, // the interval [PK[i], PK[i + 1]] holding the frame's kept travel
-    f = own >= 0 ? sc.landF[own] : 0;
-  for (let o = own + 1; o < ctx.tl.count; o++) {
+    f = from > 0 ? sc.landF[from - 1] : 0;
+  for (let o = from; o < to; o++) {
     const k = sc.kept[o];
     while (i > 0 && k < PK[i]) i--;
     while (i < P - 2 && k >= PK[i + 1]) i++;

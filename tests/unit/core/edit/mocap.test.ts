@@ -4,7 +4,7 @@ import { describe, expect, it } from 'vitest';
 import { analyzeMotion } from '../../../../src/core/analysis/analyze';
 import { parseBvh } from '../../../../src/core/bvh/parse';
 import { writeBvh } from '../../../../src/core/bvh/write';
-import { applyEdit, setPrefixAnchoring } from '../../../../src/core/edit/pipeline';
+import { applyEdit, setUntouchedEnds } from '../../../../src/core/edit/pipeline';
 import { DEFAULT_ANALYSIS_PARAMS } from '../../../../src/core/gait/types';
 import { setStrideEqualisation, type StrideLanding } from '../../../../src/core/edit/strides';
 import { QUALITY_EDITS, largestVelocityStep } from '../../../../bench/qualityEdits';
@@ -130,19 +130,19 @@ describe.skipIf(!existsSync(MOCAP))(
 );
 
 describe.skipIf(!existsSync(MOCAP))('the direct stride layout (../shared/mocap)', () => {
-  // The landings compared on the whole clip (the untouched prefix off: it changes where the
-  // layout starts, not how it lays the cycles).
+  // The landings compared on the whole clip (the untouched ends off: they change where the
+  // layout starts and ends, not how it lays the cycles).
   const ratios = (name: string, editName: string, mode: StrideLanding) => {
     const analysis = load(name);
     const edit = QUALITY_EDITS.find((e) => e.name === editName)!;
     setStrideEqualisation(mode);
-    setPrefixAnchoring(false);
+    setUntouchedEnds(false);
     try {
       return applyEdit(analysis, editDoc(analysis, 'footpath', edit.moves(analysis))).report.metrics
         .output.speedRatio!;
     } finally {
       setStrideEqualisation('best');
-      setPrefixAnchoring(true);
+      setUntouchedEnds(true);
     }
   };
 

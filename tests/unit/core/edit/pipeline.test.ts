@@ -2,7 +2,7 @@ import { describe, expect, it, vi } from 'vitest';
 import {
   applyEdit,
   editedControlPoints,
-  setPrefixAnchoring,
+  setUntouchedEnds,
 } from '../../../../src/core/edit/pipeline';
 import { EditError } from '../../../../src/core/edit/errors';
 import { buildCurve, sampleCurve } from '../../../../src/core/edit/curve';
@@ -13,7 +13,7 @@ import { channelLayout, poseFromMotion } from '../../../../src/core/motion/pose'
 import { jointChainPositions } from '../../../../src/core/motion/fk';
 import { yawOf } from '../../../../src/core/math/quat';
 import type { Analysis } from '../../../../src/core/analysis/types';
-import type { Method } from '../../../../src/core/doc/types';
+import type { HandleMove, Method } from '../../../../src/core/doc/types';
 import type { Motion } from '../../../../src/core/motion/types';
 import { analyzeMotion } from '../../../../src/core/analysis/analyze';
 import { DEFAULT_ANALYSIS_PARAMS } from '../../../../src/core/gait/types';
@@ -596,35 +596,43 @@ describe('applyEdit — tiny clips', () => {
   );
 });
 
-describe('applyEdit — the walk before the edit stays put (footpath)', () => {
-  // Six handles: moving the last one changes the spline from segment 3 on (a Cardinal segment
-  // depends on the handles k − 1 … k + 2), so segments 0–2 carry the source path unchanged.
+describe('applyEdit — the walk before and after the edit stays put (footpath)', () => {
+  // Six handles: a Cardinal segment k depends on the handles k − 1 … k + 2, so moving the
+  // last one changes the spline from segment 3 on, and moving handle 1 changes it up to
+  // segment 2: the other segments carry the source path unchanged.
   const { sample: walk } = sample();
   const analysis = analyzeMotion(walk.motion, { ...DEFAULT_ANALYSIS_PARAMS, controls: 6 });
   const N = 6;
   const p = analysis.path.controlPoints;
   const length = analysis.path.segmentLengths.reduce((a, b) => a + b, 0);
-  const dx = p[(N - 1) * 2] - p[(N - 2) * 2],
-    dz = p[(N - 1) * 2 + 1] - p[(N - 2) * 2 + 1];
-  const n = Math.hypot(dx, dz);
   const source = applyEdit(analysis, editDoc(analysis, 'footpath', [])).rootPath;
-  const firstSegmentEnd = analysis.path.controlFrames[1];
+  const cf = analysis.path.controlFrames;
 
-  /** Largest root move (clip units) of the output frames showing segment 0, and their count. */
-  const firstSegmentMove = (fraction: number, anchored: boolean) => {
-    const d = fraction * length;
-    setPrefixAnchoring(anchored);
+  /** Unit chord from handle i to handle j. */
+  const chord = (i: number, j: number): [number, number] => {
+    const dx = p[j * 2] - p[i * 2],
+      dz = p[j * 2 + 1] - p[i * 2 + 1];
+    const n = Math.hypot(dx, dz);
+    return [dx / n, dz / n];
+  };
+
+  /**
+   * Largest root move (clip units) of the output frames showing source frames [from, to),
+   * which must follow each other as in the source; their count and the speed ratios.
+   */
+  const moveOf = (moves: HandleMove[], from: number, to: number, anchored: boolean) => {
+    setUntouchedEnds(anchored);
     try {
-      const r = applyEdit(
-        analysis,
-        editDoc(analysis, 'footpath', [{ index: N - 1, dx: (dx / n) * d, dz: (dz / n) * d }]),
-      );
-      let move = 0,
-        frames = 0;
+      const r = applyEdit(analysis, editDoc(analysis, 'footpath', moves));
       const map = r.report.frameMap;
-      for (let o = 0; o < map.length && map[o] < firstSegmentEnd; o++) {
-        expect(map[o]).toBe(o);
+      let move = 0,
+        frames = 0,
+        offset = NaN;
+      for (let o = 0; o < map.length; o++) {
         const s = map[o];
+        if (s < from || s >= to) continue;
+        if (Number.isNaN(offset)) offset = o - s;
+        expect(o - s).toBe(offset);
         move = Math.max(
           move,
           Math.hypot(r.rootPath[o * 2] - source[s * 2], r.rootPath[o * 2 + 1] - source[s * 2 + 1]),
@@ -633,26 +641,40 @@ describe('applyEdit — the walk before the edit stays put (footpath)', () => {
       }
       return { move, frames, ratio: r.report.metrics.output.speedRatio! };
     } finally {
-      setPrefixAnchoring(true);
+      setUntouchedEnds(true);
     }
   };
 
-  it('moving the end handle out by 5 % leaves the first segment exactly where it was', () => {
-    const local = firstSegmentMove(0.05, true);
+  const endPullBy = (fraction: number): HandleMove[] => {
+    const [ux, uz] = chord(N - 2, N - 1);
+    return [{ index: N - 1, dx: ux * fraction * length, dz: uz * fraction * length }];
+  };
+  const sideways = (fraction: number): HandleMove[] => {
+    const [ux, uz] = chord(0, 2);
+    return [{ index: 1, dx: -uz * fraction * length, dz: ux * fraction * length }];
+  };
+
+  const expectUntouched = (moves: HandleMove[], from: number, to: number) => {
+    const local = moveOf(moves, from, to, true);
     expect(local.frames).toBeGreaterThan(100);
     expect(local.move).toBeLessThan(1e-9 * length);
     expect(local.ratio.min).toBeGreaterThanOrEqual(0.95);
     expect(local.ratio.max).toBeLessThanOrEqual(1.05);
-    // Sharing the length change over the whole clip moves it by centimetres.
-    const shared = firstSegmentMove(0.05, false);
-    expect(shared.move * analysis.cmPerUnit).toBeGreaterThan(1);
+    // Sharing the length change over the whole clip moves those frames by centimetres.
+    expect(moveOf(moves, from, to, false).move * analysis.cmPerUnit).toBeGreaterThan(1);
+  };
+
+  it('the end handle out by 5 %: the first segment stays exactly where it was', () => {
+    expectUntouched(endPullBy(0.05), 0, cf[1]);
   });
 
-  it('pulling it back by 10 % too (a cycle deleted after the prefix)', () => {
-    const local = firstSegmentMove(-0.1, true);
-    expect(local.move).toBeLessThan(1e-9 * length);
-    expect(local.ratio.min).toBeGreaterThanOrEqual(0.95);
-    expect(local.ratio.max).toBeLessThanOrEqual(1.05);
-    expect(firstSegmentMove(-0.1, false).move * analysis.cmPerUnit).toBeGreaterThan(1);
+  it('the end handle back by 10 % (a cycle deleted after the prefix): the same', () => {
+    expectUntouched(endPullBy(-0.1), 0, cf[1]);
+  });
+
+  it('handle 1 sideways: the last segment stays exactly where it was', () => {
+    expectUntouched(sideways(-0.05), cf[4], analysis.motion.frameCount);
+    // With a cycle inserted before it, the suffix follows it unchanged, later by one cycle.
+    expectUntouched(sideways(0.1), cf[4], analysis.motion.frameCount);
   });
 });
