@@ -802,7 +802,7 @@ export function setUntouchedEnds(on: boolean): void {
   _untouchedEnds = on;
 }
 
-/** |ln ratio| up to which a cycle may stray so that the walk before the edit stays put. */
+/** |ln ratio| up to which a cycle may stray so that the walk around the edit stays put. */
 const LOCAL_STRIDE_BAND = Math.log(1.05);
 
 /**
@@ -898,7 +898,7 @@ function mapGlobally(
       const shorter = shorterAnchors(sc.kept, Fo, ends, stretch);
       if (shorter !== null) tries.push(shorter);
     }
-    let kept = false;
+    let anchored = false;
     for (const anchors of tries) {
       landFrames(sc, tl, carriedArc, F, K, anchors);
       const local = equaliseStrides(base, tl, carried, carriedArc, carriedCS, sc, K, anchors);
@@ -906,11 +906,11 @@ function mapGlobally(
         local.worst <= Math.max(worst, LOCAL_STRIDE_BAND) && stretch(anchors) <= TRIM_BAND;
       if (local.worst < worst || fits) {
         short = local.unreached;
-        kept = true;
+        anchored = true;
         break;
       }
     }
-    if (!kept) {
+    if (!anchored) {
       sc.landF.set(landF);
       sc.landU.set(landU);
     }

@@ -231,9 +231,10 @@ export interface StrideRuns {
  * layout reaches every λ); the one whose worst cycle is nearest 1 is kept, or the uniform
  * landing when neither beats it. The plan (cycle count, splices, time warp) is unchanged. The
  * output cycles are the metric's (metrics.cycleRuns), in order. With `given` anchors, the
- * untouched ends keep their own places and the landings span the path between them. Returns the carried arc the
- * last frame leaves unreached (the layout may stop short rather than let a stand glide) and
- * the kept landing's worst |ln ratio| (0 with no cycle to measure).
+ * untouched ends keep their own places and the landings span the path between them.
+ * Returns the carried arc the last frame leaves unreached (the layout may stop short rather
+ * than let a stand glide) and the kept landing's worst |ln ratio| (0 with no cycle to
+ * measure; ∞ for a layout that stops short of an untouched suffix).
  */
 export function equaliseStrides(
   base: EditBase,

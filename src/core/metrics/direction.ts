@@ -21,7 +21,7 @@ export const OFF_DIRECTION_DEG = 60;
 export interface DirectionFidelity {
   /** Output frames (but the last) whose source frame moves. */
   readonly moving: number;
-  /** Of those, frames whose root moves more than OFF_DIRECTION_DEG off the turned source direction. */
+  /** Of those, the frames whose root moves more than OFF_DIRECTION_DEG off the source direction. */
   readonly off: number;
   /** Largest angle found (degrees, 0–180; 0 when nothing moves). */
   readonly maxDeg: number;
