@@ -57,6 +57,7 @@ import {
   spliceCycles,
   wholeClipSpan,
   type SegmentPlan,
+  type Spans,
   type Splice,
   type Timeline,
 } from './timeline';
@@ -267,6 +268,7 @@ export function applyEdit(
     const global =
       method === 'footpath' && carriedArc !== null ? planGlobal(base, carriedArc, warnings) : null;
     let tl: Timeline;
+    let spliced: { spans: Spans; keptFrames: number } | null = null;
     if (global === null) {
       // naive, or nothing moved: every frame kept in place (identity when nothing moved).
       const plans: SegmentPlan[] = [];
@@ -279,19 +281,50 @@ export function applyEdit(
       const kept = keptTotals(base, 0, global.splices, spans);
       const outFrames = Math.max(1, Math.round((kept.frames - 1) * global.timeScale) + 1);
       tl = buildTimeline(base, [{ splices: global.splices, outFrames }], spans);
+      spliced = { spans, keptFrames: kept.frames };
     }
-    const shift =
-      global !== null && carried !== null && carriedArc !== null && carriedCS !== null
-        ? mapGlobally(
-            base,
-            tl,
-            carried,
-            carriedArc,
-            carriedCS,
-            movedSegments(base, moved),
-            warnings,
-          )
-        : null;
+    let shift: Float64Array | null = null;
+    let timeScale = global !== null ? global.timeScale : 1;
+    if (
+      global !== null &&
+      spliced !== null &&
+      carried !== null &&
+      carriedArc !== null &&
+      carriedCS !== null
+    ) {
+      const ends = movedSegments(base, moved);
+      const mapWarnings: string[] = [];
+      let map = mapGlobally(base, tl, carried, carriedArc, carriedCS, ends, mapWarnings);
+      // A time warp played every frame slower, the untouched ends too: hold it off them and
+      // map again (kept only if the ends hold on the new timeline as well).
+      const warp = global.timeScale > 1 ? localWarp(base, tl, map, spliced.keptFrames) : null;
+      if (warp !== null) {
+        const tlLocal = buildTimeline(
+          base,
+          [{ splices: global.splices, outFrames: warp.outFrames, hold: warp.hold }],
+          spliced.spans,
+        );
+        const localWarnings: string[] = [];
+        const local = mapGlobally(
+          base,
+          tlLocal,
+          carried,
+          carriedArc,
+          carriedCS,
+          ends,
+          localWarnings,
+        );
+        if (local.ends !== null) {
+          tl = tlLocal;
+          map = local;
+          timeScale = warp.timeScale;
+          mapWarnings.length = 0;
+          mapWarnings.push(...localWarnings);
+        }
+      }
+      warnings.push(...mapWarnings);
+      shift = map.shift;
+    }
     stage('plan');
     placed = placeFootpath(
       base,
@@ -360,7 +393,7 @@ export function applyEdit(
           removed[k],
           added[k],
           slopeFired[k],
-          global !== null ? global.timeScale : 1,
+          timeScale,
           global !== null ? landedSpeedRatio(base, tl, k, lengthsBefore, lengthsAfter) : undefined,
         ),
       );
@@ -854,7 +887,7 @@ function mapGlobally(
   carriedCS: Float64Array,
   moved: readonly [number, number],
   warnings: string[],
-): Float64Array {
+): GlobalMap {
   const Fo = tl.count;
   const F = base.frames;
   const shift = new Float64Array(Fo * 2); // F'×2, i = o*2: lateral, along
@@ -881,6 +914,7 @@ function mapGlobally(
   // until its span stretches by at most TRIM_BAND; failing all, the whole clip shares it.
   const head = _untouchedEnds ? untouchedPrefix(base, tl, carriedArc, sc.kept, moved[0]) : null;
   const tail = _untouchedEnds ? untouchedSuffix(base, tl, carriedArc, sc.kept, K, moved[1]) : null;
+  let ends: Anchors | null = null;
   if (head !== null || tail !== null) {
     const landF = sc.landF.slice(0, Fo),
       landU = sc.landU.slice(0, Fo);
@@ -898,7 +932,6 @@ function mapGlobally(
       const shorter = shorterAnchors(sc.kept, Fo, ends, stretch);
       if (shorter !== null) tries.push(shorter);
     }
-    let anchored = false;
     for (const anchors of tries) {
       landFrames(sc, tl, carriedArc, F, K, anchors);
       const local = equaliseStrides(base, tl, carried, carriedArc, carriedCS, sc, K, anchors);
@@ -906,11 +939,11 @@ function mapGlobally(
         local.worst <= Math.max(worst, LOCAL_STRIDE_BAND) && stretch(anchors) <= TRIM_BAND;
       if (local.worst < worst || fits) {
         short = local.unreached;
-        anchored = true;
+        ends = anchors;
         break;
       }
     }
-    if (!anchored) {
+    if (ends === null) {
       sc.landF.set(landF);
       sc.landU.set(landU);
     }
@@ -941,7 +974,52 @@ function mapGlobally(
       shift[o * 2 + c] = there - here;
     }
   }
-  return shift;
+  const middle = ends !== null ? spanOf(tl, ends, carriedArc, F, K) : null;
+  return {
+    shift,
+    ends,
+    middleStretch: middle !== null ? (middle.t1 - middle.t0) / (middle.k1 - middle.k0) : 1,
+  };
+}
+
+/** What mapGlobally did: the slow-offset shift per output frame, the untouched ends kept. */
+interface GlobalMap {
+  /** F'×2, i = o*2: lateral, along (for placeFootpath). */
+  readonly shift: Float64Array;
+  /** The untouched ends the landing kept, or null when the whole clip shares the change. */
+  readonly ends: Anchors | null;
+  /** Carried arc over kept travel between them (1 without). */
+  readonly middleStretch: number;
+}
+
+/**
+ * The time warp held off the untouched ends: their kept frames play one output frame each,
+ * and only those between them are stretched, by their own spatial stretch (clamped as the
+ * whole-clip warp is, none within its dead band). Null when no frame between them is left
+ * or nothing would be stretched.
+ */
+function localWarp(
+  base: EditBase,
+  tl: Timeline,
+  map: GlobalMap,
+  keptFrames: number,
+): { outFrames: number; hold: { head: number; tail: number }; timeScale: number } | null {
+  const { ends } = map;
+  if (ends === null) return null;
+  const F = base.frames;
+  const at = (a: Anchor) => tl.fa[a.output] + tl.w[a.output];
+  const head = ends.head !== null ? Math.floor(at(ends.head)) : 0;
+  const tail = ends.tail !== null ? Math.floor(F - 1 - at(ends.tail)) : 0;
+  const span = keptFrames - 1;
+  const middle = span - head - tail;
+  if (middle < 2 || head + tail === 0) return null;
+  const r =
+    map.middleStretch - 1 >= TIME_WARP_DEAD_BAND ? Math.min(MAX_TIME_SCALE, map.middleStretch) : 1;
+  return {
+    outFrames: head + tail + Math.round(middle * r) + 1,
+    hold: { head, tail },
+    timeScale: r,
+  };
 }
 
 /**

@@ -29,6 +29,11 @@ export interface SegmentPlan {
   readonly splices: readonly Splice[];
   /** Output frame count of the segment (the last segment includes the clip's last frame). */
   readonly outFrames: number;
+  /**
+   * Kept (virtual) frame intervals at the segment's start and end played one output frame
+   * each; the time warp stretches only those between (the untouched ends of a footpath edit).
+   */
+  readonly hold?: { readonly head: number; readonly tail: number };
 }
 
 /** A splice as it lands in the output: pose of source x is followed by source y. */
@@ -316,8 +321,20 @@ export function buildTimeline(
     const outSpan = last ? nOut - 1 : nOut;
     let spliceIdx = 0;
     let prevIdx = -1;
+    const hold = plan.hold;
+    const hh = hold !== undefined ? hold.head : 0,
+      ht = hold !== undefined ? hold.tail : 0;
+    const midOut = outSpan - hh - ht,
+      midSpan = span - hh - ht;
+    const held = hold !== undefined && midOut > 0 && midSpan > 0;
     for (let i = 0; i < nOut; i++, o++) {
-      const q = nOut === nKept ? i : outSpan > 0 ? (i * span) / outSpan : 0;
+      let q: number;
+      if (nOut === nKept) q = i;
+      else if (held) {
+        if (i <= hh) q = i;
+        else if (i >= outSpan - ht) q = span - (outSpan - i);
+        else q = hh + ((i - hh) * midSpan) / midOut;
+      } else q = outSpan > 0 ? (i * span) / outSpan : 0;
       let idx = Math.floor(q);
       let t = q - idx;
       if (last && idx >= nKept - 1) {

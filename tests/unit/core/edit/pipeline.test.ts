@@ -672,6 +672,23 @@ describe('applyEdit — the walk before and after the edit stays put (footpath)'
     expectUntouched(endPullBy(-0.1), 0, cf[1]);
   });
 
+  it('the end handle back by 5 %: the time warp is held off the untouched start', () => {
+    const moves = endPullBy(-0.05);
+    const local = moveOf(moves, 0, cf[1], true); // the frame map there is the identity
+    expect(local.frames).toBeGreaterThan(100);
+    expect(local.move).toBeLessThan(1e-9 * length);
+    const warped = applyEdit(analysis, editDoc(analysis, 'footpath', moves));
+    expect(warped.report.segments[0].timeScale).toBeGreaterThan(1.02);
+    // Shared over the whole clip, the warp resamples the first segment too.
+    setUntouchedEnds(false);
+    try {
+      const shared = applyEdit(analysis, editDoc(analysis, 'footpath', moves)).report.frameMap;
+      expect(shared.slice(0, cf[1]).some((s, o) => s !== o)).toBe(true);
+    } finally {
+      setUntouchedEnds(true);
+    }
+  });
+
   it('handle 1 sideways: the last segment stays exactly where it was', () => {
     expectUntouched(sideways(-0.05), cf[4], analysis.motion.frameCount);
     // With a cycle inserted before it, the suffix follows it unchanged, later by one cycle.
