@@ -46,6 +46,7 @@ import {
   equaliseStrides,
   landFrames,
   mapScratch,
+  ownArc,
   spanOf,
   type Anchor,
   type Anchors,
@@ -784,8 +785,7 @@ function untouchedPrefix(
       b = tl.fb[o],
       w = tl.w[o];
     if (b >= fA || (b !== a + 1 && w !== 0)) break;
-    const own = carriedArc[a] + w * (carriedArc[b] - carriedArc[a]);
-    if (!(Math.abs(own - kept[o]) <= tolerance)) break;
+    if (!(Math.abs(ownArc(tl, carriedArc, o) - kept[o]) <= tolerance)) break;
     last = o;
   }
   if (last < 1) return null;
@@ -818,8 +818,8 @@ function untouchedSuffix(
       b = tl.fb[o],
       w = tl.w[o];
     if (a < fB || (b !== a + 1 && w !== 0)) break;
-    const own = carriedArc[a] + w * (carriedArc[b] - carriedArc[a]);
-    if (!(Math.abs(total - own - (totalKept - kept[o])) <= tolerance)) break;
+    const toEnd = total - ownArc(tl, carriedArc, o);
+    if (!(Math.abs(toEnd - (totalKept - kept[o])) <= tolerance)) break;
     first = o;
   }
   if (first > tl.count - 2) return null;

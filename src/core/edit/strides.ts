@@ -61,12 +61,16 @@ export interface Anchors {
 
 export const NO_ANCHORS: Anchors = { head: null, tail: null };
 
-/** Where an anchor frame stands on `measure`: its own source position. */
-export function anchorArc(tl: Timeline, anchor: Anchor, measure: Float64Array): number {
-  const o = anchor.output;
+/** Where output frame o's own source position fa + w lies on `measure`. */
+export function ownArc(tl: Timeline, measure: Float64Array, o: number): number {
   const a = tl.fa[o],
     b = tl.fb[o];
   return measure[a] + tl.w[o] * (measure[b] - measure[a]);
+}
+
+/** Where an anchor frame stands on `measure`: its own source position. */
+export function anchorArc(tl: Timeline, anchor: Anchor, measure: Float64Array): number {
+  return ownArc(tl, measure, anchor.output);
 }
 
 /** The stretched span between the anchors: kept travel k0 … k1 onto t0 … t1 of `measure`. */

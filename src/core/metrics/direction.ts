@@ -10,7 +10,7 @@
  */
 import type { Motion } from '../motion/types';
 import { poseFromMotion } from '../motion/pose';
-import { forwardKinematics } from '../motion/fk';
+import { jointChainPositions } from '../motion/fk';
 import { RAD2DEG } from '../math/euler';
 
 /** A source frame moves when its root's ground speed is at least this many leg lengths / s. */
@@ -35,19 +35,24 @@ export interface RootTrack {
   readonly rot: Float64Array;
 }
 
-/** The track of joint j of a motion (full FK; for reports, not the edit's hot path). */
+/** The track of joint j of a motion (its chain's FK at every frame; for reports, not edits). */
 export function rootTrack(motion: Motion, joint: number): RootTrack {
   const F = motion.frameCount;
-  const J = motion.skeleton.joints.length;
-  const world = forwardKinematics(motion.skeleton, poseFromMotion(motion), 0, F);
-  const xz = new Float64Array(F * 2);
+  const pos = new Float64Array(F * 3);
   const rot = new Float64Array(F * 4);
+  jointChainPositions(
+    motion.skeleton,
+    poseFromMotion(motion),
+    Int32Array.of(joint),
+    0,
+    F,
+    pos,
+    rot,
+  );
+  const xz = new Float64Array(F * 2);
   for (let f = 0; f < F; f++) {
-    const p = (f * J + joint) * 3,
-      q = (f * J + joint) * 4;
-    xz[f * 2] = world.gpos[p];
-    xz[f * 2 + 1] = world.gpos[p + 2];
-    rot.set(world.grot.subarray(q, q + 4), f * 4);
+    xz[f * 2] = pos[f * 3];
+    xz[f * 2 + 1] = pos[f * 3 + 2];
   }
   return { xz, rot };
 }

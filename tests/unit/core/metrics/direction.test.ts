@@ -9,6 +9,7 @@ import { analyzeMotion } from '../../../../src/core/analysis/analyze';
 import { applyEdit } from '../../../../src/core/edit/pipeline';
 import { DEFAULT_ANALYSIS_PARAMS } from '../../../../src/core/gait/types';
 import { generateSampleWalk } from '../../../../src/core/sample/walk';
+import type { HandleMove } from '../../../../src/core/doc/types';
 
 const LEG = 1;
 const DT = 0.1; // a frame's step of 0.1 is 1 leg / s: moving
@@ -129,28 +130,20 @@ describe('rootTrack on the sample', () => {
       source: { kind: 'file' as const, name: 'sample', sha256: '0'.repeat(64) },
       params: DEFAULT_ANALYSIS_PARAMS,
     };
-    const identity = applyEdit(analysis, { ...base, method: 'footpath', moves: [] });
-    const same = directionFidelity(
-      track,
-      rootTrack(identity.motion, analysis.motionRoot),
-      identity.report.frameMap,
-      analysis.legLength,
-      motion.frameTime,
-    );
+    const fidelityOf = (method: 'footpath' | 'naive', moves: HandleMove[]) => {
+      const r = applyEdit(analysis, { ...base, method, moves });
+      return directionFidelity(
+        track,
+        rootTrack(r.motion, analysis.motionRoot),
+        r.report.frameMap,
+        analysis.legLength,
+        motion.frameTime,
+      );
+    };
+    const same = fidelityOf('footpath', []);
     expect(same.moving).toBeGreaterThan(600);
     expect(same.maxDeg).toBeLessThan(1e-6);
-    const bend = applyEdit(analysis, {
-      ...base,
-      method: 'naive',
-      moves: [{ index: 1, dx: 0, dz: 120 }],
-    });
-    const bent = directionFidelity(
-      track,
-      rootTrack(bend.motion, analysis.motionRoot),
-      bend.report.frameMap,
-      analysis.legLength,
-      motion.frameTime,
-    );
+    const bent = fidelityOf('naive', [{ index: 1, dx: 0, dz: 120 }]);
     expect(bent.off).toBe(0);
     expect(bent.maxDeg).toBeGreaterThan(0.01); // the bend does change the root's path
   });
