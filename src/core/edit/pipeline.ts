@@ -58,7 +58,6 @@ import {
   spliceCycles,
   wholeClipSpan,
   type SegmentPlan,
-  type Spans,
   type Splice,
   type Timeline,
 } from './timeline';
@@ -266,65 +265,48 @@ export function applyEdit(
     const carriedCS = S > 0 ? carriedHeadingScratch(base.frames) : null;
     carried = carriedCS !== null ? carriedFinePath(base, edited, carriedCS) : null;
     const carriedArc = carried !== null && anyMoved ? cumulativeArc(carried) : null;
-    const global =
-      method === 'footpath' && carriedArc !== null ? planGlobal(base, carriedArc, warnings) : null;
+    let planWarnings: string[] = [];
+    let global =
+      method === 'footpath' && carriedArc !== null
+        ? planGlobal(base, carriedArc, planWarnings)
+        : null;
     let tl: Timeline;
-    let spliced: { spans: Spans; keptFrames: number } | null = null;
-    if (global === null) {
+    let shift: Float64Array | null = null;
+    let timeScale = global !== null ? global.timeScale : 1;
+    if (global === null || carried === null || carriedArc === null || carriedCS === null) {
       // naive, or nothing moved: every frame kept in place (identity when nothing moved).
       const plans: SegmentPlan[] = [];
       for (let k = 0; k < S; k++)
         plans.push({ splices: [], outFrames: base.segEnd[k] - base.segStart[k] });
       tl = S > 0 ? buildTimeline(base, plans) : identityTimeline(base.frames);
     } else {
-      // One timeline over the whole clip; mapGlobally then puts each frame on the edited curve.
-      const spans = wholeClipSpan(base);
-      const kept = keptTotals(base, 0, global.splices, spans);
-      const outFrames = Math.max(1, Math.round((kept.frames - 1) * global.timeScale) + 1);
-      tl = buildTimeline(base, [{ splices: global.splices, outFrames }], spans);
-      spliced = { spans, keptFrames: kept.frames };
-    }
-    let shift: Float64Array | null = null;
-    let timeScale = global !== null ? global.timeScale : 1;
-    if (
-      global !== null &&
-      spliced !== null &&
-      carried !== null &&
-      carriedArc !== null &&
-      carriedCS !== null
-    ) {
       const ends = movedSegments(base, moved);
-      const mapWarnings: string[] = [];
-      let map = mapGlobally(base, tl, carried, carriedArc, carriedCS, ends, mapWarnings);
-      // A time warp played every frame slower, the untouched ends too: hold it off them and
-      // map again (kept only if the ends hold on the new timeline as well).
-      const warp = global.timeScale > 1 ? localWarp(base, tl, map, spliced.keptFrames) : null;
-      if (warp !== null) {
-        const tlLocal = buildTimeline(
-          base,
-          [{ splices: global.splices, outFrames: warp.outFrames, hold: warp.hold }],
-          spliced.spans,
-        );
-        const localWarnings: string[] = [];
-        const local = mapGlobally(
-          base,
-          tlLocal,
-          carried,
-          carriedArc,
-          carriedCS,
-          ends,
-          localWarnings,
-        );
-        if (local.ends !== null) {
-          tl = tlLocal;
-          map = local;
-          timeScale = warp.timeScale;
-          mapWarnings.length = 0;
-          mapWarnings.push(...localWarnings);
+      let mapped = mapPlan(base, global, carried, carriedArc, carriedCS, ends);
+      // The whole clip shares the change although an end is untouched: plan the splices and
+      // trims on the path between the untouched ends alone, and keep that plan when its
+      // landing keeps the ends with the cycles as close to their λ.
+      const region = untouchedRegion(base, ends);
+      if (!mapped.map.endsWhole && region !== null) {
+        const regionWarnings: string[] = [];
+        const plan = planGlobal(base, carriedArc, regionWarnings, region);
+        // Only a plan that absorbs the change there (whole cycles and trims, the stride
+        // within the trim band) is worth its cost; else the stand or the cycles would stretch.
+        if (Math.abs(Math.log(plan.stretch)) <= TRIM_BAND && !samePlan(plan, global)) {
+          const other = mapPlan(base, plan, carried, carriedArc, carriedCS, ends);
+          if (
+            other.map.endsWhole &&
+            other.map.worst <= Math.max(mapped.map.worst, LOCAL_STRIDE_BAND)
+          ) {
+            mapped = other;
+            global = plan;
+            planWarnings = regionWarnings;
+          }
         }
       }
-      warnings.push(...mapWarnings);
-      shift = map.shift;
+      tl = mapped.tl;
+      timeScale = mapped.timeScale;
+      warnings.push(...planWarnings, ...mapped.warnings);
+      shift = mapped.map.shift;
     }
     stage('plan');
     placed = placeFootpath(
@@ -505,6 +487,15 @@ function segmentReport(
   };
 }
 
+/**
+ * Source frames [from, to) that absorb a length change: the whole clip, or the part between
+ * untouched ends (the splices and trims stay inside it).
+ */
+interface Region {
+  readonly from: number;
+  readonly to: number;
+}
+
 /** The whole-path plan of the footpath method (design §2.3–2.4, issue 4 speed ratio). */
 interface GlobalPlan {
   /** Whole-clip splices (wholeClipSpan), sorted, trims included. */
@@ -531,7 +522,12 @@ const NEAR_CONTROL_COST = 16;
  * off, the clip's steady ends are trimmed (base.trim) so K meets C′: a path 20 % shorter
  * walked with the clip's own stride, rather than a stride 20 % shorter.
  */
-function planGlobal(base: EditBase, carriedArc: Float64Array, warnings: string[]): GlobalPlan {
+function planGlobal(
+  base: EditBase,
+  carriedArc: Float64Array,
+  warnings: string[],
+  region: Region = { from: 0, to: base.frames },
+): GlobalPlan {
   const S = base.segStart.length;
   const F = base.frames;
   const lambda = base.analysis.lambda;
@@ -541,9 +537,16 @@ function planGlobal(base: EditBase, carriedArc: Float64Array, warnings: string[]
     const end = k === S - 1 ? F - 1 : base.segEnd[k];
     need[k] = base.segTravel[k] - (carriedArc[end] - carriedArc[base.segStart[k]]);
   }
-  const sumL = arc[F - 1] - arc[0];
-  const sumLn = carriedArc[F - 1];
   const gap = 2 * base.blendHalf;
+  // The lengths compared are the region's; outside it the walk stays its own (sumL − regionL
+  // of kept travel matches the carried path there, which is the source's).
+  const last = Math.min(F, region.to) - 1;
+  const sumL = arc[last] - arc[region.from];
+  const sumLn = carriedArc[last] - carriedArc[region.from];
+  const outside = arc[F - 1] - arc[0] - sumL;
+  const whole = region.from === 0 && region.to >= F;
+  const inRegion = (c: SpliceCandidate): boolean =>
+    whole || (c.start >= region.from + gap && c.end <= region.to - gap);
   // Splices away from the handles' control frames first (issue 4: "away from the segment
   // ends"), then in segments that changed the same way; the others only when nothing else fits.
   // Ranked per direction on first use only (this runs on every drag frame).
@@ -551,6 +554,7 @@ function planGlobal(base: EditBase, carriedArc: Float64Array, warnings: string[]
   const ranked = (sign: 1 | -1): SpliceCandidate[] => {
     const i = sign > 0 ? 1 : 0;
     byDirection[i] ??= base.globalCandidates
+      .filter(inRegion)
       .map((c) => {
         const extra =
           (sign * need[c.segment] > 0 ? 0 : WRONG_SEGMENT_COST) +
@@ -562,14 +566,14 @@ function planGlobal(base: EditBase, carriedArc: Float64Array, warnings: string[]
   };
   const spans = wholeClipSpan(base);
   const keptTravel = (splices: readonly Splice[]): number =>
-    keptTotals(base, 0, splices, spans).travel;
+    keptTotals(base, 0, splices, spans).travel - outside;
   const choose = (total: number): Splice[] => {
     if (total === 0 || lambda === null) return [];
     let chosen = pickSplices(ranked(total > 0 ? 1 : -1), total, gap);
     // Never delete so much that the clip loses most of its travel or its ends.
     while (chosen.length > 0 && total > 0) {
       const kt = keptTotals(base, 0, chosen, spans);
-      if (kt.frames >= 2 * base.margin + 2 && kt.travel > 0.1 * sumL) break;
+      if (kt.frames >= 2 * base.margin + 2 && kt.travel - outside > 0.1 * sumL) break;
       chosen = chosen.slice(0, -1);
     }
     return chosen;
@@ -601,7 +605,7 @@ function planGlobal(base: EditBase, carriedArc: Float64Array, warnings: string[]
     // Trim the steady ends: the option whose trimmed residual is smallest, fewest changes first.
     let bestScore = bestErr;
     for (const p of options) {
-      const trimmed = withTrims(base, p, keptTravel(p) - sumLn, need);
+      const trimmed = withTrims(base, p, keptTravel(p) - sumLn, need, region);
       if (trimmed === p) continue;
       const cycles = spliceCycles(trimmed);
       const score = residual(keptTravel(trimmed)) + 0.002 * (cycles.deleted + cycles.inserted);
@@ -648,14 +652,16 @@ function withTrims(
   splices: readonly Splice[],
   excess: number,
   need: Float64Array,
+  region: Region,
 ): readonly Splice[] {
   const F = base.frames;
   const S = need.length;
   if (!(excess > 0) || S === 0) return splices;
   const arc = base.analysis.path.arcLength;
   const gap = 2 * base.blendHalf;
-  let headTo = base.trim.headTo,
-    tailFrom = base.trim.tailFrom;
+  // An end outside the region stays: no trim there.
+  let headTo = region.from === 0 ? base.trim.headTo : 0,
+    tailFrom = region.to >= F ? base.trim.tailFrom : F;
   for (const sp of splices) {
     headTo = Math.min(headTo, sp.start - gap);
     tailFrom = Math.max(tailFrom, sp.end + gap);
@@ -741,6 +747,73 @@ function cumulativeArc(xz: Float64Array): Float64Array {
     out[f] = out[f - 1] + len2(dx, dz);
   }
   return out;
+}
+
+/** A plan's timeline and its landing on the carried path (mapPlan). */
+interface MappedPlan {
+  readonly tl: Timeline;
+  readonly map: GlobalMap;
+  /** Output frames per kept frame where the time warp plays (the report's timeScale). */
+  readonly timeScale: number;
+  readonly warnings: string[];
+}
+
+/**
+ * The plan's one timeline over the whole clip, each frame put on the edited curve by
+ * mapGlobally. A time warp plays every frame slower, the untouched ends too: it is then held
+ * off them and the clip mapped again (kept only if the ends hold on the new timeline as well).
+ */
+function mapPlan(
+  base: EditBase,
+  plan: GlobalPlan,
+  carried: Float64Array,
+  carriedArc: Float64Array,
+  carriedCS: Float64Array,
+  ends: readonly [number, number],
+): MappedPlan {
+  const spans = wholeClipSpan(base);
+  const kept = keptTotals(base, 0, plan.splices, spans);
+  const outFrames = Math.max(1, Math.round((kept.frames - 1) * plan.timeScale) + 1);
+  const tl = buildTimeline(base, [{ splices: plan.splices, outFrames }], spans);
+  const warnings: string[] = [];
+  const map = mapGlobally(base, tl, carried, carriedArc, carriedCS, ends, warnings);
+  const warp = plan.timeScale > 1 ? localWarp(base, tl, map, kept.frames) : null;
+  if (warp !== null) {
+    const tlLocal = buildTimeline(
+      base,
+      [{ splices: plan.splices, outFrames: warp.outFrames, hold: warp.hold }],
+      spans,
+    );
+    const localWarnings: string[] = [];
+    const local = mapGlobally(base, tlLocal, carried, carriedArc, carriedCS, ends, localWarnings);
+    if (local.ends !== null) {
+      return { tl: tlLocal, map: local, timeScale: warp.timeScale, warnings: localWarnings };
+    }
+  }
+  return { tl, map, timeScale: plan.timeScale, warnings };
+}
+
+/**
+ * Source frames between the untouched ends (the first moved segment's start to the last
+ * moved segment's end), or null when neither end is untouched.
+ */
+function untouchedRegion(base: EditBase, ends: readonly [number, number]): Region | null {
+  const S = base.segStart.length;
+  const [first, last] = ends;
+  if (!_untouchedEnds || last < first || (first <= 0 && last >= S - 1)) return null;
+  return {
+    from: first > 0 ? base.segStart[first] : 0,
+    to: last < S - 1 ? base.segEnd[last] : base.frames,
+  };
+}
+
+/** True when two plans splice, trim and warp alike. */
+function samePlan(a: GlobalPlan, b: GlobalPlan): boolean {
+  if (a.timeScale !== b.timeScale || a.splices.length !== b.splices.length) return false;
+  return a.splices.every((x, i) => {
+    const y = b.splices[i];
+    return x.kind === y.kind && x.start === y.start && x.end === y.end && x.copies === y.copies;
+  });
 }
 
 /** First and last segment of the edited spline whose Cardinal support moved ([S, −1]: none). */
@@ -915,6 +988,8 @@ function mapGlobally(
   const head = _untouchedEnds ? untouchedPrefix(base, tl, carriedArc, sc.kept, moved[0]) : null;
   const tail = _untouchedEnds ? untouchedSuffix(base, tl, carriedArc, sc.kept, K, moved[1]) : null;
   let ends: Anchors | null = null;
+  let wholeEnds0: Anchors | null = null; // both untouched ends, or the one there is
+  let landedWorst = worst;
   if (head !== null || tail !== null) {
     const landF = sc.landF.slice(0, Fo),
       landU = sc.landU.slice(0, Fo);
@@ -926,6 +1001,7 @@ function mapGlobally(
     if (head !== null && tail !== null) wholeEnds.push({ head, tail });
     if (head !== null) wholeEnds.push({ head, tail: null });
     if (tail !== null) wholeEnds.push({ head: null, tail });
+    wholeEnds0 = wholeEnds[0];
     const tries: Anchors[] = [];
     for (const ends of wholeEnds) {
       tries.push(ends);
@@ -940,6 +1016,7 @@ function mapGlobally(
       if (local.worst < worst || fits) {
         short = local.unreached;
         ends = anchors;
+        landedWorst = local.worst;
         break;
       }
     }
@@ -979,6 +1056,8 @@ function mapGlobally(
     shift,
     ends,
     middleStretch: middle !== null ? (middle.t1 - middle.t0) / (middle.k1 - middle.k0) : 1,
+    worst: landedWorst,
+    endsWhole: (head === null && tail === null) || ends === wholeEnds0,
   };
 }
 
@@ -990,6 +1069,10 @@ interface GlobalMap {
   readonly ends: Anchors | null;
   /** Carried arc over kept travel between them (1 without). */
   readonly middleStretch: number;
+  /** Largest |ln speed ratio| of a cycle in the landing kept (equaliseStrides' worst). */
+  readonly worst: number;
+  /** True when every untouched end was kept whole (also when there is none). */
+  readonly endsWhole: boolean;
 }
 
 /**

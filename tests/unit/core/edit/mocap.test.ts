@@ -261,3 +261,50 @@ describe.skipIf(!existsSync(MOCAP))('spline fit warning (../shared/mocap)', () =
     ).toBe(false);
   });
 });
+
+describe.skipIf(!existsSync(MOCAP))('the plan between the untouched ends (../shared/mocap)', () => {
+  it('Walk-In-Circle, 6 handles, the end drawn in: the tail is trimmed and the walk before the change stays put', () => {
+    // The last two segments shrink by 10 %, the whole path by 4 % — inside the trim band, so
+    // the whole-clip plan neither splices nor trims, and its landing could keep only part of
+    // the untouched start. Planned on the changed part alone, the end is trimmed instead.
+    const motion = parseBvh(
+      readFileSync(path.join(MOCAP, 'mixamo_Walk-In-Circle.bvh'), 'utf8'),
+    ).motion;
+    const analysis = analyzeMotion(motion, { ...DEFAULT_ANALYSIS_PARAMS, controls: 6 });
+    const moves = [{ index: 5, dx: 21.735, dz: -36.252 }];
+    const source = applyEdit(analysis, editDoc(analysis, 'footpath', [])).rootPath;
+    // Segment 3 is the first that moved; a cycle running into it is laid with the change.
+    const before = analysis.path.controlFrames[2];
+    const drift = (on: boolean) => {
+      setUntouchedEnds(on);
+      try {
+        const r = applyEdit(analysis, editDoc(analysis, 'footpath', moves));
+        let move = 0;
+        for (let o = 0; o < r.report.frameMap.length; o++) {
+          const s = r.report.frameMap[o];
+          if (s >= before) break;
+          expect(s).toBe(o);
+          move = Math.max(
+            move,
+            Math.hypot(
+              r.rootPath[o * 2] - source[s * 2],
+              r.rootPath[o * 2 + 1] - source[s * 2 + 1],
+            ),
+          );
+        }
+        return { move, report: r.report };
+      } finally {
+        setUntouchedEnds(true);
+      }
+    };
+    const local = drift(true);
+    expect(local.move).toBeLessThan(1e-9 * analysis.path.arcLength[motion.frameCount - 1]);
+    expect(local.report.splices.some((s) => s.trim === 'tail')).toBe(true);
+    expect(local.report.framesOut).toBeLessThan(analysis.motion.frameCount);
+    const ratio = local.report.metrics.output.speedRatio!;
+    expect(ratio.min).toBeGreaterThanOrEqual(0.99);
+    expect(ratio.max).toBeLessThanOrEqual(1.01);
+    // Shared over the whole clip, the same frames move by centimetres.
+    expect(drift(false).move * analysis.cmPerUnit).toBeGreaterThan(1);
+  });
+});

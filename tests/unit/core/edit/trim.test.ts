@@ -2,7 +2,7 @@ import { describe, expect, it } from 'vitest';
 import { analyzeMotion } from '../../../../src/core/analysis/analyze';
 import type { Analysis } from '../../../../src/core/analysis/types';
 import { editBase } from '../../../../src/core/edit/base';
-import { applyEdit, TRIM_BAND } from '../../../../src/core/edit/pipeline';
+import { applyEdit, setUntouchedEnds, TRIM_BAND } from '../../../../src/core/edit/pipeline';
 import { buildTimeline, wholeClipSpan } from '../../../../src/core/edit/timeline';
 import { generateSampleWalk } from '../../../../src/core/sample/walk';
 import { editDoc, sampleAnalysis } from './fixtures';
@@ -113,12 +113,42 @@ describe('footpath: trimming the ends when whole cycles cannot absorb the change
       expect(Math.abs(c.ratio - 1)).toBeLessThan(0.03);
   });
 
-  it('no trim where whole cycles already leave the stride within the band', () => {
+  it('no trim where whole cycles already leave the stride within the band (whole clip)', () => {
     const analysis = shortWalk(260);
+    setUntouchedEnds(false);
+    try {
+      const r = applyEdit(analysis, editDoc(analysis, 'footpath', endPull(analysis, -0.2)));
+      expect(r.report.splices.some((s) => s.trim !== undefined)).toBe(false);
+      expect(r.report.splices.some((s) => s.kind === 'deleted')).toBe(true);
+      const speeds = r.report.metrics.output.cycleSpeeds ?? [];
+      for (const c of speeds) expect(Math.abs(Math.log(c.ratio))).toBeLessThan(TRIM_BAND + 0.01);
+    } finally {
+      setUntouchedEnds(true);
+    }
+  });
+
+  it('the same edit with its first segment untouched: planned after it, the tail is trimmed', () => {
+    // The deletion the whole clip picks leaves the part after the first segment 8–12 % too
+    // long for its path, so keeping that segment put needs the plan of that part alone.
+    const analysis = shortWalk(260);
+    const cf = analysis.path.controlFrames;
+    const source = applyEdit(analysis, editDoc(analysis, 'footpath', [])).rootPath;
     const r = applyEdit(analysis, editDoc(analysis, 'footpath', endPull(analysis, -0.2)));
-    expect(r.report.splices.some((s) => s.trim !== undefined)).toBe(false);
-    const speeds = r.report.metrics.output.cycleSpeeds ?? [];
-    for (const c of speeds) expect(Math.abs(Math.log(c.ratio))).toBeLessThan(TRIM_BAND + 0.01);
+    const trims = r.report.splices.filter((s) => s.trim !== undefined);
+    expect(trims.map((s) => s.trim)).toEqual(['tail']);
+    // Exact up to the cycle that runs into the changed part (it is laid with the change).
+    const crossing = analysis.cycles.find((c) => c.start < cf[1] && c.end > cf[1])!;
+    const length = analysis.path.arcLength[analysis.motion.frameCount - 1];
+    for (let o = 0; o < cf[1]; o++) {
+      expect(r.report.frameMap[o]).toBe(o);
+      const d = Math.hypot(
+        r.rootPath[o * 2] - source[o * 2],
+        r.rootPath[o * 2 + 1] - source[o * 2 + 1],
+      );
+      expect(d).toBeLessThan((o <= crossing.start ? 1e-9 : 1e-6) * length);
+    }
+    for (const c of r.report.metrics.output.cycleSpeeds ?? [])
+      expect(Math.abs(c.ratio - 1)).toBeLessThan(0.01);
   });
 
   it('with no handle moved nothing is trimmed (identity)', () => {
