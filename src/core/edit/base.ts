@@ -48,8 +48,20 @@ export interface EditBase {
   /** F: segment of each frame; F: arc-length fraction within it (design §2.2). */
   readonly segOf: Int32Array;
   readonly phi: Float64Array;
-  /** F×3, i = f*3: the frame's reference on the original spline (x, z, tangent heading). */
+  /**
+   * F×3, i = f*3: the frame's reference on the original spline (x, z, heading). The heading
+   * is the tangent's, turned by π past each cusp (`headingDirector`), so it never flips.
+   */
   readonly ref: Float64Array;
+  /** F: the original spline's own tangent heading at each frame (flipping at its cusps). */
+  readonly tangent: Float64Array;
+  /**
+   * F: `ref`'s heading with the frames around each cusp (a tangent flip past π/2) bridged
+   * linearly (`bridgeCusps`): how far a frame that slides along the original path turns with
+   * it. A sharp but unflipped turn is kept: the slow offset a sliding frame swaps in is in
+   * the path's own frame there.
+   */
+  readonly slideHeading: Float64Array;
   /** F×3 / F×4: world position and rotation of the motion root. */
   readonly rootPos: Float64Array;
   readonly rootRot: Float64Array;
@@ -143,6 +155,14 @@ function buildBase(analysis: Analysis): EditBase {
       ref[f * 3 + 1] = path.points[f * 2 + 1];
     }
   }
+  const tangent = new Float64Array(F);
+  for (let f = 0; f < F; f++) tangent[f] = ref[f * 3 + 2];
+  if (S > 0) headingDirector(ref, 3, 2, F);
+  const fps = 1 / motion.frameTime;
+  const blendHalf = Math.max(3, Math.round((5 * fps) / 60));
+  const slideHeading = new Float64Array(F);
+  for (let f = 0; f < F; f++) slideHeading[f] = ref[f * 3 + 2];
+  bridgeCusps(slideHeading, tangent, null, blendHalf, Math.PI / 2);
 
   const rootPos = new Float64Array(F * 3);
   const rootRot = new Float64Array(F * 4);
@@ -199,8 +219,6 @@ function buildBase(analysis: Analysis): EditBase {
     }
   }
 
-  const fps = 1 / motion.frameTime;
-  const blendHalf = Math.max(3, Math.round((5 * fps) / 60));
   const margin = blendHalf + Math.max(1, Math.round(0.05 * fps));
   const base: EditBase = {
     analysis,
@@ -218,6 +236,8 @@ function buildBase(analysis: Analysis): EditBase {
     segOf,
     phi,
     ref,
+    tangent,
+    slideHeading,
     rootPos,
     rootRot,
     rel,
@@ -245,6 +265,71 @@ function buildBase(analysis: Analysis): EditBase {
     globalCandidates: found.global,
     trim: trimLimits(analysis, F, margin),
   };
+}
+
+/**
+ * Past a cusp of a spline (a handle where the path doubles back) its tangent flips by π from
+ * one frame to the next. The heading a[i·stride + at] of each frame is turned by ±π where
+ * that keeps it within π/2 of the previous frame's, in place: the reference frame then runs
+ * on through the cusp instead of spinning a frame's root and offsets round with it. Only the
+ * headings after a flip change (by exactly ±π), so a spline without cusps keeps its own.
+ */
+export function headingDirector(a: Float64Array, stride: number, at: number, n: number): void {
+  for (let f = 1; f < n; f++) {
+    const i = f * stride + at;
+    const prev = a[i - stride];
+    const raw = a[i];
+    const step = angleDiff(raw, prev);
+    if (step > Math.PI / 2) a[i] = raw - Math.PI;
+    else if (step < -Math.PI / 2) a[i] = raw + Math.PI;
+  }
+}
+
+/** A tangent turning by more than this in one frame passes a cusp (or a tight loop) there. */
+export const CUSP_STEP = Math.PI / 4;
+
+/**
+ * Bridges `values` (angles, F) over the frames within `pad` of any frame where tangent `a`
+ * (or `b`, when given) turns by more than `step`: linear in frames between the values either
+ * side, the shorter way round (held where the bridge reaches an end of the clip). Zero stays
+ * zero exactly.
+ */
+export function bridgeCusps(
+  values: Float64Array,
+  a: Float64Array,
+  b: Float64Array | null,
+  pad: number,
+  step = CUSP_STEP,
+): void {
+  const F = values.length;
+  const fast = (g: number): boolean =>
+    Math.abs(angleDiff(a[g], a[g - 1])) > step ||
+    (b !== null && Math.abs(angleDiff(b[g], b[g - 1])) > step);
+  let f = 1;
+  while (f < F) {
+    if (!fast(f)) {
+      f++;
+      continue;
+    }
+    // The bridge: frames [z0, z1], grown while another fast step lies within the padding.
+    const z0 = Math.max(0, f - 1 - pad);
+    let z1 = Math.min(F - 1, f + pad);
+    for (let g = f + 1; g <= Math.min(F - 1, z1 + 1); g++) {
+      if (fast(g)) z1 = Math.min(F - 1, g + pad);
+    }
+    const lo = z0 - 1,
+      hi = z1 + 1;
+    if (lo >= 0 || hi < F) {
+      const va = lo >= 0 ? values[lo] : values[hi],
+        vb = hi < F ? values[hi] : values[lo];
+      const span = angleDiff(vb, va);
+      for (let g = z0; g <= z1; g++) {
+        const t = lo >= 0 && hi < F ? (g - lo) / (hi - lo) : 0;
+        values[g] = va + t * span;
+      }
+    }
+    f = z1 + 2;
+  }
 }
 
 /** rel's lateral and along parts averaged over a centred window of one mean cycle (F×2). */

@@ -25,7 +25,7 @@ import type { NodeRef, Pose } from '../motion/types';
 import { len2 } from '../math/vec';
 import { angleBetween, fromYaw, multiply, conjugate, rotateVec3, slerp } from '../math/quat';
 import type { FootJoints } from '../gait/types';
-import { editBase, type EditBase, type SpliceCandidate } from './base';
+import { bridgeCusps, editBase, type EditBase, type SpliceCandidate } from './base';
 import { buildCurve, pointAtFraction, sameSegment, type EditCurve } from './curve';
 import { EditError } from './errors';
 import { buildOutputMotion, farSteps, type OutputFlags } from './output';
@@ -272,6 +272,7 @@ export function applyEdit(
         : null;
     let tl: Timeline;
     let shift: Float64Array | null = null;
+    let land: Float64Array | null = null;
     let timeScale = global !== null ? global.timeScale : 1;
     if (global === null || carried === null || carriedArc === null || carriedCS === null) {
       // naive, or nothing moved: every frame kept in place (identity when nothing moved).
@@ -307,6 +308,7 @@ export function applyEdit(
       timeScale = mapped.timeScale;
       warnings.push(...planWarnings, ...mapped.warnings);
       shift = mapped.map.shift;
+      land = mapped.map.land;
     }
     stage('plan');
     placed = placeFootpath(
@@ -317,6 +319,8 @@ export function applyEdit(
       method === 'footpath',
       shift,
       method === 'footpath' && anyMoved && S > 0,
+      carried !== null ? _editTurn : null,
+      land,
     );
     stage('place');
     if (method === 'footpath') {
@@ -1032,9 +1036,11 @@ function mapGlobally(
     );
   }
   const { segOf } = base;
+  const land = new Float64Array(Fo);
   for (let o = 0; o < Fo; o++) {
     const f = sc.landF[o],
       u = sc.landU[o];
+    land[o] = f + u;
     const s0 = segOf[f];
     const p1 = segOf[f + 1] === s0 ? base.phi[f + 1] : 1;
     seg[o] = s0;
@@ -1058,6 +1064,7 @@ function mapGlobally(
     middleStretch: middle !== null ? (middle.t1 - middle.t0) / (middle.k1 - middle.k0) : 1,
     worst: landedWorst,
     endsWhole: (head === null && tail === null) || ends === wholeEnds0,
+    land,
   };
 }
 
@@ -1073,6 +1080,8 @@ interface GlobalMap {
   readonly worst: number;
   /** True when every untouched end was kept whole (also when there is none). */
   readonly endsWhole: boolean;
+  /** F': where each output frame lands, as a fractional source frame (f + u). */
+  readonly land: Float64Array;
 }
 
 /**
@@ -1139,11 +1148,87 @@ function carriedHeadingScratch(F: number): Float64Array {
   return _carriedCS;
 }
 
+/** A heading within this of the edited tangent's line takes the tangent's exact value (rad). */
+const TANGENT_SNAP = 0.05;
+
+let _editTurn = new Float64Array(0); // F: the edit's turn of each frame's reference
+let _editTangent = new Float64Array(0); // F: the edited spline's tangent heading
+let _editCS = new Float64Array(0); // F×2: its cos, sin
+let _editPoint = new Float64Array(0); // F×2: the edited reference point (x, z)
+
+/**
+ * The edit's turn of each source frame's reference, F (into module scratch): the edited
+ * spline's tangent heading minus the original's at the frame's own arc-length fraction. Past
+ * a cusp a tangent flips by π (a handle where the path doubles back), and the two splines'
+ * cusps rarely fall on the same frame: the turn is bridged over the frames around any frame
+ * where either tangent turns faster than CUSP_STEP (the shorter way round, linear in frames),
+ * so the body turns smoothly there instead of spinning round for the frames between.
+ */
+function editTurns(base: EditBase, edited: EditCurve): Float64Array {
+  const F = base.frames;
+  if (_editTurn.length < F) {
+    _editTurn = new Float64Array(F);
+    _editTangent = new Float64Array(F);
+    _editCS = new Float64Array(F * 2);
+    _editPoint = new Float64Array(F * 2);
+  }
+  const turn = _editTurn,
+    tangent = _editTangent;
+  const { segOf, phi } = base;
+  const source = base.tangent;
+  for (let f = 0; f < F; f++) {
+    pointAtFraction(_ref, 0, edited, segOf[f], phi[f], _editCS, f * 2);
+    _editPoint[f * 2] = _ref[0];
+    _editPoint[f * 2 + 1] = _ref[1];
+    tangent[f] = _ref[2];
+    turn[f] = angleDiff(_ref[2], source[f]);
+  }
+  bridgeCusps(turn.subarray(0, F), tangent.subarray(0, F), source, base.blendHalf);
+  return turn;
+}
+
+/**
+ * The heading of the edited reference where a frame's source reference heading `h` (the
+ * original's, past cusps turned on) is turned by `turn`: the edited tangent's own `tangent`
+ * (or it turned by π) when within TANGENT_SNAP of that, else the turned heading. Its cos, sin
+ * into out[o], out[o + 1] (the tangent's `c`, `s` where that is taken).
+ */
+function turnedHeading(
+  h: number,
+  turn: number,
+  tangent: number,
+  c: number,
+  s: number,
+  out: Float64Array,
+  o: number,
+): number {
+  const target = h + turn;
+  if (turn === 0 && target === tangent) {
+    out[o] = c;
+    out[o + 1] = s;
+    return tangent;
+  }
+  if (turn !== 0) {
+    const k = Math.round(angleDiff(target, tangent) / Math.PI);
+    const snapped = k === 0 ? tangent : tangent + k * Math.PI;
+    if (Math.abs(angleDiff(target, snapped)) < TANGENT_SNAP) {
+      out[o] = k === 0 ? c : -c;
+      out[o + 1] = k === 0 ? s : -s;
+      return snapped;
+    }
+  }
+  // Turned off the tangent's line (a bridged cusp), or nothing turned past a cusp of the
+  // original: the turned heading itself (the source's exactly when nothing turned).
+  out[o] = Math.cos(target);
+  out[o + 1] = Math.sin(target);
+  return target;
+}
+
 /**
  * The edited curve the animator sees (design §5 path fidelity): the source root's fine path
  * carried through the edit — every source frame's root placed by the path transform at its
- * own arc-length fraction on the edited spline, nothing deleted or inserted — F×2, i = f*2.
- * With no handle moved it is the source fine path.
+ * own arc-length fraction on the edited spline, turned by `editTurns`, nothing deleted or
+ * inserted — F×2, i = f*2. With no handle moved it is the source fine path.
  */
 function carriedFinePath(
   base: EditBase,
@@ -1152,9 +1237,18 @@ function carriedFinePath(
 ): Float64Array {
   const F = base.frames;
   const out = new Float64Array(F * 2); // F×2, i = f*2
-  const { rel, segOf, phi } = base;
+  const { rel, ref } = base;
+  const turn = editTurns(base, edited);
   for (let f = 0; f < F; f++) {
-    pointAtFraction(_ref, 0, edited, segOf[f], phi[f], _cs);
+    turnedHeading(
+      ref[f * 3 + 2],
+      turn[f],
+      _editTangent[f],
+      _editCS[f * 2],
+      _editCS[f * 2 + 1],
+      _cs,
+      0,
+    );
     const c = _cs[0],
       s = _cs[1];
     if (headingCS !== null) {
@@ -1163,8 +1257,8 @@ function carriedFinePath(
     }
     const lat = rel[f * 3],
       along = rel[f * 3 + 2];
-    out[f * 2] = _ref[0] + lat * c + along * s;
-    out[f * 2 + 1] = _ref[1] - lat * s + along * c;
+    out[f * 2] = _editPoint[f * 2] + lat * c + along * s;
+    out[f * 2 + 1] = _editPoint[f * 2 + 1] - lat * s + along * c;
   }
   return out;
 }
@@ -1719,6 +1813,8 @@ function placeFootpath(
   blend: boolean,
   shift: Float64Array | null = null,
   smoothPops = false,
+  turn: Float64Array | null = null,
+  land: Float64Array | null = null,
 ): Placed {
   const Fo = tl.count;
   const J = base.joints;
@@ -1741,6 +1837,7 @@ function placeFootpath(
   };
   const S = base.segStart.length;
   const { ref } = base;
+  const slide = base.slideHeading;
   // Single-frame clips or no segments: the path is one point; handle 0 translates everything.
   const shiftX = S === 0 && moved.length >= 2 ? moved[0] - base.curve.points[0] : 0;
   const shiftZ = S === 0 && moved.length >= 2 ? moved[1] - base.curve.points[1] : 0;
@@ -1768,6 +1865,21 @@ function placeFootpath(
     }
     if (S > 0) {
       pointAtFraction(refNew, o * 3, edited, tl.seg[o], tl.phi[o], headCS, o * 2);
+      if (turn !== null && base.frames > 1) {
+        // The frame's own reference heading h turned by the edit where it lands (editTurns,
+        // cusps bridged) and, landing away from its own place, by the original path's turn
+        // between the two (base.slideHeading); the edited tangent's exact value where that
+        // lies on the tangent's line.
+        const own = w === 0 ? a : b === a + 1 ? a + w : tl.nearest[o];
+        const L = land !== null ? land[o] : own;
+        const F = base.frames;
+        const e =
+          lerpAngle(turn, F, L) +
+          (L !== own ? lerpAngle(slide, F, L) - lerpAngle(slide, F, own) : 0);
+        const c = headCS[o * 2],
+          sn = headCS[o * 2 + 1];
+        refNew[o * 3 + 2] = turnedHeading(h, e, refNew[o * 3 + 2], c, sn, headCS, o * 2);
+      }
       let turned = false; // the heading is no longer the tangent's: headCS is stale
       if (limitTurn) {
         // Where the edited curve turns faster than the clip ever did (a cusp where a handle
@@ -1905,6 +2017,13 @@ function placeFootpath(
       setRootLocal(base, pose, o, tl.nearest[o], rootWorld, o * 3, rootRotW, o * 4);
   }
   return { tl, pose, lazy, xf, rootWorld, flags };
+}
+
+/** values[0..n) (angles, one per source frame) at fractional frame x: linear, the shorter way. */
+function lerpAngle(values: Float64Array, n: number, x: number): number {
+  const i = Math.max(0, Math.min(n - 2, Math.floor(x)));
+  const t = x - i;
+  return t === 0 ? values[i] : values[i] + t * angleDiff(values[i + 1], values[i]);
 }
 
 /** Root pops: a velocity step above this × the source's largest one is smoothed. */

@@ -308,3 +308,27 @@ describe.skipIf(!existsSync(MOCAP))('the plan between the untouched ends (../sha
     expect(drift(false).move * analysis.cmPerUnit).toBeGreaterThan(1);
   });
 });
+
+describe.skipIf(!existsSync(MOCAP))('a path that doubles back (../shared/mocap)', () => {
+  it('cmu_01_01 (jumps forward, turns round, jumps back): no edit spins the body round', () => {
+    // The 4-handle spline doubles back just past handles 1 and 2, where its tangent flips.
+    const analysis = load('cmu_01_01.bvh');
+    const p = analysis.path.controlPoints;
+    const length = analysis.path.segmentLengths.reduce((a, b) => a + b, 0);
+    const sideways = (i: number, f: number) => {
+      const dx = p[(i + 1) * 2] - p[(i - 1) * 2],
+        dz = p[(i + 1) * 2 + 1] - p[(i - 1) * 2 + 1];
+      const n = Math.hypot(dx, dz) || 1;
+      return { index: i, dx: (-dz / n) * f * length, dz: (dx / n) * f * length };
+    };
+    const edits = [
+      [sideways(1, 0.15), sideways(2, 0.15)], // the bench edit
+      [{ index: 1, dx: 0, dz: 0.5 }], // a nudge: frames slide by a fraction of a frame
+      [{ index: 3, dx: 0.26, dz: 28.57 }],
+    ];
+    for (const moves of edits) {
+      const m = applyEdit(analysis, editDoc(analysis, 'footpath', moves)).report.metrics;
+      expect(m.output.poseMaxDeltaDeg).toBeLessThanOrEqual(m.input.poseMaxDeltaDeg + 1e-6);
+    }
+  });
+});
