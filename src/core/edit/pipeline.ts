@@ -777,11 +777,23 @@ function mapPlan(
 ): MappedPlan {
   const spans = wholeClipSpan(base);
   const kept = keptTotals(base, 0, plan.splices, spans);
-  const outFrames = Math.max(1, Math.round((kept.frames - 1) * plan.timeScale) + 1);
-  const tl = buildTimeline(base, [{ splices: plan.splices, outFrames }], spans);
+  // A synthetic T-pose before the motion plays as it is: a warp would blend it into the
+  // first frames of the motion.
+  const still = plan.timeScale > 1 ? leadingStill(base, plan.splices) : 0;
+  const warped = kept.frames - 1 - still;
+  const outFrames =
+    still > 0 && warped >= 2
+      ? still + Math.round(warped * plan.timeScale) + 1
+      : Math.max(1, Math.round((kept.frames - 1) * plan.timeScale) + 1);
+  const plans: SegmentPlan[] = [
+    still > 0 && warped >= 2
+      ? { splices: plan.splices, outFrames, hold: { head: still, tail: 0 } }
+      : { splices: plan.splices, outFrames },
+  ];
+  const tl = buildTimeline(base, plans, spans);
   const warnings: string[] = [];
   const map = mapGlobally(base, tl, carried, carriedArc, carriedCS, ends, warnings);
-  const warp = plan.timeScale > 1 ? localWarp(base, tl, map, kept.frames) : null;
+  const warp = plan.timeScale > 1 ? localWarp(base, tl, map, kept.frames, still) : null;
   if (warp !== null) {
     const tlLocal = buildTimeline(
       base,
@@ -795,6 +807,16 @@ function mapPlan(
     }
   }
   return { tl, map, timeScale: plan.timeScale, warnings };
+}
+
+/**
+ * Leading frames that are not motion (a synthetic T-pose, `analysis.firstFrame`) and are
+ * still in the output (no head trim): the time warp leaves them as they are.
+ */
+function leadingStill(base: EditBase, splices: readonly Splice[]): number {
+  const first = base.analysis.firstFrame ?? 0;
+  if (first <= 0 || splices.some((s) => s.start < first)) return 0;
+  return first;
 }
 
 /**
@@ -1095,12 +1117,13 @@ function localWarp(
   tl: Timeline,
   map: GlobalMap,
   keptFrames: number,
+  still: number,
 ): { outFrames: number; hold: { head: number; tail: number }; timeScale: number } | null {
   const { ends } = map;
   if (ends === null) return null;
   const F = base.frames;
   const at = (a: Anchor) => tl.fa[a.output] + tl.w[a.output];
-  const head = ends.head !== null ? Math.floor(at(ends.head)) : 0;
+  const head = Math.max(still, ends.head !== null ? Math.floor(at(ends.head)) : 0);
   const tail = ends.tail !== null ? Math.floor(F - 1 - at(ends.tail)) : 0;
   const span = keptFrames - 1;
   const middle = span - head - tail;

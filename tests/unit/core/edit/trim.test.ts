@@ -247,3 +247,39 @@ describe('whole-clip splice candidates', () => {
       ).toBe(false);
   });
 });
+
+describe('footpath: a synthetic T-pose before the motion', () => {
+  it('the time warp plays it as it is and starts the motion on its own first frame', () => {
+    // cgspeed's CMU conversions add a T-pose as frame 0; the warp used to blend it into the
+    // first output frames of the motion.
+    const walk = generateSampleWalk({ frames: 150, hop: false, turnDeg: 0 }).motion;
+    const C = walk.skeleton.channelCount;
+    const data = new Float64Array((walk.frameCount + 1) * C);
+    data.set(walk.data, C);
+    for (const j of walk.skeleton.joints) {
+      j.channels.forEach((ch, n) => {
+        if (ch < 3) data[j.channelStart + n] = walk.data[j.channelStart + n]; // rotations 0
+      });
+    }
+    const analysis = analyzeMotion({ ...walk, frameCount: walk.frameCount + 1, data });
+    expect(analysis.firstFrame).toBe(1);
+    // The whole clip shares the change (as when the first segment moves too).
+    setUntouchedEnds(false);
+    let r;
+    try {
+      r = applyEdit(analysis, editDoc(analysis, 'footpath', endPull(analysis, 0.04)));
+    } finally {
+      setUntouchedEnds(true);
+    }
+    expect(r.report.segments[0].timeScale).toBeGreaterThan(1.02);
+    expect(r.report.frameMap.slice(0, 2)).toEqual([0, 1]);
+    // An arm (no edit reaches it) shows source frames 0 and 1 as they are.
+    const arm = walk.skeleton.joints.find((j) => /arm/i.test(j.name))!;
+    for (const o of [0, 1]) {
+      for (let n = 0; n < arm.channels.length; n++) {
+        const c = arm.channelStart + n;
+        expect(r.motion.data[o * C + c]).toBe(data[o * C + c]);
+      }
+    }
+  });
+});
