@@ -56,12 +56,12 @@ export interface EditBase {
   /** F: the original spline's own tangent heading at each frame (flipping at its cusps). */
   readonly tangent: Float64Array;
   /**
-   * F: `ref`'s heading with the frames around each cusp (a tangent flip past π/2) bridged
-   * linearly (`bridgeCusps`): how far a frame that slides along the original path turns with
-   * it. A sharp but unflipped turn is kept: the slow offset a sliding frame swaps in is in
-   * the path's own frame there.
+   * F: `ref`'s heading with the frames around each cusp bridged linearly (`bridgeCusps`): how
+   * far a frame that slides along the original path turns with it.
    */
   readonly slideHeading: Float64Array;
+  /** F: 1 where `slideHeading` is bridged (not the spline's own). */
+  readonly slideBridged: Uint8Array;
   /** F×3 / F×4: world position and rotation of the motion root. */
   readonly rootPos: Float64Array;
   readonly rootRot: Float64Array;
@@ -162,7 +162,8 @@ function buildBase(analysis: Analysis): EditBase {
   const blendHalf = Math.max(3, Math.round((5 * fps) / 60));
   const slideHeading = new Float64Array(F);
   for (let f = 0; f < F; f++) slideHeading[f] = ref[f * 3 + 2];
-  bridgeCusps(slideHeading, tangent, null, blendHalf, Math.PI / 2);
+  const slideBridged = new Uint8Array(F);
+  bridgeCusps(slideHeading, tangent, null, blendHalf, slideBridged);
 
   const rootPos = new Float64Array(F * 3);
   const rootRot = new Float64Array(F * 4);
@@ -238,6 +239,7 @@ function buildBase(analysis: Analysis): EditBase {
     ref,
     tangent,
     slideHeading,
+    slideBridged,
     rootPos,
     rootRot,
     rel,
@@ -285,26 +287,30 @@ export function headingDirector(a: Float64Array, stride: number, at: number, n: 
   }
 }
 
-/** A tangent turning by more than this in one frame passes a cusp (or a tight loop) there. */
-export const CUSP_STEP = Math.PI / 4;
+/**
+ * A tangent turning by more than this in one frame flips there: the spline passes a cusp
+ * (its heading is ambiguous by π). A sharp turn below it is a turn the body follows.
+ */
+export const CUSP_STEP = Math.PI / 2;
 
 /**
  * Bridges `values` (angles, F) over the frames within `pad` of any frame where tangent `a`
- * (or `b`, when given) turns by more than `step`: linear in frames between the values either
- * side, the shorter way round (held where the bridge reaches an end of the clip). Zero stays
- * zero exactly.
+ * (or `b`, when given) turns by more than CUSP_STEP: linear in frames between the values
+ * either side, the shorter way round (held where the bridge reaches an end of the clip); the
+ * frames bridged get 1 in `bridged`. Zero stays zero exactly.
  */
 export function bridgeCusps(
   values: Float64Array,
   a: Float64Array,
   b: Float64Array | null,
   pad: number,
-  step = CUSP_STEP,
+  bridged: Uint8Array | null = null,
 ): void {
   const F = values.length;
+  bridged?.fill(0, 0, F);
   const fast = (g: number): boolean =>
-    Math.abs(angleDiff(a[g], a[g - 1])) > step ||
-    (b !== null && Math.abs(angleDiff(b[g], b[g - 1])) > step);
+    Math.abs(angleDiff(a[g], a[g - 1])) > CUSP_STEP ||
+    (b !== null && Math.abs(angleDiff(b[g], b[g - 1])) > CUSP_STEP);
   let f = 1;
   while (f < F) {
     if (!fast(f)) {
@@ -326,6 +332,7 @@ export function bridgeCusps(
       for (let g = z0; g <= z1; g++) {
         const t = lo >= 0 && hi < F ? (g - lo) / (hi - lo) : 0;
         values[g] = va + t * span;
+        if (bridged !== null) bridged[g] = 1;
       }
     }
     f = z1 + 2;

@@ -1178,14 +1178,15 @@ let _editTurn = new Float64Array(0); // F: the edit's turn of each frame's refer
 let _editTangent = new Float64Array(0); // F: the edited spline's tangent heading
 let _editCS = new Float64Array(0); // F×2: its cos, sin
 let _editPoint = new Float64Array(0); // F×2: the edited reference point (x, z)
+let _editBridged = new Uint8Array(0); // F: 1 where the turn is bridged
 
 /**
  * The edit's turn of each source frame's reference, F (into module scratch): the edited
  * spline's tangent heading minus the original's at the frame's own arc-length fraction. Past
  * a cusp a tangent flips by π (a handle where the path doubles back), and the two splines'
  * cusps rarely fall on the same frame: the turn is bridged over the frames around any frame
- * where either tangent turns faster than CUSP_STEP (the shorter way round, linear in frames),
- * so the body turns smoothly there instead of spinning round for the frames between.
+ * where either tangent flips (base.bridgeCusps), so the body turns smoothly there instead of
+ * spinning round for the frames between.
  */
 function editTurns(base: EditBase, edited: EditCurve): Float64Array {
   const F = base.frames;
@@ -1194,6 +1195,7 @@ function editTurns(base: EditBase, edited: EditCurve): Float64Array {
     _editTangent = new Float64Array(F);
     _editCS = new Float64Array(F * 2);
     _editPoint = new Float64Array(F * 2);
+    _editBridged = new Uint8Array(F);
   }
   const turn = _editTurn,
     tangent = _editTangent;
@@ -1206,7 +1208,7 @@ function editTurns(base: EditBase, edited: EditCurve): Float64Array {
     tangent[f] = _ref[2];
     turn[f] = angleDiff(_ref[2], source[f]);
   }
-  bridgeCusps(turn.subarray(0, F), tangent.subarray(0, F), source, base.blendHalf);
+  bridgeCusps(turn.subarray(0, F), tangent.subarray(0, F), source, base.blendHalf, _editBridged);
   return turn;
 }
 
@@ -1224,6 +1226,7 @@ function turnedHeading(
   s: number,
   out: Float64Array,
   o: number,
+  snap = TANGENT_SNAP,
 ): number {
   const target = h + turn;
   if (turn === 0 && target === tangent) {
@@ -1234,7 +1237,7 @@ function turnedHeading(
   if (turn !== 0) {
     const k = Math.round(angleDiff(target, tangent) / Math.PI);
     const snapped = k === 0 ? tangent : tangent + k * Math.PI;
-    if (Math.abs(angleDiff(target, snapped)) < TANGENT_SNAP) {
+    if (Math.abs(angleDiff(target, snapped)) < snap) {
       out[o] = k === 0 ? c : -c;
       out[o + 1] = k === 0 ? s : -s;
       return snapped;
@@ -1896,12 +1899,27 @@ function placeFootpath(
         const own = w === 0 ? a : b === a + 1 ? a + w : tl.nearest[o];
         const L = land !== null ? land[o] : own;
         const F = base.frames;
+        const sliding = L !== own;
         const e =
-          lerpAngle(turn, F, L) +
-          (L !== own ? lerpAngle(slide, F, L) - lerpAngle(slide, F, own) : 0);
+          lerpAngle(turn, F, L) + (sliding ? lerpAngle(slide, F, L) - lerpAngle(slide, F, own) : 0);
+        // Off any bridge the turned heading is the edited tangent's line to the error of the
+        // interpolation (large where the spline turns fast between frames): take the tangent's
+        // exact value on the side of it the interpolation gives.
+        const bridged =
+          near(_editBridged, F, L) ||
+          (sliding && (near(base.slideBridged, F, L) || near(base.slideBridged, F, own)));
         const c = headCS[o * 2],
           sn = headCS[o * 2 + 1];
-        refNew[o * 3 + 2] = turnedHeading(h, e, refNew[o * 3 + 2], c, sn, headCS, o * 2);
+        refNew[o * 3 + 2] = turnedHeading(
+          h,
+          e,
+          refNew[o * 3 + 2],
+          c,
+          sn,
+          headCS,
+          o * 2,
+          bridged ? TANGENT_SNAP : Math.PI / 2,
+        );
       }
       let turned = false; // the heading is no longer the tangent's: headCS is stale
       if (limitTurn) {
@@ -2040,6 +2058,12 @@ function placeFootpath(
       setRootLocal(base, pose, o, tl.nearest[o], rootWorld, o * 3, rootRotW, o * 4);
   }
   return { tl, pose, lazy, xf, rootWorld, flags };
+}
+
+/** True when flags[⌊x⌋] or flags[⌈x⌉] (of n) is set. */
+function near(flags: Uint8Array, n: number, x: number): boolean {
+  const i = Math.max(0, Math.min(n - 1, Math.floor(x)));
+  return flags[i] === 1 || (i + 1 < n && x > i && flags[i + 1] === 1);
 }
 
 /** values[0..n) (angles, one per source frame) at fractional frame x: linear, the shorter way. */
