@@ -1870,6 +1870,7 @@ function placeFootpath(
   const limitTurn = blend && S > 0;
   const maxTurn = base.maxTurnStep;
   let prevTurn = 0;
+  let lag = 0; // how far the limited heading trails the tangent's
   for (let o = 0; o < Fo; o++) {
     const a = tl.fa[o],
       b = tl.fb[o],
@@ -1925,16 +1926,22 @@ function placeFootpath(
       if (limitTurn) {
         // Where the edited curve turns faster than the clip ever did (a cusp where a handle
         // was pulled back past its neighbour) the heading lags the tangent instead of
-        // snapping the whole body round in one frame; continuous frames only.
-        const d = angleDiff(refNew[o * 3 + 2], h);
+        // snapping the whole body round in one frame. At a seam the pose's own reference
+        // jumps, so the step is not measured there: the lag behind the tangent carries over.
+        const wanted = refNew[o * 3 + 2];
+        const d = angleDiff(wanted, h);
         if (o > 0 && tl.jump[o] === 0) {
           const step = angleDiff(d, prevTurn);
           if (step > maxTurn || step < -maxTurn) {
             refNew[o * 3 + 2] = h + prevTurn + (step > 0 ? maxTurn : -maxTurn);
             turned = true;
           }
+        } else if (o > 0 && lag !== 0) {
+          refNew[o * 3 + 2] = wanted - lag;
+          turned = true;
         }
         prevTurn = angleDiff(refNew[o * 3 + 2], h);
+        lag = angleDiff(wanted, refNew[o * 3 + 2]);
       }
       if (shift !== null) {
         // The slow part of the root's offset from the carried path's frame (see mapGlobally).

@@ -5,7 +5,7 @@ import { applyEdit } from '../../../../src/core/edit/pipeline';
 import { DEFAULT_ANALYSIS_PARAMS } from '../../../../src/core/gait/types';
 import type { Motion } from '../../../../src/core/motion/types';
 import { generateSampleWalk } from '../../../../src/core/sample/walk';
-import { editDoc } from './fixtures';
+import { editDoc, sample } from './fixtures';
 
 describe('headingDirector (a reference heading through a cusp)', () => {
   it('turns the headings after a flip by π, so each step stays within π/2', () => {
@@ -89,4 +89,24 @@ describe('editing a path that doubles back (a cusp of the spline)', () => {
       }
     },
   );
+});
+
+describe('a heading that lags the tangent across a seam', () => {
+  it('keeps its lag over an inserted cycle instead of snapping round at the seam', () => {
+    // Handle 2 dragged 4 m out on the 6-handle sample: the edited curve turns faster than
+    // the clip ever did, so the heading lags it (base.maxTurnStep); a cycle inserted there
+    // used to let the hips snap 55° round in the seam's one frame.
+    const walk = sample().sample.motion;
+    const analysis = analyzeMotion(walk, { ...DEFAULT_ANALYSIS_PARAMS, controls: 6 });
+    const moves = [
+      { index: 3, dx: -83.375, dz: 89.546 },
+      { index: 0, dx: 22.181, dz: -51.946 },
+      { index: 2, dx: 283.558, dz: 319.274 },
+    ];
+    const r = applyEdit(analysis, editDoc(analysis, 'footpath', moves)).report;
+    expect(r.splices.filter((s) => s.kind === 'inserted').length).toBeGreaterThan(0);
+    expect(r.metrics.output.poseMaxDeltaDeg).toBeLessThanOrEqual(
+      r.metrics.input.poseMaxDeltaDeg + 1e-6,
+    );
+  });
 });
