@@ -71,7 +71,8 @@ export interface EditBase {
   readonly relSlow: Float64Array;
   /**
    * Largest change per frame of the edit's heading offset (edited minus source tangent) that
-   * placement lets through, radians: 3° or twice the source spline's fastest turn per frame.
+   * placement lets through, radians: 3° or twice the source spline's fastest turn per frame
+   * away from its cusps.
    */
   readonly maxTurnStep: number;
   /** Largest |relSlow| (how far the cycle-averaged root strays from the spline), clip units. */
@@ -191,8 +192,11 @@ function buildBase(analysis: Analysis): EditBase {
 
   const relSlow = slowOffsets(rel, F, analysis.cycles);
   let refTurn = 0;
-  for (let f = 1; f < F; f++)
+  // The spline's own turning, its cusps left out (the frames bridged around them).
+  for (let f = 1; f < F; f++) {
+    if (slideBridged[f] === 1 || slideBridged[f - 1] === 1) continue;
     refTurn = Math.max(refTurn, Math.abs(angleDiff(ref[f * 3 + 2], ref[(f - 1) * 3 + 2])));
+  }
   const maxTurnStep = Math.max((3 * Math.PI) / 180, 2 * refTurn);
   let maxSlowOffset = 0;
   for (let f = analysis.firstFrame ?? 0; f < F; f++)

@@ -331,4 +331,15 @@ describe.skipIf(!existsSync(MOCAP))('a path that doubles back (../shared/mocap)'
       expect(m.output.poseMaxDeltaDeg).toBeLessThanOrEqual(m.input.poseMaxDeltaDeg + 1e-6);
     }
   });
+
+  it('cmu_01_01, 6 handles: frames sweeping through a cusp turn no faster than the clip', () => {
+    // Handle 1 moved 31 units: the edited spline no longer doubles back at handle 2, and the
+    // frames after it land across the original's cusp ten source frames apart; the turn
+    // limit used to count the cusp's own fast turning and let the hips turn 46° a frame.
+    const motion = parseBvh(readFileSync(path.join(MOCAP, 'cmu_01_01.bvh'), 'utf8')).motion;
+    const analysis = analyzeMotion(motion, { ...DEFAULT_ANALYSIS_PARAMS, controls: 6 });
+    const moves = [{ index: 1, dx: 20.986, dz: 22.806 }];
+    const m = applyEdit(analysis, editDoc(analysis, 'footpath', moves)).report.metrics;
+    expect(m.output.poseMaxDeltaDeg).toBeLessThanOrEqual(m.input.poseMaxDeltaDeg + 1e-6);
+  });
 });
