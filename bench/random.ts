@@ -1,0 +1,186 @@
+/**
+ * `npm run random [-- --json] [--amp A] [--controls 4,6] [--seed S] [--edits N] [--clip NAME]`:
+ * seeded random edits of the footpath method on the generated sample and every clip of
+ * ../shared/mocap — what the fixed edits of `npm run quality` do not try: up to 4 handles moved
+ * at once, by up to ±A of the path length each (default 0.1), N edits (default 25) per clip and
+ * handle count. Per clip it counts the edits that keep every cycle's speed ratio in [0.9, 1.1],
+ * that skate more than the input (+0.01 cm), that turn a joint faster between two frames than
+ * the input ever does (and by more than 90°), and that leave IK targets unreached; it also
+ * checks that every output is finite and re-parses. Not targets: a report of the edge cases.
+ */
+import { readFileSync, readdirSync } from 'node:fs';
+import { resolve } from 'node:path';
+import { analyzeMotion } from '../src/core/analysis/analyze';
+import { parseBvh } from '../src/core/bvh/parse';
+import { writeBvh } from '../src/core/bvh/write';
+import type { HandleMove } from '../src/core/doc/types';
+import { applyEdit } from '../src/core/edit/pipeline';
+import { DEFAULT_ANALYSIS_PARAMS } from '../src/core/gait/types';
+import type { Motion } from '../src/core/motion/types';
+import { generateSampleWalk } from '../src/core/sample/walk';
+import { MOCAP, hasMocap, round, table } from './lib';
+
+function argValue(flag: string, fallback: string): string {
+  const i = process.argv.indexOf(flag);
+  return i >= 0 && i + 1 < process.argv.length ? process.argv[i + 1] : fallback;
+}
+const amp = Number(argValue('--amp', '0.1'));
+const counts = argValue('--controls', '4,6').split(',').map(Number);
+const editsPerCount = Number(argValue('--edits', '25'));
+const clipFilter = argValue('--clip', '');
+let seed = Number(argValue('--seed', '5'));
+/** The same linear congruential generator as glibc's rand(): the runs repeat exactly. */
+function random(): number {
+  seed = (seed * 1103515245 + 12345) % 2147483648;
+  return seed / 2147483648;
+}
+
+interface ClipTally {
+  clip: string;
+  edits: number;
+  inBand: number;
+  withCycles: number;
+  worstLnSum: number;
+  skateAboveInput: number;
+  stepAboveInput: number;
+  stepAbove90: number;
+  unreachable: number;
+  failed: number;
+}
+
+function emptyTally(clip: string): ClipTally {
+  return {
+    clip,
+    edits: 0,
+    inBand: 0,
+    withCycles: 0,
+    worstLnSum: 0,
+    skateAboveInput: 0,
+    stepAboveInput: 0,
+    stepAbove90: 0,
+    unreachable: 0,
+    failed: 0,
+  };
+}
+
+function clips(): { name: string; motion: Motion }[] {
+  const out = [{ name: 'sample', motion: generateSampleWalk().motion }];
+  if (!hasMocap) {
+    process.stderr.write(`note: ${MOCAP} not found; only the generated sample is edited\n`);
+  } else {
+    for (const file of readdirSync(MOCAP)
+      .filter((f) => f.endsWith('.bvh'))
+      .sort()) {
+      const motion = parseBvh(readFileSync(resolve(MOCAP, file), 'utf8')).motion;
+      out.push({ name: file.replace(/\.bvh$/, ''), motion });
+    }
+  }
+  return out.filter((c) => clipFilter === '' || c.name.includes(clipFilter));
+}
+
+const tallies: ClipTally[] = [];
+const failures: string[] = [];
+for (const { name, motion } of clips()) {
+  const t = emptyTally(name);
+  for (const controls of counts) {
+    const analysis = analyzeMotion(motion, { ...DEFAULT_ANALYSIS_PARAMS, controls });
+    const length = analysis.path.segmentLengths.reduce((a, b) => a + b, 0);
+    for (let e = 0; e < editsPerCount; e++) {
+      const moves: HandleMove[] = [];
+      const used = new Set<number>();
+      const k = 1 + Math.floor(random() * 4);
+      for (let i = 0; i < k; i++) {
+        const index = Math.floor(random() * controls);
+        if (used.has(index)) continue;
+        used.add(index);
+        moves.push({
+          index,
+          dx: (random() * 2 - 1) * amp * length,
+          dz: (random() * 2 - 1) * amp * length,
+        });
+      }
+      t.edits++;
+      try {
+        const result = applyEdit(analysis, {
+          v: 1,
+          source: { kind: 'file', name, sha256: '0'.repeat(64) },
+          method: 'footpath',
+          params: analysis.params,
+          moves,
+        });
+        if (!result.motion.data.every(Number.isFinite)) throw new Error('non-finite output');
+        const back = parseBvh(writeBvh(result.motion)).motion;
+        if (back.frameCount !== result.motion.frameCount) throw new Error('does not re-parse');
+        const { input, output } = result.report.metrics;
+        if (output.speedRatio) {
+          const worst = Math.max(
+            Math.abs(Math.log(output.speedRatio.min)),
+            Math.abs(Math.log(output.speedRatio.max)),
+          );
+          t.withCycles++;
+          t.worstLnSum += worst;
+          if (worst <= Math.log(1.1)) t.inBand++;
+        }
+        if (output.skate.meanCm > input.skate.meanCm + 0.01) t.skateAboveInput++;
+        if (output.poseMaxDeltaDeg > input.poseMaxDeltaDeg + 1e-6) {
+          t.stepAboveInput++;
+          if (output.poseMaxDeltaDeg > 90) t.stepAbove90++;
+        }
+        if (output.reach.frames > 0) t.unreachable++;
+      } catch (error) {
+        // An edit the engine refuses with a typed error is an answer, not a failure.
+        if ((error as Error).name === 'EditError') continue;
+        t.failed++;
+        failures.push(`${name} N=${controls} ${JSON.stringify(moves)}: ${String(error)}`);
+      }
+    }
+  }
+  tallies.push(t);
+}
+
+const total = emptyTally('all');
+for (const t of tallies) {
+  for (const key of Object.keys(total) as (keyof ClipTally)[]) {
+    if (key !== 'clip') total[key] += t[key];
+  }
+}
+
+if (process.argv.includes('--json')) {
+  process.stdout.write(
+    JSON.stringify({
+      amp,
+      controls: counts,
+      edits: editsPerCount,
+      clips: tallies,
+      total,
+      failures,
+    }) + '\n',
+  );
+} else {
+  const header = [
+    'clip',
+    'edits',
+    'cycles in band',
+    'mean worst |ln ratio|',
+    'skate > input',
+    'joint step > input (> 90°)',
+    'IK unreached',
+    'failed',
+  ];
+  const line = (t: ClipTally) => [
+    t.clip,
+    t.edits,
+    `${t.inBand}/${t.withCycles}`,
+    t.withCycles > 0 ? round(t.worstLnSum / t.withCycles, 4) : '-',
+    t.skateAboveInput,
+    `${t.stepAboveInput} (${t.stepAbove90})`,
+    t.unreachable,
+    t.failed,
+  ];
+  process.stdout.write(
+    `footpath, random edits: up to 4 handles by ±${amp} of the path, ${editsPerCount} edits per clip and handle count (${counts.join(', ')})\n\n`,
+  );
+  process.stdout.write(table([header, ...tallies.map(line), line(total)]) + '\n');
+  for (const f of failures) process.stdout.write(`FAILED ${f}\n`);
+}
+if (total.failed > 0) process.exitCode = 1;
