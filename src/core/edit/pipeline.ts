@@ -781,12 +781,12 @@ function mapPlan(
   // first frames of the motion.
   const still = plan.timeScale > 1 ? leadingStill(base, plan.splices) : 0;
   const warped = kept.frames - 1 - still;
-  const outFrames =
-    still > 0 && warped >= 2
-      ? still + Math.round(warped * plan.timeScale) + 1
-      : Math.max(1, Math.round((kept.frames - 1) * plan.timeScale) + 1);
+  const held = still > 0 && warped >= 2;
+  const outFrames = held
+    ? still + Math.round(warped * plan.timeScale) + 1
+    : Math.max(1, Math.round((kept.frames - 1) * plan.timeScale) + 1);
   const plans: SegmentPlan[] = [
-    still > 0 && warped >= 2
+    held
       ? { splices: plan.splices, outFrames, hold: { head: still, tail: 0 } }
       : { splices: plan.splices, outFrames },
   ];
@@ -1300,10 +1300,7 @@ function swayFree(curve: Float64Array, analysis: Analysis): Float64Array {
   for (const c of cycles) sum += c.end - c.start;
   const window = cycles.length > 0 ? Math.max(1, Math.round(sum / cycles.length)) : 1;
   // Leading frames before firstFrame (a synthetic T-pose) are not motion (as in the metric).
-  const first = Math.min(
-    (analysis as { readonly firstFrame?: number }).firstFrame ?? 0,
-    (curve.length >> 1) - 1,
-  );
+  const first = Math.min(analysis.firstFrame ?? 0, (curve.length >> 1) - 1);
   const motionPart = curve.subarray(Math.max(0, first) * 2);
   return cycleAveragedPath(new Float64Array(motionPart.length), motionPart, window);
 }

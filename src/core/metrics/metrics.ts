@@ -96,7 +96,7 @@ export function computeMetrics(input: MetricsInput): MotionMetrics {
   const cmPerUnit = analysis.cmPerUnit;
   // Source frames before firstFrame (a synthetic T-pose frame 0) are not motion: leading
   // output frames showing them are left out of travel, path fidelity and pose continuity.
-  const firstSource = (analysis as { readonly firstFrame?: number }).firstFrame ?? 0;
+  const firstSource = analysis.firstFrame ?? 0;
   let o0 = 0;
   while (o0 < F && frameMap[o0] < firstSource) o0++;
 
