@@ -5,8 +5,9 @@
  * at once, by up to ±A of the path length each (default 0.1), N edits (default 25) per clip and
  * handle count. Per clip it counts the edits that keep every cycle's speed ratio in [0.9, 1.1],
  * that skate more than the input (+0.01 cm), that turn a joint faster between two frames than
- * the input ever does (and by more than 90°), and that leave IK targets unreached; it also
- * checks that every output is finite and re-parses. Not targets: a report of the edge cases.
+ * the input ever does (and by more than 90°), that leave IK targets unreached, and that the
+ * engine refuses with a typed error (a handle moved on in-place motion); it also checks that
+ * every output is finite and re-parses. Not targets: a report of the edge cases.
  */
 import { readFileSync, readdirSync } from 'node:fs';
 import { resolve } from 'node:path';
@@ -45,6 +46,8 @@ interface ClipTally {
   stepAboveInput: number;
   stepAbove90: number;
   unreachable: number;
+  /** Edits the engine refused with a typed error (in-place motion: no path to edit). */
+  refused: number;
   failed: number;
 }
 
@@ -59,6 +62,7 @@ function emptyTally(clip: string): ClipTally {
     stepAboveInput: 0,
     stepAbove90: 0,
     unreachable: 0,
+    refused: 0,
     failed: 0,
   };
 }
@@ -129,7 +133,10 @@ for (const { name, motion } of clips()) {
         if (output.reach.frames > 0) t.unreachable++;
       } catch (error) {
         // An edit the engine refuses with a typed error is an answer, not a failure.
-        if ((error as Error).name === 'EditError') continue;
+        if ((error as Error).name === 'EditError') {
+          t.refused++;
+          continue;
+        }
         t.failed++;
         failures.push(`${name} N=${controls} ${JSON.stringify(moves)}: ${String(error)}`);
       }
@@ -165,6 +172,7 @@ if (process.argv.includes('--json')) {
     'skate > input',
     'joint step > input (> 90°)',
     'IK unreached',
+    'refused',
     'failed',
   ];
   const line = (t: ClipTally) => [
@@ -175,6 +183,7 @@ if (process.argv.includes('--json')) {
     t.skateAboveInput,
     `${t.stepAboveInput} (${t.stepAbove90})`,
     t.unreachable,
+    t.refused,
     t.failed,
   ];
   process.stdout.write(

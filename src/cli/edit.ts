@@ -10,6 +10,7 @@ import { writeBvh } from '../core/bvh/write';
 import { validateDocument } from '../core/doc/validate';
 import { METHODS, type EditDocument, type HandleMove, type Method } from '../core/doc/types';
 import { applyEdit } from '../core/edit/pipeline';
+import { EditError } from '../core/edit/errors';
 import { fitControls } from '../core/edit/fit';
 import { DEFAULT_ANALYSIS_PARAMS } from '../core/gait/types';
 import { integerArg, numberArg, parseArgs, single, UsageError } from './args';
@@ -95,7 +96,14 @@ export function runEdit(argv: readonly string[], io: Io): void {
   }
 
   const analysis = fit !== null ? fit.analysis : analyzeMotion(clip.motion, doc.params);
-  const result = applyEdit(analysis, doc);
+  let result;
+  try {
+    result = applyEdit(analysis, doc);
+  } catch (error) {
+    // An edit the engine refuses (in-place motion, a handle it does not have) is bad input.
+    if (error instanceof EditError) throw new ClipError(`${basename(clipPath)}: ${error.message}`);
+    throw error;
+  }
   io.writeText(out, writeBvh(result.motion));
   const reportPath = single(args, 'report');
   if (reportPath) io.writeText(reportPath, JSON.stringify(result.report, null, 1) + '\n');

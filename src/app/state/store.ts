@@ -517,6 +517,16 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
           if (!Number.isInteger(index) || index < 0 || index >= analysis.path.controlFrames.length)
             return;
           if (analysis.path.controlFrames.length !== doc.params.controls) return;
+          if (analysis.inPlace === true) {
+            // applyEdit would refuse every move: say why rather than start a dead drag.
+            setSession({
+              status: status(
+                'warning',
+                'This clip moves in place (its root does not travel): there is no path to edit',
+              ),
+            });
+            return;
+          }
           metricsAt = now(); // the result on screen has its metrics
           setSession({ drag: { index, startDoc: doc }, playing: false });
         },

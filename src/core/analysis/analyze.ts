@@ -141,15 +141,18 @@ export function analyzeMotion(
   let events: GaitEvent[] = [];
   let cycles: Cycle[] = [];
   let lambda: number | null = p.lambda !== null && p.lambda > 0 ? p.lambda : null;
+  let inPlace = false;
   if (feet) {
     contacts = detectContacts(footPositions, F, frameTime, legLength, p, { firstFrame });
     events = contactEvents(contacts, F, firstFrame);
     cycles = findCycles(events, path.points, path.heading, frameTime, p);
     const step = cycleStepLength(cycles, p, MIN_LAMBDA * legLength);
     lambda = step.lambda;
+    inPlace = step.inPlace === true;
     warnings.push(...step.warnings);
   }
   if (travelExtent(path.points, F, firstFrame) < MIN_EXTENT * legLength) {
+    inPlace = true;
     if (!warnings.some((w) => w.startsWith('no travel'))) {
       warnings.push(
         `no travel: the root stays within ${(travelExtent(path.points, F, firstFrame) * units.cmPerUnit).toFixed(0)} cm ` +
@@ -176,6 +179,7 @@ export function analyzeMotion(
     path,
     warnings,
     firstFrame,
+    inPlace,
   };
 }
 

@@ -34,6 +34,12 @@ export interface Analysis {
    * conversions), else 0. Contacts never start before it. Optional for hand-built Analyses.
    */
   readonly firstFrame?: number;
+  /**
+   * True for in-place motion (the root stays within half a leg of its start, or its cycles
+   * travel less than MIN_LAMBDA legs): there is no path to edit, and applyEdit refuses moved
+   * handles. Optional for hand-built Analyses (absent: the clip travels).
+   */
+  readonly inPlace?: boolean;
 }
 
 export type { GaitEvent };

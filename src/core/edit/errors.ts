@@ -5,7 +5,8 @@ export type EditErrorKind =
   | 'duplicateHandle' // two moves for one handle
   | 'badMove' // a move with a non-finite displacement
   | 'controlsMismatch' // doc.params.controls ≠ analysis.params.controls: re-analyse first
-  | 'badMotion'; // the analysis does not fit its motion
+  | 'badMotion' // the analysis does not fit its motion
+  | 'noTravel'; // a handle moved on in-place motion (analysis.inPlace): no path to edit
 
 export class EditError extends Error {
   readonly kind: EditErrorKind;

@@ -108,6 +108,45 @@ export function editedControlPoints(analysis: Analysis, doc: EditDocument): Floa
   return P;
 }
 
+/**
+ * True when `after` is `before` (N×2 handles) turned and translated as a whole, within 1e-9 of
+ * the handles' extent: an edit that places the clip without reshaping its path.
+ */
+export function rigidMove(before: Float64Array, after: Float64Array): boolean {
+  const N = before.length >> 1;
+  if (N <= 1) return true;
+  // The handle farthest from handle 0 fixes the turn.
+  let far = 0,
+    extent = 0;
+  for (let i = 1; i < N; i++) {
+    const d = len2(before[i * 2] - before[0], before[i * 2 + 1] - before[1]);
+    if (d > extent) {
+      extent = d;
+      far = i;
+    }
+  }
+  const tol = 1e-9 * Math.max(extent, 1e-12);
+  const ux = before[far * 2] - before[0],
+    uz = before[far * 2 + 1] - before[1];
+  const vx = after[far * 2] - after[0],
+    vz = after[far * 2 + 1] - after[1];
+  let c = 1,
+    s = 0;
+  if (extent > 0) {
+    const scale = 1 / (extent * extent);
+    c = (ux * vx + uz * vz) * scale;
+    s = (ux * vz - uz * vx) * scale;
+  }
+  for (let i = 0; i < N; i++) {
+    const px = before[i * 2] - before[0],
+      pz = before[i * 2 + 1] - before[1];
+    const x = after[0] + c * px - s * pz,
+      z = after[1] + s * px + c * pz;
+    if (len2(x - after[i * 2], z - after[i * 2 + 1]) > tol) return false;
+  }
+  return Math.abs(c * c + s * s - 1) <= 1e-9;
+}
+
 const inputMetricsCache = new WeakMap<Analysis, MotionMetrics>();
 
 function inputMetrics(analysis: Analysis): MotionMetrics {
@@ -181,6 +220,19 @@ export function applyEdit(
     );
   }
   const moved = editedControlPoints(analysis, doc);
+  if (analysis.inPlace === true && !rigidMove(analysis.path.controlPoints, moved)) {
+    // The spline follows the root's sway about one spot: reshaping it by a few centimetres
+    // swings the heading round (64° a frame for a 3 cm move on an in-place Mixamo walk).
+    // Moving or turning every handle together only places the clip: that is allowed.
+    const mv = doc.moves.find((m) => m.dx !== 0 || m.dz !== 0);
+    if (mv) {
+      throw new EditError(
+        'noTravel',
+        'the clip moves in place (its root does not travel): there is no path to edit',
+        { handle: mv.index },
+      );
+    }
+  }
   const base = editBase(analysis);
   const warnings: string[] = [];
   const method = doc.method;
@@ -262,6 +314,9 @@ export function applyEdit(
     }
   } else {
     const anyMoved = moved.some((v, i) => v !== base.curve.points[i]);
+    // In-place motion is only ever placed whole (rigidMove): its feet slide on a treadmill,
+    // and pinning them would stretch the legs; the placed input is the answer.
+    const reshaped = anyMoved && analysis.inPlace !== true;
     const carriedCS = S > 0 ? carriedHeadingScratch(base.frames) : null;
     carried = carriedCS !== null ? carriedFinePath(base, edited, carriedCS) : null;
     const carriedArc = carried !== null && anyMoved ? cumulativeArc(carried) : null;
@@ -318,16 +373,16 @@ export function applyEdit(
       moved,
       method === 'footpath',
       shift,
-      method === 'footpath' && anyMoved && S > 0,
+      method === 'footpath' && reshaped && S > 0,
       carried !== null ? _editTurn : null,
       land,
     );
     stage('place');
     if (method === 'footpath') {
-      plants = footpathPlants(base, tl, placed.pose, placed.xf, placed.flags, anyMoved);
+      plants = footpathPlants(base, tl, placed.pose, placed.xf, placed.flags, reshaped);
       // F': the frames rate limiting changes after the plants computed the feet.
       feetStale = staleScratch(tl.count);
-      if (anyMoved) limitRates(base, placed, inputMetrics(analysis).poseMaxDeltaDeg, feetStale);
+      if (reshaped) limitRates(base, placed, inputMetrics(analysis).poseMaxDeltaDeg, feetStale);
     }
     stage('plants');
     // Each splice belongs to the edited segment its seam lands on; trims to the end they cut.

@@ -170,6 +170,8 @@ export interface StepLength {
   /** Mean λ of the general cycles, the fixed λ, or null (no general cycle, or no travel). */
   readonly lambda: number | null;
   readonly warnings: string[];
+  /** True when the general cycles travel less than minLambda: in-place motion. */
+  readonly inPlace?: boolean;
 }
 
 /**
@@ -205,7 +207,7 @@ export function cycleStepLength(
       `no travel: the root moves ${mean.toPrecision(3)} units per cycle (in-place motion), ` +
         'so the path cannot be edited',
     );
-    return { lambda: null, warnings };
+    return { lambda: null, warnings, inPlace: true };
   }
   return { lambda: mean, warnings };
 }

@@ -2,6 +2,8 @@ import { describe, expect, it } from 'vitest';
 import { main, type Io } from '../../../src/cli/main';
 import { parseBvh } from '../../../src/core/bvh/parse';
 import { sampleBvhText } from '../../../src/core/sample/walk';
+import { writeBvh } from '../../../src/core/bvh/write';
+import { inPlaceWalk } from '../core/edit/fixtures';
 
 /** An in-memory file system and captured stdout/stderr. */
 function fakeIo(files: Record<string, string>) {
@@ -62,6 +64,17 @@ describe('cli', () => {
     expect(err.join('')).toMatch(/nope\.bvh: cannot read file/);
     expect(await main(['info', 'nope.bvh', '--bogus'], io)).toBe(2);
     expect(await main(['frobnicate'], io)).toBe(2);
+  });
+
+  it('edit of an in-place clip exits 2 with one line: no path to edit, nothing written', async () => {
+    const { io, err, files } = fakeIo({ 'treadmill.bvh': writeBvh(inPlaceWalk()) });
+    expect(await main(['edit', 'treadmill.bvh', '--move', '1:30,0', '--out', 'out.bvh'], io)).toBe(
+      2,
+    );
+    expect(err.join('').trim()).toMatch(
+      /^footpath: treadmill\.bvh: handle 1: .*in place.*no path to edit$/,
+    );
+    expect('out.bvh' in files).toBe(false);
   });
 
   it('positions --csv writes one row per frame with x/y/z per node in file order', async () => {

@@ -5,6 +5,8 @@ import { createEditorStore } from '../../../../src/app/state/store';
 import { handlePositions } from '../../../../src/app/state/selectors';
 import { openLaunchRequest, readLaunchRequest, shareUrl } from '../../../../src/app/persist/share';
 import { SAMPLE_ID } from '../../../../src/core/sample/walk';
+import { writeBvh } from '../../../../src/core/bvh/write';
+import { inPlaceWalk } from '../../core/edit/fixtures';
 
 const MOCAP = path.resolve(__dirname, '../../../../../shared/mocap');
 
@@ -58,6 +60,29 @@ describe('editor store with the real core', () => {
     expect(store.getState().session.result!.report.framesOut).toBe(
       s0.session.result!.report.framesOut,
     );
+  });
+
+  it('an in-place clip: a handle drag says there is no path to edit and changes nothing', async () => {
+    const store = realStore();
+    const source = { kind: 'file', name: 'treadmill.bvh', sha256: 'a'.repeat(64) } as const;
+    expect(await store.getState().loadClipText(writeBvh(inPlaceWalk()), source.name, source)).toBe(
+      true,
+    );
+    const s0 = store.getState();
+    expect(s0.session.analysis!.inPlace).toBe(true);
+    expect(s0.session.status!.text).toMatch(/no travel/);
+    const handles = handlePositions(s0)!;
+    store.getState().beginDrag(1);
+    store.getState().dragTo(handles[2]! + 50, handles[3]!);
+    store.getState().endDrag();
+    await store.getState().idle();
+    const s1 = store.getState();
+    expect(s1.session.drag).toBeNull();
+    expect(s1.doc).toBe(s0.doc);
+    expect(s1.history.past).toHaveLength(0);
+    expect(s1.session.result).toBe(s0.session.result);
+    expect(s1.session.status!.kind).toBe('warning');
+    expect(s1.session.status!.text).toMatch(/moves in place.*no path to edit/);
   });
 
   it.skipIf(!existsSync(MOCAP))(

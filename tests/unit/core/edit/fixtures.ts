@@ -6,6 +6,7 @@ import type { Analysis } from '../../../../src/core/analysis/types';
 import type { EditDocument, HandleMove, Method } from '../../../../src/core/doc/types';
 import { generateSampleWalk } from '../../../../src/core/sample/walk';
 import type { SampleWalk } from '../../../../src/core/sample/types';
+import type { ChannelId, Motion } from '../../../../src/core/motion/types';
 
 let cached: { sample: SampleWalk; analysis: Analysis } | null = null;
 
@@ -78,4 +79,20 @@ export function fullAssemblyEdit(analysis: Analysis, doc: EditDocument): EditRes
   } finally {
     setLazyAssembly(true);
   }
+}
+
+/**
+ * The sample walk on a treadmill: the motion root's x and z channels held at frame 0's, so
+ * it steps and turns on one spot while its planted feet slide back (an in-place clip).
+ */
+export function inPlaceWalk(): Motion {
+  const { motion } = sample().sample;
+  const root = motion.skeleton.joints[sample().analysis.motionRoot];
+  const C = motion.data.length / motion.frameCount;
+  const data = motion.data.slice();
+  for (const axis of [0, 2] as ChannelId[]) {
+    const col = root.channelStart + root.channels.indexOf(axis);
+    for (let f = 1; f < motion.frameCount; f++) data[f * C + col] = data[col];
+  }
+  return { ...motion, data };
 }

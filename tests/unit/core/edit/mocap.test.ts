@@ -20,6 +20,9 @@ const ALL = [
   'bandai2_run_normal_001.bvh',
 ];
 
+/** Clips with a path to edit: cmu_141_16 waves on the spot (analysis.inPlace). */
+const TRAVELLING = ALL.filter((name) => name !== 'cmu_141_16.bvh');
+
 function load(name: string) {
   const motion = parseBvh(readFileSync(path.join(MOCAP, name), 'utf8')).motion;
   return analyzeMotion(motion);
@@ -39,6 +42,21 @@ describe.skipIf(!existsSync(MOCAP))('applyEdit on real clips (../shared/mocap)',
       expect(parseBvh(writeBvh(res.motion)).motion.data).toEqual(
         parseBvh(writeBvh(analysis.motion)).motion.data,
       );
+    }
+  });
+
+  it('flags the clips that move in place, and refuses to reshape their path', () => {
+    const still = ['cmu_141_16.bvh', 'mixamo_walking_inplace.bvh', 'truebones_elephant_idle1.bvh'];
+    for (const name of [...TRAVELLING, ...still]) {
+      const analysis = load(name);
+      expect(analysis.inPlace, name).toBe(still.includes(name));
+    }
+    for (const name of still.slice(0, 2)) {
+      const analysis = load(name);
+      const N = analysis.path.controlPoints.length >> 1;
+      expect(() =>
+        applyEdit(analysis, editDoc(analysis, 'footpath', [{ index: N >> 1, dx: 3, dz: 2 }])),
+      ).toThrow(/no path to edit/);
     }
   });
 
@@ -202,7 +220,7 @@ describe.skipIf(!existsSync(MOCAP))('a stand after the last cycle (../shared/moc
 describe.skipIf(!existsSync(MOCAP))('drag previews on real clips (../shared/mocap)', () => {
   // A preview skips only the output metrics (and the foot positions they use): its motion
   // must be the full edit's, bit for bit, through seams, trims and insertions.
-  it.each(ALL)('%s: a preview writes the same motion as the full edit', (name) => {
+  it.each(TRAVELLING)('%s: a preview writes the same motion as the full edit', (name) => {
     const analysis = load(name);
     const total = analysis.path.segmentLengths.reduce((s, x) => s + x, 0);
     const pull = (f: number) => endPull(analysis, f * total);
@@ -228,7 +246,7 @@ describe.skipIf(!existsSync(MOCAP))('lazy pose assembly on real clips (../shared
   // The output pose assembles the joints away from the legs only where something reads them,
   // and the pose continuity scans them only where a bound cannot rule them out: the motion
   // and every report value must be those of assembling and scanning every joint.
-  it.each(ALL)('%s: the same motion and report as the full assembly', (name) => {
+  it.each(TRAVELLING)('%s: the same motion and report as the full assembly', (name) => {
     const analysis = load(name);
     const total = analysis.path.segmentLengths.reduce((s, x) => s + x, 0);
     const pull = (f: number) => endPull(analysis, f * total);

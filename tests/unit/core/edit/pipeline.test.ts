@@ -2,6 +2,7 @@ import { describe, expect, it, vi } from 'vitest';
 import {
   applyEdit,
   editedControlPoints,
+  rigidMove,
   setUntouchedEnds,
 } from '../../../../src/core/edit/pipeline';
 import { EditError } from '../../../../src/core/edit/errors';
@@ -23,6 +24,7 @@ import {
   editDoc,
   endPull,
   fullAssemblyEdit,
+  inPlaceWalk,
   sample,
   translateAll,
   travelDirection,
@@ -539,6 +541,108 @@ describe('applyEdit — methods, report and edge cases', () => {
     expect(P).not.toBe(analysis.path.controlPoints);
   });
 
+  it('refuses a moved handle on an in-place clip (no path to edit), not a zero move', () => {
+    const still = analyzeMotion(inPlaceWalk());
+    expect(still.inPlace).toBe(true);
+    expect(analysis.inPlace).toBe(false);
+    expect(still.warnings.some((w) => w.startsWith('no travel'))).toBe(true);
+    for (const method of METHODS) {
+      const same = applyEdit(still, editDoc(still, method, [{ index: 1, dx: 0, dz: 0 }]));
+      // paper re-places every root by uniform u: never the identity
+      if (method !== 'paper')
+        expect(Array.from(same.motion.data)).toEqual(Array.from(still.motion.data));
+      try {
+        applyEdit(
+          still,
+          editDoc(still, method, [
+            { index: 0, dx: 0, dz: 0 },
+            { index: 2, dx: 3, dz: 0 },
+          ]),
+        );
+        expect.unreachable();
+      } catch (e) {
+        expect(e).toBeInstanceOf(EditError);
+        expect((e as EditError).kind).toBe('noTravel');
+        expect((e as EditError).handle).toBe(2);
+        expect((e as Error).message).toMatch(/^handle 2: .*no path to edit/);
+      }
+    }
+  });
+
+  it('an in-place clip may be moved and turned whole: every frame placed rigidly', () => {
+    const still = analyzeMotion(inPlaceWalk());
+    const P = still.path.controlPoints;
+    const N = P.length >> 1;
+    const turn = 0.7,
+      c = Math.cos(turn),
+      s = Math.sin(turn);
+    const moves: HandleMove[] = [];
+    for (let i = 0; i < N; i++) {
+      const x = P[i * 2],
+        z = P[i * 2 + 1];
+      moves.push({ index: i, dx: c * x - s * z + 40 - x, dz: s * x + c * z - 25 - z });
+    }
+    const src = rootWorld(still, still.motion);
+    for (const method of ['footpath', 'naive'] as const) {
+      const res = applyEdit(still, editDoc(still, method, moves));
+      expect(res.report.framesOut).toBe(src.F);
+      const out = rootWorld(still, res.motion);
+      let worst = 0;
+      for (let f = 0; f < src.F; f++) {
+        const x = src.pos[f * 3],
+          z = src.pos[f * 3 + 2];
+        worst = Math.max(
+          worst,
+          Math.hypot(
+            out.pos[f * 3] - (c * x - s * z + 40),
+            out.pos[f * 3 + 2] - (s * x + c * z - 25),
+          ),
+        );
+      }
+      expect(worst).toBeLessThan(1e-6);
+    }
+  });
+
+  it('rigidMove: a turn and a shift of every handle, not one handle, a stretch or a mirror', () => {
+    const P = Float64Array.of(0, 0, 10, 0, 10, 5, 3, 8);
+    const map = (f: (x: number, z: number) => [number, number]) => {
+      const out = new Float64Array(P.length);
+      for (let i = 0; i < P.length; i += 2) [out[i], out[i + 1]] = f(P[i], P[i + 1]);
+      return out;
+    };
+    const c = Math.cos(2),
+      s = Math.sin(2);
+    expect(rigidMove(P, P.slice())).toBe(true);
+    expect(
+      rigidMove(
+        P,
+        map((x, z) => [x + 3, z - 7]),
+      ),
+    ).toBe(true);
+    expect(
+      rigidMove(
+        P,
+        map((x, z) => [c * x - s * z + 1, s * x + c * z + 2]),
+      ),
+    ).toBe(true);
+    const one = P.slice();
+    one[5] += 0.01;
+    expect(rigidMove(P, one)).toBe(false);
+    expect(
+      rigidMove(
+        P,
+        map((x, z) => [1.01 * x, 1.01 * z]),
+      ),
+    ).toBe(false);
+    expect(
+      rigidMove(
+        P,
+        map((x, z) => [x, -z]),
+      ),
+    ).toBe(false);
+    expect(rigidMove(Float64Array.of(1, 2), Float64Array.of(9, 9))).toBe(true);
+  });
+
   it('without feet the plants are skipped with a warning', () => {
     const noFeet: Analysis = { ...analysis, feet: null };
     const res = applyEdit(noFeet, editDoc(noFeet, 'footpath', bend(noFeet, 0.1)));
@@ -577,8 +681,10 @@ describe('applyEdit — tiny clips', () => {
     (F) => {
       const motion = { ...m, frameCount: F, data: m.data.slice(0, F * m.skeleton.channelCount) };
       const a = analyzeMotion(motion);
+      // A few frames travel less than half a leg: in place, so the handles move together.
+      expect(a.inPlace).toBe(true);
       for (const method of METHODS) {
-        const moves = F > 0 ? [{ index: 0, dx: 1, dz: 2 }] : [];
+        const moves = F > 0 ? translateAll(a, 1, 2) : [];
         const res = applyEdit(a, editDoc(a, method, moves));
         expect(res.motion.frameCount).toBe(res.report.framesOut);
         expect(res.report.framesIn).toBe(F);
