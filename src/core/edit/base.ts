@@ -8,7 +8,7 @@ import type { Analysis } from '../analysis/types';
 import type { Cycle, FootJoints } from '../gait/types';
 import { channelLayout, type ChannelLayout } from '../motion/pose';
 import { jointChainPositions } from '../motion/fk';
-import { angleBetween, fromYaw, multiply } from '../math/quat';
+import { angleBetween, fromYaw, multiply, yawOf } from '../math/quat';
 import type { Skeleton } from '../motion/types';
 import { buildCurve, pointAtFraction, type EditCurve } from './curve';
 import { angleDiff } from './placement';
@@ -72,7 +72,7 @@ export interface EditBase {
   /**
    * Largest change per frame of the edit's heading offset (edited minus source tangent) that
    * placement lets through, radians: 3° or twice the source spline's fastest turn per frame
-   * away from its cusps.
+   * away from its cusps and from turns over BODY_TURN_FACTOR times the root's fastest yaw step.
    */
   readonly maxTurnStep: number;
   /** Largest |relSlow| (how far the cycle-averaged root strays from the spline), clip units. */
@@ -103,6 +103,9 @@ export interface EditBase {
   /** How far the clip's ends may be trimmed (footpath): the output keeps source frames within [headTo, tailFrom). */
   readonly trim: { readonly headTo: number; readonly tailFrom: number };
 }
+
+/** A spline turn faster than this many times the root's own fastest yaw step is no turn the body took. */
+const BODY_TURN_FACTOR = 4;
 
 const cache = new WeakMap<Analysis, EditBase>();
 
@@ -191,11 +194,21 @@ function buildBase(analysis: Analysis): EditBase {
   }
 
   const relSlow = slowOffsets(rel, F, analysis.cycles);
+  // Near a sharp turn of the spline that is no cusp (a stand, where the root barely moves)
+  // the spline can turn 80° a frame while the body never turned 3°: turns the body never
+  // came near (above BODY_TURN_FACTOR times its own fastest yaw step) are left out too, so
+  // an edit moving such a turn by a few frames cannot spin the body round.
+  let bodyTurn = 0;
+  for (let f = (analysis.firstFrame ?? 0) + 1; f < F; f++) {
+    const step = Math.abs(angleDiff(yawOf(rootRot, f * 4), yawOf(rootRot, (f - 1) * 4)));
+    if (step > bodyTurn) bodyTurn = step;
+  }
   let refTurn = 0;
   // The spline's own turning, its cusps left out (the frames bridged around them).
   for (let f = 1; f < F; f++) {
     if (slideBridged[f] === 1 || slideBridged[f - 1] === 1) continue;
-    refTurn = Math.max(refTurn, Math.abs(angleDiff(ref[f * 3 + 2], ref[(f - 1) * 3 + 2])));
+    const step = Math.abs(angleDiff(ref[f * 3 + 2], ref[(f - 1) * 3 + 2]));
+    if (step > refTurn && step <= BODY_TURN_FACTOR * bodyTurn) refTurn = step;
   }
   const maxTurnStep = Math.max((3 * Math.PI) / 180, 2 * refTurn);
   let maxSlowOffset = 0;

@@ -360,4 +360,25 @@ describe.skipIf(!existsSync(MOCAP))('a path that doubles back (../shared/mocap)'
     const m = applyEdit(analysis, editDoc(analysis, 'footpath', moves)).report.metrics;
     expect(m.output.poseMaxDeltaDeg).toBeLessThanOrEqual(m.input.poseMaxDeltaDeg + 1e-6);
   });
+
+  it('cmu_01_01, 12 handles: a sharp turn at a stand, moved a few frames, spins nothing', () => {
+    // The 12-handle spline turns up to 79° a frame where the root stands (no cusp: under
+    // 90°) while the hips never turn 2.4° a frame. Once that counted as the clip's own
+    // turning, so the limit let these edits turn the hips 74°, 81° and 119° in one frame.
+    const motion = parseBvh(readFileSync(path.join(MOCAP, 'cmu_01_01.bvh'), 'utf8')).motion;
+    const analysis = analyzeMotion(motion, { ...DEFAULT_ANALYSIS_PARAMS, controls: 12 });
+    const edits = [
+      [{ index: 6, dx: 2.792, dz: 21.248 }],
+      [{ index: 8, dx: 4.328, dz: 13.79 }],
+      [
+        { index: 5, dx: 19.941, dz: -3.584 },
+        { index: 3, dx: 8, dz: -11.323 },
+      ],
+    ];
+    for (const moves of edits) {
+      const m = applyEdit(analysis, editDoc(analysis, 'footpath', moves)).report.metrics;
+      expect(m.output.poseMaxDeltaDeg).toBeLessThanOrEqual(m.input.poseMaxDeltaDeg + 1e-6);
+      expect(m.output.skate.meanCm).toBeLessThanOrEqual(m.input.skate.meanCm);
+    }
+  });
 });
