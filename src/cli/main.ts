@@ -11,6 +11,7 @@ import { UsageError } from './args';
 import { runEdit } from './edit';
 import { runInfo } from './info';
 import { runPositions } from './positions';
+import { runTravel } from './travel';
 import type { Motion } from '../core/motion/types';
 import type { BvhWarning } from '../core/bvh/errors';
 
@@ -18,7 +19,8 @@ const USAGE = `usage: footpath <command> ...
   info <clip.bvh> [--json]
   positions <clip.bvh> [--frames A:B] [--json|--csv]
   edit <clip.bvh> (--edits edit.json | --move I:DX,DZ ...) [--method footpath|paper|naive]
-       [--controls N|auto] --out out.bvh [--report report.json]`;
+       [--controls N|auto] --out out.bvh [--report report.json]
+  travel <clip.bvh> [--loops K] --out out.bvh   (in-place motion walked on a still floor)`;
 
 /** What a command writes; main() decides where it goes, so tests can call commands directly. */
 export interface Io {
@@ -76,6 +78,9 @@ export async function main(argv: readonly string[], io: Io = nodeIo): Promise<nu
         return 0;
       case 'edit':
         runEdit(rest, io);
+        return 0;
+      case 'travel':
+        runTravel(rest, io);
         return 0;
       case undefined:
       case '--help':

@@ -6,7 +6,9 @@ export type EditErrorKind =
   | 'badMove' // a move with a non-finite displacement
   | 'controlsMismatch' // doc.params.controls ≠ analysis.params.controls: re-analyse first
   | 'badMotion' // the analysis does not fit its motion
-  | 'noTravel'; // a handle moved on in-place motion (analysis.inPlace): no path to edit
+  | 'noTravel' // a handle moved on in-place motion (analysis.inPlace): no path to edit
+  | 'notInPlace' // withRootTravel of a clip that travels already
+  | 'badLoops'; // withRootTravel: a loop count out of range, or a clip that is no seamless cycle
 
 export class EditError extends Error {
   readonly kind: EditErrorKind;

@@ -77,6 +77,20 @@ describe('cli', () => {
     expect('out.bvh' in files).toBe(false);
   });
 
+  it('travel walks an in-place clip on a still floor; a clip that travels exits 2', async () => {
+    const { io, out, err, files } = fakeIo({
+      'treadmill.bvh': writeBvh(inPlaceWalk()),
+      'walk.bvh': sample,
+    });
+    expect(await main(['travel', 'treadmill.bvh', '--out', 'walked.bvh'], io)).toBe(0);
+    expect(out.join('')).toMatch(/^walked\.bvh: 1 loop, 740 frames, the root travels 1\d\.\d\d m/);
+    expect(parseBvh(files['walked.bvh']).motion.frameCount).toBe(740);
+    expect(await main(['travel', 'walk.bvh', '--out', 'x.bvh'], io)).toBe(2);
+    expect(err.join('')).toMatch(/walk\.bvh: the clip travels already/);
+    expect(await main(['travel', 'treadmill.bvh', '--loops', '0', '--out', 'x.bvh'], io)).toBe(2);
+    expect('x.bvh' in files).toBe(false);
+  });
+
   it('positions --csv writes one row per frame with x/y/z per node in file order', async () => {
     const { io, out } = fakeIo({ 'walk.bvh': sample });
     expect(await main(['positions', 'walk.bvh', '--frames', '10:13', '--csv'], io)).toBe(0);

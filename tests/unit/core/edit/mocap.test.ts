@@ -7,6 +7,7 @@ import { writeBvh } from '../../../../src/core/bvh/write';
 import { applyEdit, setUntouchedEnds } from '../../../../src/core/edit/pipeline';
 import { DEFAULT_ANALYSIS_PARAMS } from '../../../../src/core/gait/types';
 import { setStrideEqualisation, type StrideLanding } from '../../../../src/core/edit/strides';
+import { withRootTravel } from '../../../../src/core/edit/travel';
 import { QUALITY_EDITS, largestVelocityStep } from '../../../../bench/qualityEdits';
 import { bend, editDoc, endPull, fullAssemblyEdit } from './fixtures';
 
@@ -58,6 +59,23 @@ describe.skipIf(!existsSync(MOCAP))('applyEdit on real clips (../shared/mocap)',
         applyEdit(analysis, editDoc(analysis, 'footpath', [{ index: N >> 1, dx: 3, dz: 2 }])),
       ).toThrow(/no path to edit/);
     }
+  });
+
+  it('mixamo_walking_inplace walked 6 times on a still floor is a walk whose path edits', () => {
+    const treadmill = load('mixamo_walking_inplace.bvh');
+    const { motion, travel } = withRootTravel(treadmill, { loops: 6 });
+    expect(motion.frameCount).toBe(31 + 5 * 30);
+    // 1 s a cycle at the belt's 1.7 m/s, 6 times.
+    expect((travel * treadmill.cmPerUnit) / 100).toBeGreaterThan(9);
+    const walk = analyzeMotion(parseBvh(writeBvh(motion)).motion);
+    expect(walk.inPlace).toBe(false);
+    expect(walk.cycles.filter((c) => c.general).length).toBeGreaterThanOrEqual(4);
+    const edit = applyEdit(walk, editDoc(walk, 'footpath', bend(walk, 0.15))).report.metrics;
+    expect(edit.input.skate.meanCm).toBeLessThan(0.5);
+    expect(edit.output.skate.meanCm).toBeLessThanOrEqual(edit.input.skate.meanCm);
+    expect(edit.output.speedRatio!.min).toBeGreaterThanOrEqual(0.9);
+    expect(edit.output.speedRatio!.max).toBeLessThanOrEqual(1.1);
+    expect(edit.output.poseMaxDeltaDeg).toBeLessThanOrEqual(edit.input.poseMaxDeltaDeg + 1e-6);
   });
 
   it.each(WALKS)(

@@ -1,0 +1,126 @@
+import { describe, expect, it } from 'vitest';
+import { analyzeMotion } from '../../../../src/core/analysis/analyze';
+import { EditError } from '../../../../src/core/edit/errors';
+import { withRootTravel } from '../../../../src/core/edit/travel';
+import { computeMetrics } from '../../../../src/core/metrics/metrics';
+import { jointChainPositions } from '../../../../src/core/motion/fk';
+import { poseFromMotion } from '../../../../src/core/motion/pose';
+import type { ChannelId, Motion } from '../../../../src/core/motion/types';
+import { generateSampleWalk } from '../../../../src/core/sample/walk';
+import { inPlaceWalk } from './fixtures';
+
+/** A straight walk (no turn, no hop) and the motion root it has. */
+const straight = generateSampleWalk({ turnDeg: 0, hop: false }).motion;
+const straightAnalysis = analyzeMotion(straight);
+
+/** The motion with the root's x and z channels held at their first frame's (a treadmill). */
+function pinned(motion: Motion, root: number): Motion {
+  const joint = motion.skeleton.joints[root];
+  const C = motion.skeleton.channelCount;
+  const data = motion.data.slice();
+  for (const axis of [0, 2] as ChannelId[]) {
+    const col = joint.channelStart + joint.channels.indexOf(axis);
+    for (let f = 1; f < motion.frameCount; f++) data[f * C + col] = data[col];
+  }
+  return { ...motion, data };
+}
+
+/** Frames [a, b] of the motion. */
+function slice(motion: Motion, a: number, b: number): Motion {
+  const C = motion.skeleton.channelCount;
+  return { ...motion, frameCount: b - a + 1, data: motion.data.slice(a * C, (b + 1) * C) };
+}
+
+function rootXZ(motion: Motion, root: number): Float64Array {
+  const pose = poseFromMotion(motion);
+  const pos = jointChainPositions(motion.skeleton, pose, Int32Array.of(root), 0, motion.frameCount);
+  const out = new Float64Array(motion.frameCount * 2);
+  for (let f = 0; f < motion.frameCount; f++) {
+    out[f * 2] = pos[f * 3];
+    out[f * 2 + 1] = pos[f * 3 + 2];
+  }
+  return out;
+}
+
+function refusal(run: () => unknown): EditError {
+  try {
+    run();
+  } catch (e) {
+    expect(e).toBeInstanceOf(EditError);
+    return e as EditError;
+  }
+  throw new Error('expected an EditError');
+}
+
+describe('withRootTravel (in-place motion walked on a still floor)', () => {
+  const root = straightAnalysis.motionRoot;
+
+  it('gives a treadmill walk back its own travel: every root within 2 cm over 16 m', () => {
+    const still = analyzeMotion(pinned(straight, root));
+    expect(still.inPlace).toBe(true);
+    const { motion, travel } = withRootTravel(still);
+    expect(motion.frameCount).toBe(straight.frameCount);
+    const want = rootXZ(straight, root),
+      got = rootXZ(motion, root);
+    let worst = 0;
+    for (let f = 0; f < straight.frameCount; f++) {
+      worst = Math.max(
+        worst,
+        Math.hypot(got[f * 2] - want[f * 2], got[f * 2 + 1] - want[f * 2 + 1]),
+      );
+    }
+    // The toe-offs leave a millimetre each (the stance foot hands over to one still settling).
+    expect(worst * straightAnalysis.cmPerUnit).toBeLessThan(2);
+    const walked = analyzeMotion(motion);
+    expect(walked.inPlace).toBe(false);
+    const skate = computeMetrics({ motion, analysis: walked }).skate.meanCm;
+    expect(skate).toBeLessThanOrEqual(
+      computeMetrics({ motion: straight, analysis: straightAnalysis }).skate.meanCm + 0.01,
+    );
+    expect(travel).toBeCloseTo(straightAnalysis.path.arcLength.at(-1)!, -1);
+    // Only the root's translation changed.
+    const C = straight.skeleton.channelCount;
+    const joint = straight.skeleton.joints[root];
+    for (let c = 0; c < C; c++) {
+      if (c === joint.channelStart || c === joint.channelStart + 2) continue;
+      for (let f = 0; f < straight.frameCount; f += 37)
+        expect(motion.data[f * C + c]).toBe(straight.data[f * C + c]);
+    }
+  });
+
+  it('loops one seamless cycle K times into a walk with cycles of the source λ and no skate', () => {
+    const cycles = straightAnalysis.cycles.filter((c) => c.general);
+    // One cycle from a left lift to the next: its last frame is the first's pose.
+    const a = cycles[2].start,
+      b = cycles[3].start;
+    const loop = analyzeMotion(pinned(slice(straight, a, b), root));
+    expect(loop.inPlace).toBe(true);
+    const loops = 5;
+    const { motion, travel } = withRootTravel(loop, { loops });
+    expect(motion.frameCount).toBe(b - a + 1 + (loops - 1) * (b - a));
+    const walked = analyzeMotion(motion);
+    expect(walked.inPlace).toBe(false);
+    const cycleTravel = straightAnalysis.path.arcLength[b] - straightAnalysis.path.arcLength[a];
+    expect(travel / (loops * cycleTravel)).toBeGreaterThan(0.97);
+    expect(travel / (loops * cycleTravel)).toBeLessThan(1.03);
+    expect(walked.cycles.filter((c) => c.general).length).toBeGreaterThanOrEqual(loops - 2);
+    expect(walked.lambda! / straightAnalysis.lambda!).toBeGreaterThan(0.97);
+    expect(walked.lambda! / straightAnalysis.lambda!).toBeLessThan(1.03);
+    const metrics = computeMetrics({ motion, analysis: walked });
+    const source = computeMetrics({ motion: straight, analysis: straightAnalysis });
+    expect(metrics.skate.meanCm).toBeLessThanOrEqual(source.skate.meanCm + 0.05);
+  });
+
+  it('refuses a clip that travels, a stand, a clip that is no loop and a bad loop count', () => {
+    expect(refusal(() => withRootTravel(straightAnalysis)).kind).toBe('notInPlace');
+    const stand = analyzeMotion(slice(pinned(straight, root), 0, 0));
+    expect(stand.inPlace).toBe(true);
+    expect(refusal(() => withRootTravel(stand)).message).toMatch(/no foot contacts|do not slide/);
+    const curving = analyzeMotion(inPlaceWalk());
+    expect(refusal(() => withRootTravel(curving, { loops: 3 })).message).toMatch(
+      /not one seamless cycle/,
+    );
+    expect(refusal(() => withRootTravel(curving, { loops: 0 })).kind).toBe('badLoops');
+    expect(refusal(() => withRootTravel(curving, { loops: 1.5 })).kind).toBe('badLoops');
+  });
+});
