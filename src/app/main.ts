@@ -53,6 +53,7 @@ const panel = new ParamPanel($('.panel'), {
   setCompareView: (v) => actions().setCompareView(v),
   setParams: (p) => actions().setParams(p),
   fitHandles: () => void actions().fitHandles(),
+  walkInPlace: () => void actions().walkInPlace(),
 });
 const help = new HelpOverlay(() => toggleHelp(false));
 const timeline = new Timeline($<HTMLCanvasElement>('.timeline-canvas'), (f) => {
@@ -161,6 +162,7 @@ function sync(s: EditorState): void {
       doc.params.tension,
     );
     panel.measuredLambda = analysis?.lambda ?? null;
+    panel.inPlace = analysis?.inPlace === true;
     seen.doc = doc;
     seen.hover = session.hover;
     seen.drag = session.drag;

@@ -278,6 +278,39 @@ test.describe.serial('editor', () => {
     expect(s.result).not.toBeNull();
   });
 
+  test('an in-place clip: a drag says why, and "walk it on a still floor" makes it travel', async () => {
+    test.skip(!hasMocap, `shared clips not found at ${MOCAP}`);
+    const walk = page.getByRole('button', { name: 'walk it on a still floor' });
+    await expect(walk).toBeHidden(); // cmu_16_11 travels
+    await page
+      .getByTestId('file-input')
+      .setInputFiles(path.join(MOCAP, 'mixamo_walking_inplace.bvh'));
+    await expect(page.getByTestId('clip-name')).toHaveText('mixamo_walking_inplace.bvh');
+    await settle(page);
+    await expect(walk).toBeVisible();
+    const h = await handleAt(page, 1);
+    await dragMouse(page, h, { x: h.x + 60, y: h.y + 20 });
+    await settle(page);
+    expect((await state(page)).doc.moves).toEqual([]);
+    await expect(page.getByTestId('message-text')).toContainText('no path to edit');
+    await walk.click();
+    // A 1.03 s seamless cycle, walked 8 times (about 8 s).
+    await expect(page.getByTestId('clip-name')).toHaveText('mixamo_walking_inplace walked ×8.bvh');
+    await settle(page);
+    expect((await state(page)).clip!.frameCount).toBe(31 + 7 * 30);
+    await expect(walk).toBeHidden();
+    const h2 = await handleAt(page, 2);
+    await dragMouse(page, h2, { x: h2.x - 40, y: h2.y + 30 });
+    await settle(page);
+    const s = await state(page);
+    expect(s.doc.moves).toHaveLength(1);
+    expect(s.result!.metrics.output.travelCm).toBeGreaterThan(1000);
+    // Back to the clip the next tests expect.
+    await page.getByTestId('file-input').setInputFiles(path.join(MOCAP, 'cmu_16_11.bvh'));
+    await expect(page.getByTestId('clip-name')).toHaveText('cmu_16_11.bvh');
+    await settle(page);
+  });
+
   test('a link to a local file asks for that file and applies the edit when it is opened', async ({
     browser,
   }) => {

@@ -22,6 +22,10 @@ import type { EditDocument, Method, SourceRef } from '../../core/doc/types';
 import { validateParams } from '../../core/doc/validate';
 import { METHODS } from '../../core/doc/types';
 import type { AnyEditResult } from '../../core/edit/types';
+import { EditError } from '../../core/edit/errors';
+import { withRootTravel, type TravelResult } from '../../core/edit/travel';
+import { writeBvh } from '../../core/bvh/write';
+import { sha256Hex } from '../../core/doc/sha256';
 import { defaultSample } from '../worker/core-fns';
 import type { SampleClip } from '../worker/core-fns';
 import { createMainThreadEngine, paramsKey } from '../worker/engine';
@@ -67,6 +71,9 @@ export const HISTORY_LIMIT = 200;
 const COMPARE_DEFER_MS = 16;
 /** Edit results kept for instant undo/redo. */
 const RESULT_CACHE = 8;
+/** walkInPlace repeats a seamless cycle to about this many seconds, at most MAX_WALK_LOOPS times. */
+const WALK_SECONDS = 8;
+const MAX_WALK_LOOPS = 16;
 /**
  * While dragging, the output metrics are computed at most this often (ms): the other drag
  * frames are previews (the same motion, no output metrics — ~15 % of an edit), since the
@@ -522,7 +529,8 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
             setSession({
               status: status(
                 'warning',
-                'This clip moves in place (its root does not travel): there is no path to edit',
+                'This clip moves in place (its root does not travel): there is no path to edit. ' +
+                  '"walk it on a still floor" in the panel gives it the travel of its feet',
               ),
             });
             return;
@@ -616,6 +624,40 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
             commit(withParams(get().doc, { controls: fit.controls }));
           }
           setSession({ status: status('info', text) });
+        },
+
+        walkInPlace: async () => {
+          const { clip, analysis } = get().session;
+          if (!canEdit() || clip === null || analysis === null) return false;
+          if (analysis.inPlace !== true) {
+            setSession({ status: status('warning', `${clip.name} travels already`) });
+            return false;
+          }
+          // A seamless cycle is walked for about WALK_SECONDS; anything else once.
+          const loops = Math.min(
+            MAX_WALK_LOOPS,
+            Math.max(1, Math.ceil(WALK_SECONDS / clip.duration)),
+          );
+          let travelled: TravelResult;
+          try {
+            try {
+              travelled = withRootTravel(analysis, { loops });
+            } catch (error) {
+              if (!(error instanceof EditError) || error.kind !== 'badLoops' || loops === 1)
+                throw error;
+              travelled = withRootTravel(analysis);
+            }
+          } catch (error) {
+            setSession({
+              status: status('error', `Could not walk ${clip.name}: ${describeError(error)}`),
+            });
+            return false;
+          }
+          const text = writeBvh(travelled.motion);
+          const laps = travelled.motion.frameCount === clip.frameCount ? 1 : loops;
+          const name = `${clip.name.replace(/\.bvh$/i, '')} walked${laps > 1 ? ` ×${laps}` : ''}.bvh`;
+          const sha256 = sha256Hex(new TextEncoder().encode(text));
+          return get().loadClipText(text, name, { kind: 'file', name, sha256 });
         },
 
         setParams: (partial) => {

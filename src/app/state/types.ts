@@ -129,6 +129,11 @@ export interface EditorActions {
   setParams(partial: Partial<AnalysisParams>): void;
   /** Sets N to the fewest handles whose spline the walk follows (core edit/fit.ts). */
   fitHandles(): Promise<void>;
+  /**
+   * For in-place motion (analysis.inPlace): opens, as a new clip, the motion walked on a
+   * still floor (core edit/travel.ts) — repeated to about 8 s when it is one seamless cycle.
+   */
+  walkInPlace(): Promise<boolean>;
   setCompare(method: Method | null): void;
   setCompareView(view: 'ghost' | 'split'): void;
   setPrefs(partial: Partial<Preferences>): void;

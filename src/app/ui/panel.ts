@@ -16,6 +16,8 @@ export interface PanelActions {
   setParams(partial: Partial<AnalysisParams>): void;
   /** Sets N to the fewest handles whose spline the walk follows. */
   fitHandles(): void;
+  /** In-place motion: opens it walked on a still floor, as a new clip. */
+  walkInPlace(): void;
 }
 
 interface Model {
@@ -37,10 +39,15 @@ export class ParamPanel {
   private readonly model: Model;
   private readonly controllers: Controller[] = [];
   private lambdaController: Controller;
+  /** Only for in-place motion (the analysis says "no travel"). */
+  private walkController: Controller;
+  /** True while the clip's analysis is in-place motion. */
+  inPlace = false;
   private lastDoc: EditDocument | null = null;
   private lastCompare: Method | null | undefined;
   private lastCompareView: Preferences['compareView'] | undefined;
   private lastEnabled: boolean | undefined;
+  private lastInPlace: boolean | undefined;
   /** Measured λ of the clip, used as the starting value when λ is switched to fixed. */
   measuredLambda: number | null = null;
 
@@ -78,6 +85,9 @@ export class ParamPanel {
       actions.setParams({ controls: Math.round(v) }),
     );
     add(this.gui.add({ fit: () => actions.fitHandles() }, 'fit').name('fit handles to the walk'));
+    this.walkController = add(
+      this.gui.add({ walk: () => actions.walkInPlace() }, 'walk').name('walk it on a still floor'),
+    );
     add(this.gui.add(m, 'tension', -0.5, 0.9, 0.05).name('tension')).onFinishChange((v: number) =>
       actions.setParams({ tension: v }),
     );
@@ -119,9 +129,11 @@ export class ParamPanel {
       same &&
       prefs.compare === this.lastCompare &&
       prefs.compareView === this.lastCompareView &&
-      enabled === this.lastEnabled
+      enabled === this.lastEnabled &&
+      this.inPlace === this.lastInPlace
     )
       return;
+    this.lastInPlace = this.inPlace;
     this.lastDoc = doc;
     this.lastEnabled = enabled;
     this.lastCompare = prefs.compare;
@@ -145,5 +157,6 @@ export class ParamPanel {
       c.enable(enabled);
     }
     this.lambdaController.enable(enabled && !m.lambdaAuto);
+    this.walkController.show(this.inPlace);
   }
 }

@@ -83,6 +83,19 @@ describe('editor store with the real core', () => {
     expect(s1.session.result).toBe(s0.session.result);
     expect(s1.session.status!.kind).toBe('warning');
     expect(s1.session.status!.text).toMatch(/moves in place.*no path to edit/);
+
+    // Walked on a still floor it is a new clip with a path (not a loop: walked once).
+    expect(await store.getState().walkInPlace()).toBe(true);
+    const s2 = store.getState();
+    expect(s2.session.clip!.name).toBe('treadmill walked.bvh');
+    expect(s2.session.clip!.source.kind).toBe('file');
+    expect(s2.session.clip!.frameCount).toBe(s0.session.clip!.frameCount);
+    expect(s2.session.analysis!.inPlace).toBe(false);
+    const walked = handlePositions(s2)!;
+    expect(Math.hypot(walked[6]! - walked[0]!, walked[7]! - walked[1]!)).toBeGreaterThan(500);
+    // Walking a clip that travels is refused and keeps it.
+    expect(await store.getState().walkInPlace()).toBe(false);
+    expect(store.getState().session.clip).toBe(s2.session.clip);
   });
 
   it.skipIf(!existsSync(MOCAP))(
