@@ -12,6 +12,7 @@ import { writeBvh } from '../src/core/bvh/write';
 import { METHODS, type EditDocument, type Method } from '../src/core/doc/types';
 import { fitControls } from '../src/core/edit/fit';
 import { applyEdit } from '../src/core/edit/pipeline';
+import { withRootTravel } from '../src/core/edit/travel';
 import { DEFAULT_ANALYSIS_PARAMS } from '../src/core/gait/types';
 import { directionFidelity, rootTrack } from '../src/core/metrics/direction';
 import type { Motion } from '../src/core/motion/types';
@@ -85,6 +86,16 @@ function loadClips(): { name: string; motion: Motion }[] {
         name: c.name,
         motion: parseBvh(readFileSync(resolve(MOCAP, c.file), 'utf8')).motion,
       });
+  // The in-place Mixamo walk walked 6 times on a still floor (edit/travel.ts), written and
+  // re-read as the editor's "walk it on a still floor" opens it.
+  const walked = 'mixamo_walking_inplace walked ×6';
+  if (clipFilter === null || walked.includes(clipFilter)) {
+    const treadmill = parseBvh(
+      readFileSync(resolve(MOCAP, 'mixamo_walking_inplace.bvh'), 'utf8'),
+    ).motion;
+    const { motion } = withRootTravel(analyzeMotion(treadmill), { loops: 6 });
+    clips.push({ name: walked, motion: parseBvh(writeBvh(motion)).motion });
+  }
   return clips;
 }
 

@@ -16,6 +16,7 @@ import { parseBvh } from '../src/core/bvh/parse';
 import { writeBvh } from '../src/core/bvh/write';
 import type { HandleMove } from '../src/core/doc/types';
 import { applyEdit } from '../src/core/edit/pipeline';
+import { withRootTravel } from '../src/core/edit/travel';
 import { DEFAULT_ANALYSIS_PARAMS } from '../src/core/gait/types';
 import type { Motion } from '../src/core/motion/types';
 import { generateSampleWalk } from '../src/core/sample/walk';
@@ -77,6 +78,15 @@ function clips(): { name: string; motion: Motion }[] {
       .sort()) {
       const motion = parseBvh(readFileSync(resolve(MOCAP, file), 'utf8')).motion;
       out.push({ name: file.replace(/\.bvh$/, ''), motion });
+    }
+    // The in-place walk walked 6 times on a still floor (edit/travel.ts), as the editor opens it.
+    const treadmill = out.find((c) => c.name === 'mixamo_walking_inplace');
+    if (treadmill) {
+      const { motion } = withRootTravel(analyzeMotion(treadmill.motion), { loops: 6 });
+      out.push({
+        name: 'mixamo_walking_inplace walked ×6',
+        motion: parseBvh(writeBvh(motion)).motion,
+      });
     }
   }
   return out.filter((c) => clipFilter === '' || c.name.includes(clipFilter));
