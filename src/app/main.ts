@@ -30,6 +30,7 @@ import { openFile } from './persist/files';
 import { createIndexedDbKeyValue } from './persist/kv';
 import { shareUrl } from './persist/share';
 import { SAMPLE_ID } from '../core/sample/walk';
+import { canWalk } from '../core/edit/travel';
 import { ParamPanel } from './ui/panel';
 import { ProgressBar } from './ui/progress';
 import { installTestHook, LatencyProbe } from './ui/testHook';
@@ -162,7 +163,7 @@ function sync(s: EditorState): void {
       doc.params.tension,
     );
     panel.measuredLambda = analysis?.lambda ?? null;
-    panel.inPlace = analysis?.inPlace === true;
+    panel.canWalk = analysis !== null && canWalk(analysis);
     seen.doc = doc;
     seen.hover = session.hover;
     seen.drag = session.drag;

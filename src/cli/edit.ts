@@ -11,6 +11,7 @@ import { validateDocument } from '../core/doc/validate';
 import { METHODS, type EditDocument, type HandleMove, type Method } from '../core/doc/types';
 import { applyEdit } from '../core/edit/pipeline';
 import { EditError } from '../core/edit/errors';
+import { canWalk } from '../core/edit/travel';
 import { fitControls } from '../core/edit/fit';
 import { DEFAULT_ANALYSIS_PARAMS } from '../core/gait/types';
 import { integerArg, numberArg, parseArgs, single, UsageError } from './args';
@@ -101,7 +102,13 @@ export function runEdit(argv: readonly string[], io: Io): void {
     result = applyEdit(analysis, doc);
   } catch (error) {
     // An edit the engine refuses (in-place motion, a handle it does not have) is bad input.
-    if (error instanceof EditError) throw new ClipError(`${basename(clipPath)}: ${error.message}`);
+    if (error instanceof EditError) {
+      const hint =
+        error.kind === 'noTravel' && canWalk(analysis)
+          ? ' (`footpath travel` walks it on a still floor first)'
+          : '';
+      throw new ClipError(`${basename(clipPath)}: ${error.message}${hint}`);
+    }
     throw error;
   }
   io.writeText(out, writeBvh(result.motion));

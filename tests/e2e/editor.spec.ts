@@ -297,7 +297,7 @@ test.describe.serial('editor', () => {
     // A 1.03 s seamless cycle, walked 8 times (about 8 s).
     await expect(page.getByTestId('clip-name')).toHaveText('mixamo_walking_inplace walked ×8.bvh');
     await settle(page);
-    expect((await state(page)).clip!.frameCount).toBe(31 + 7 * 30);
+    expect((await state(page)).clip!.frameCount).toBe(8 * 31);
     await expect(walk).toBeHidden();
     const h2 = await handleAt(page, 2);
     await dragMouse(page, h2, { x: h2.x - 40, y: h2.y + 30 });

@@ -23,7 +23,8 @@ import { validateParams } from '../../core/doc/validate';
 import { METHODS } from '../../core/doc/types';
 import type { AnyEditResult } from '../../core/edit/types';
 import { EditError } from '../../core/edit/errors';
-import { withRootTravel, type TravelResult } from '../../core/edit/travel';
+import { canWalk, withRootTravel, type TravelResult } from '../../core/edit/travel';
+import { editedControlPoints, reshapesInPlace } from '../../core/edit/pipeline';
 import { writeBvh } from '../../core/bvh/write';
 import { sha256Hex } from '../../core/doc/sha256';
 import { defaultSample } from '../worker/core-fns';
@@ -71,6 +72,15 @@ export const HISTORY_LIMIT = 200;
 const COMPARE_DEFER_MS = 16;
 /** Edit results kept for instant undo/redo. */
 const RESULT_CACHE = 8;
+/** True when applyEdit would refuse the document's moves (in-place motion reshaped). */
+function refusedMoves(analysis: Analysis, doc: EditDocument): boolean {
+  try {
+    return reshapesInPlace(analysis, editedControlPoints(analysis, doc)) !== null;
+  } catch {
+    return false; // a move the edit itself rejects, with its own message
+  }
+}
+
 /** walkInPlace repeats a seamless cycle to about this many seconds, at most MAX_WALK_LOOPS times. */
 const WALK_SECONDS = 8;
 const MAX_WALK_LOOPS = 16;
@@ -380,11 +390,18 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
           let compareResult: AnyEditResult | null = null;
           let analyzeMs = 0;
           let editMs = 0;
+          let droppedMoves = false;
           const editable = motion.frameCount >= 2;
           if (editable) {
             const analysed = await engine.analyze(clipId, doc.params);
             analysis = analysed.value;
             analyzeMs = analysed.ms;
+            // A saved or shared edit of a clip the analysis now calls in place: open the clip
+            // without the moves applyEdit would refuse, and say so.
+            if (doc.moves.length > 0 && refusedMoves(analysis, doc)) {
+              doc = { ...doc, moves: [] };
+              droppedMoves = true;
+            }
             const main = await editFor(clipId, doc, doc.method, false);
             result = main.result;
             editMs = main.ms;
@@ -429,6 +446,9 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
             notes.push(`${analysisWarnings[0]!}${more}`);
           }
           if (matchedPending) notes.push('applied the shared edit');
+          if (droppedMoves) {
+            notes.push("the edit's handle moves were dropped: the clip moves in place");
+          }
           const prevSession = get().session;
           playClock = 0;
           shownKey = result === null ? '' : resultKey(clipId, doc, doc.method);
@@ -449,7 +469,10 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
               loading: null,
               pendingFile: matchedPending ? null : prevSession.pendingFile,
               status: status(
-                parsed.warnings.length > 0 || !editable || analysisWarnings.length > 0
+                parsed.warnings.length > 0 ||
+                  !editable ||
+                  analysisWarnings.length > 0 ||
+                  droppedMoves
                   ? 'warning'
                   : 'info',
                 notes.join('; '),
@@ -526,13 +549,12 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
           if (analysis.path.controlFrames.length !== doc.params.controls) return;
           if (analysis.inPlace === true) {
             // applyEdit would refuse every move: say why rather than start a dead drag.
-            setSession({
-              status: status(
-                'warning',
-                'This clip moves in place (its root does not travel): there is no path to edit. ' +
-                  '"walk it on a still floor" in the panel gives it the travel of its feet',
-              ),
-            });
+            const text =
+              'This clip moves in place (its root does not travel): there is no path to edit' +
+              (canWalk(analysis)
+                ? '. "walk it on a still floor" in the panel gives it the travel of its feet'
+                : '');
+            setSession({ status: status('warning', text) });
             return;
           }
           metricsAt = now(); // the result on screen has its metrics

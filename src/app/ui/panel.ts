@@ -39,15 +39,15 @@ export class ParamPanel {
   private readonly model: Model;
   private readonly controllers: Controller[] = [];
   private lambdaController: Controller;
-  /** Only for in-place motion (the analysis says "no travel"). */
+  /** Only for in-place motion with sliding feet (core edit/travel.ts canWalk). */
   private walkController: Controller;
-  /** True while the clip's analysis is in-place motion. */
-  inPlace = false;
+  /** True while the clip is in-place motion walkInPlace can make travel. */
+  canWalk = false;
   private lastDoc: EditDocument | null = null;
   private lastCompare: Method | null | undefined;
   private lastCompareView: Preferences['compareView'] | undefined;
   private lastEnabled: boolean | undefined;
-  private lastInPlace: boolean | undefined;
+  private lastCanWalk: boolean | undefined;
   /** Measured λ of the clip, used as the starting value when λ is switched to fixed. */
   measuredLambda: number | null = null;
 
@@ -130,10 +130,10 @@ export class ParamPanel {
       prefs.compare === this.lastCompare &&
       prefs.compareView === this.lastCompareView &&
       enabled === this.lastEnabled &&
-      this.inPlace === this.lastInPlace
+      this.canWalk === this.lastCanWalk
     )
       return;
-    this.lastInPlace = this.inPlace;
+    this.lastCanWalk = this.canWalk;
     this.lastDoc = doc;
     this.lastEnabled = enabled;
     this.lastCompare = prefs.compare;
@@ -157,6 +157,6 @@ export class ParamPanel {
       c.enable(enabled);
     }
     this.lambdaController.enable(enabled && !m.lambdaAuto);
-    this.walkController.show(this.inPlace);
+    this.walkController.show(this.canWalk);
   }
 }

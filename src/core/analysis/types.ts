@@ -36,8 +36,9 @@ export interface Analysis {
   readonly firstFrame?: number;
   /**
    * True for in-place motion (the root stays within half a leg of its start, or its cycles
-   * travel less than MIN_LAMBDA legs): there is no path to edit, and applyEdit refuses moved
-   * handles. Optional for hand-built Analyses (absent: the clip travels).
+   * travel less than MIN_LAMBDA legs): there is no path to edit, and applyEdit refuses moves
+   * that reshape it (edit/travel.ts can give the motion travel). Optional for hand-built
+   * Analyses (absent: the clip travels).
    */
   readonly inPlace?: boolean;
 }

@@ -109,10 +109,26 @@ export function editedControlPoints(analysis: Analysis, doc: EditDocument): Floa
 }
 
 /**
- * True when `after` is `before` (N×2 handles) turned and translated as a whole, within 1e-9 of
- * the handles' extent: an edit that places the clip without reshaping its path.
+ * For in-place motion (analysis.inPlace), the first handle a move reshapes the path with
+ * (`moved`: editedControlPoints), else null. The spline there only follows the root's sway
+ * about one spot: reshaping it by a few centimetres swings the heading round (64° a frame
+ * for a 3 cm move on an in-place Mixamo walk), while moving or turning every handle together
+ * (rigid to 0.1 mm a metre of leg) only places the clip.
  */
-export function rigidMove(before: Float64Array, after: Float64Array): boolean {
+export function reshapesInPlace(analysis: Analysis, moved: Float64Array): number | null {
+  if (analysis.inPlace !== true) return null;
+  const P = analysis.path.controlPoints;
+  if (rigidMove(P, moved, 1e-4 * analysis.legLength)) return null;
+  for (let i = 0; i < P.length; i++) if (moved[i] !== P[i]) return i >> 1;
+  return null;
+}
+
+/**
+ * True when `after` is `before` (N×2 handles) turned and translated as a whole, every handle
+ * within `tolerance` (clip units; at least 1e-9 of the handles' extent): an edit that places
+ * the clip without reshaping its path.
+ */
+export function rigidMove(before: Float64Array, after: Float64Array, tolerance = 0): boolean {
   const N = before.length >> 1;
   if (N <= 1) return true;
   // The handle farthest from handle 0 fixes the turn.
@@ -125,7 +141,7 @@ export function rigidMove(before: Float64Array, after: Float64Array): boolean {
       far = i;
     }
   }
-  const tol = 1e-9 * Math.max(extent, 1e-12);
+  const tol = Math.max(tolerance, 1e-9 * Math.max(extent, 1e-12));
   const ux = before[far * 2] - before[0],
     uz = before[far * 2 + 1] - before[1];
   const vx = after[far * 2] - after[0],
@@ -144,7 +160,7 @@ export function rigidMove(before: Float64Array, after: Float64Array): boolean {
       z = after[1] + s * px + c * pz;
     if (len2(x - after[i * 2], z - after[i * 2 + 1]) > tol) return false;
   }
-  return Math.abs(c * c + s * s - 1) <= 1e-9;
+  return extent === 0 || Math.abs(Math.sqrt(c * c + s * s) - 1) * extent <= tol;
 }
 
 const inputMetricsCache = new WeakMap<Analysis, MotionMetrics>();
@@ -220,18 +236,13 @@ export function applyEdit(
     );
   }
   const moved = editedControlPoints(analysis, doc);
-  if (analysis.inPlace === true && !rigidMove(analysis.path.controlPoints, moved)) {
-    // The spline follows the root's sway about one spot: reshaping it by a few centimetres
-    // swings the heading round (64° a frame for a 3 cm move on an in-place Mixamo walk).
-    // Moving or turning every handle together only places the clip: that is allowed.
-    const mv = doc.moves.find((m) => m.dx !== 0 || m.dz !== 0);
-    if (mv) {
-      throw new EditError(
-        'noTravel',
-        'the clip moves in place (its root does not travel): there is no path to edit',
-        { handle: mv.index },
-      );
-    }
+  const reshapes = reshapesInPlace(analysis, moved);
+  if (reshapes !== null) {
+    throw new EditError(
+      'noTravel',
+      'the clip moves in place (its root does not travel): there is no path to edit',
+      { handle: reshapes },
+    );
   }
   const base = editBase(analysis);
   const warnings: string[] = [];

@@ -30,19 +30,35 @@ export interface TravelResult {
 export const MAX_LOOPS = 64;
 /** A loop may turn the body by at most this much (degrees): each loop is walked unturned. */
 const MAX_LOOP_TURN_DEG = 10;
+/** The seam of a loop may change the pose by this many typical (median) frame changes. */
+const SEAM_STEPS = 2;
+/** Under this many typical frame changes the last frame repeats the first: played once. */
+const CLOSED_LOOP_STEPS = 0.25;
 
-/** 1 at the frames of the intervals (grow-only helper). */
+/**
+ * Whether withRootTravel has something to work with: in-place motion whose planted feet
+ * slide as on a treadmill (contacts.floorVelocity). Looping may still be refused.
+ */
+export function canWalk(analysis: Analysis): boolean {
+  const belt = analysis.contacts?.floorVelocity ?? [0, 0];
+  return analysis.inPlace === true && analysis.feet !== null && (belt[0] !== 0 || belt[1] !== 0);
+}
+
+/** 1 at the frames of the intervals. */
 function mark(flags: Uint8Array, intervals: readonly Interval[]): void {
   for (const [a, b] of intervals) flags.fill(1, Math.max(0, a), Math.min(flags.length, b));
 }
 
 /**
- * Per source frame f, the ground step (x, z) the root must take from f − 1 to f so that the
- * stance foot stays put: minus the displacement of the foot planted longest, at its planted
- * point nearest its rest height. Frames with no planted foot are interpolated
- * between their neighbours (flight, or a foot-less gap); NaN where no frame is planted.
+ * The ground step (x, z) the root must take from frame a to frame b so that the stance foot
+ * stays put, into out[o..]: minus the displacement of the foot planted longest at a (a foot
+ * just landed still rocks onto its heel), at its point planted at both frames nearest its
+ * rest height (the ankle while the foot is flat, the toe once the heel rises and the ankle
+ * rolls forward). False when no foot is planted at both.
  */
-function plantedSteps(analysis: Analysis): { steps: Float64Array; planted: number } {
+type StanceStep = (a: number, b: number, out: Float64Array, o: number) => boolean;
+
+function stanceStepper(analysis: Analysis): StanceStep {
   const F = analysis.motion.frameCount;
   const contacts = analysis.contacts!;
   const pos = analysis.footPositions; // F×4×3: left ankle, left toe, right ankle, right toe
@@ -52,43 +68,51 @@ function plantedSteps(analysis: Analysis): { steps: Float64Array; planted: numbe
     mark(f, intervals);
     return f;
   });
-  const steps = new Float64Array(F * 2).fill(Number.NaN); // F×2, i = f*2
   const first = analysis.firstFrame ?? 0;
-  const { params, legLength } = analysis;
-  const levels = restLevels(pos, F, first, params.contactHeight * legLength);
+  const levels = restLevels(pos, F, first, analysis.params.contactHeight * analysis.legLength);
   // Per side, the first frame of the contact holding each frame (−1 in swing).
   const since = [contacts.left.intervals, contacts.right.intervals].map((intervals) => {
     const out = new Int32Array(F).fill(-1);
     for (const [a, b] of intervals) out.fill(Math.max(0, a), Math.max(0, a), Math.min(F, b));
     return out;
   });
-  let planted = 0;
-  for (let f = first + 1; f < F; f++) {
-    // The foot planted longest (a foot just landed still rocks onto its heel) and, of its
-    // planted points, the one nearest its rest height: the ankle while the foot is flat, the
-    // toe once the heel rises (the ankle rolls forward).
+  const lift = (f: number, k: number): number => pos[(f * 4 + k) * 3 + 1] - levels[k];
+  return (a, b, out, o) => {
     let best = -1;
     let bestSince = F;
     for (let side = 0; side < 2; side++) {
-      const from = since[side][f];
+      const from = since[side][a];
       if (from < 0 || from >= bestSince) continue;
       let point = -1;
       for (const k of [side * 2, side * 2 + 1]) {
-        if (flags[k][f] !== 1 || flags[k][f - 1] !== 1) continue;
-        const lift = pos[(f * 4 + k) * 3 + 1] - levels[k];
-        if (point < 0 || lift < pos[(f * 4 + point) * 3 + 1] - levels[point]) point = k;
+        if (flags[k][a] !== 1 || flags[k][b] !== 1) continue;
+        if (point < 0 || lift(b, k) < lift(b, point)) point = k;
       }
       if (point < 0) continue;
       best = point;
       bestSince = from;
     }
-    if (best < 0) continue;
-    steps[f * 2] = -(pos[(f * 4 + best) * 3] - pos[((f - 1) * 4 + best) * 3]);
-    steps[f * 2 + 1] = -(pos[(f * 4 + best) * 3 + 2] - pos[((f - 1) * 4 + best) * 3 + 2]);
-    planted++;
-  }
-  // Unplanted frames: the step linearly between the planted frames either side (the
-  // nearest one's before the first and after the last).
+    if (best < 0) return false;
+    out[o] = -(pos[(b * 4 + best) * 3] - pos[(a * 4 + best) * 3]);
+    out[o + 1] = -(pos[(b * 4 + best) * 3 + 2] - pos[(a * 4 + best) * 3 + 2]);
+    return true;
+  };
+}
+
+/**
+ * Per source frame f > first, the stance step from f − 1 to f (stanceStepper); frames with
+ * no planted foot take the step linearly between the planted frames either side (the
+ * nearest one's before the first and after the last); NaN where no frame is planted.
+ */
+function plantedSteps(
+  analysis: Analysis,
+  stanceStep: StanceStep,
+): { steps: Float64Array; planted: number } {
+  const F = analysis.motion.frameCount;
+  const first = analysis.firstFrame ?? 0;
+  const steps = new Float64Array(F * 2).fill(Number.NaN); // F×2, i = f*2
+  let planted = 0;
+  for (let f = first + 1; f < F; f++) if (stanceStep(f - 1, f, steps, f * 2)) planted++;
   let prev = -1;
   for (let f = first + 1; f <= F; f++) {
     if (f < F && Number.isNaN(steps[f * 2])) continue;
@@ -120,8 +144,8 @@ function poseDistance(analysis: Analysis, a: number, b: number): number {
 /**
  * The in-place clip of `analysis` walked on a still floor: the motion root's translation
  * channels gain the travel that keeps its planted feet still, over `loops` repeats of the
- * clip (which must then be one seamless cycle: its last frame within one frame's change of
- * its first, turning less than 10°). Throws EditError when the clip travels already, has no
+ * clip (which must then be one seamless cycle: its last frame within two typical frame
+ * changes of its first, turning less than 10°). Throws EditError when the clip travels already, has no
  * foot contacts or none that slide as on a treadmill (analysis contacts.floorVelocity), or
  * cannot loop.
  */
@@ -150,37 +174,48 @@ export function withRootTravel(analysis: Analysis, options: TravelOptions = {}):
       'the planted feet do not slide back (no treadmill walk): there is no travel to restore',
     );
   }
-  const { steps, planted } = plantedSteps(analysis);
+  const stanceStep = stanceStepper(analysis);
+  const { steps, planted } = plantedSteps(analysis, stanceStep);
   if (planted === 0) {
     throw new EditError('badMotion', 'no foot stays planted for two frames: no travel to measure');
   }
   const skeleton = motion.skeleton;
   const root = skeleton.joints[analysis.motionRoot];
-  const col = [0, 1, 2].map((axis) => {
+  const positionColumn = [0, 1, 2].map((axis) => {
     const n = root.channels.indexOf(axis as 0 | 1 | 2);
     return n < 0 ? -1 : root.channelStart + n;
   });
   const parent = root.parent;
-  if (col[0] < 0 || col[2] < 0 || (parent >= 0 && col[1] < 0)) {
+  if (positionColumn[0] < 0 || positionColumn[2] < 0 || (parent >= 0 && positionColumn[1] < 0)) {
     throw new EditError(
       'badMotion',
       `the motion root ${root.name} has no ${parent >= 0 ? 'X, Y and Z' : 'X and Z'} position channels to carry the travel`,
     );
   }
 
-  // Source frames of the output: the clip, then frames first+1.. again per extra loop.
-  const loopFrames = F - first - 1;
+  // Each extra loop replays first.. F − 1, or first + 1.. F − 1 when the last frame repeats
+  // the first (a loop exported closed); the seam's step is the stance foot's from F − 1 to
+  // first, or first → first + 1's when they repeat.
+  let loopStart = first;
+  const seamStep = new Float64Array(2);
   if (loops > 1) {
-    if (loopFrames < 2) throw new EditError('badLoops', 'too few frames to loop');
-    let ownStep = 0;
-    for (let f = first + 1; f < F; f++)
-      ownStep = Math.max(ownStep, poseDistance(analysis, f - 1, f));
+    if (F - first < 3) throw new EditError('badLoops', 'too few frames to loop');
+    const own: number[] = [];
+    for (let f = first + 1; f < F; f++) own.push(poseDistance(analysis, f - 1, f));
+    own.sort((x, y) => x - y);
+    const typical = own[own.length >> 1];
     const seam = poseDistance(analysis, F - 1, first);
-    if (seam > ownStep + 1e-9) {
+    const deg = (r: number) => ((r * 180) / Math.PI).toFixed(1);
+    if (seam > SEAM_STEPS * typical + 1e-9) {
       throw new EditError(
         'badLoops',
-        `the last frame is ${((seam * 180) / Math.PI).toFixed(1)}° from the first (the clip's own largest step is ${((ownStep * 180) / Math.PI).toFixed(1)}°): not one seamless cycle to loop`,
+        `the last frame is ${deg(seam)}° from the first (a frame's typical change is ${deg(typical)}°): not one seamless cycle to loop`,
       );
+    }
+    if (seam <= CLOSED_LOOP_STEPS * typical) loopStart = first + 1;
+    else if (!stanceStep(F - 1, first, seamStep, 0)) {
+      seamStep[0] = 0.5 * (steps[(F - 1) * 2] + steps[(first + 1) * 2]);
+      seamStep[1] = 0.5 * (steps[(F - 1) * 2 + 1] + steps[(first + 1) * 2 + 1]);
     }
     const rootRot = new Float64Array(F * 4);
     jointChainPositions(
@@ -201,10 +236,11 @@ export function withRootTravel(analysis: Analysis, options: TravelOptions = {}):
       );
     }
   }
+  const loopFrames = F - loopStart;
   const Fo = F + (loops - 1) * loopFrames;
   const source = new Int32Array(Fo);
   for (let o = 0; o < F; o++) source[o] = o;
-  for (let o = F; o < Fo; o++) source[o] = first + 1 + ((o - F) % loopFrames);
+  for (let o = F; o < Fo; o++) source[o] = loopStart + ((o - F) % loopFrames);
 
   // The parent's world rotation turns the ground travel into the root's local translation.
   const parentRot = new Float64Array(parent >= 0 ? F * 4 : 0);
@@ -214,7 +250,7 @@ export function withRootTravel(analysis: Analysis, options: TravelOptions = {}):
   const C = skeleton.channelCount;
   const data = new Float64Array(Fo * C);
   const inv = new Float64Array(4);
-  const v = new Float64Array(3);
+  const local = new Float64Array(3); // the travel in the parent's frame
   let tx = 0,
     tz = 0,
     travel = 0;
@@ -222,9 +258,9 @@ export function withRootTravel(analysis: Analysis, options: TravelOptions = {}):
     const s = source[o];
     data.set(motion.data.subarray(s * C, (s + 1) * C), o * C);
     if (o > first) {
-      // Across a loop's seam (source F − 1 → first + 1) the step of first → first + 1.
-      const sx = steps[s * 2],
-        sz = steps[s * 2 + 1];
+      const atSeam = o >= F && s === first;
+      const sx = atSeam ? seamStep[0] : steps[s * 2],
+        sz = atSeam ? seamStep[1] : steps[s * 2 + 1];
       if (Number.isFinite(sx) && Number.isFinite(sz)) {
         tx += sx;
         tz += sz;
@@ -232,15 +268,15 @@ export function withRootTravel(analysis: Analysis, options: TravelOptions = {}):
       }
     }
     if (parent < 0) {
-      data[o * C + col[0]] += tx;
-      data[o * C + col[2]] += tz;
+      data[o * C + positionColumn[0]] += tx;
+      data[o * C + positionColumn[2]] += tz;
     } else {
       conjugate(inv, 0, parentRot, s * 4);
-      v[0] = tx;
-      v[1] = 0;
-      v[2] = tz;
-      rotateVec3(v, 0, inv, 0, v, 0);
-      for (let c = 0; c < 3; c++) data[o * C + col[c]] += v[c];
+      local[0] = tx;
+      local[1] = 0;
+      local[2] = tz;
+      rotateVec3(local, 0, inv, 0, local, 0);
+      for (let c = 0; c < 3; c++) data[o * C + positionColumn[c]] += local[c];
     }
   }
   return {

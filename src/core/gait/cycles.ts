@@ -185,11 +185,6 @@ export function cycleStepLength(
   minLambda: number,
 ): StepLength {
   const warnings: string[] = [];
-  if (params.lambda !== null) {
-    if (params.lambda > 0 && Number.isFinite(params.lambda))
-      return { lambda: params.lambda, warnings };
-    warnings.push(`fixed λ ${params.lambda} is not a positive length; measuring it instead`);
-  }
   let sum = 0;
   let count = 0;
   for (const c of cycles) {
@@ -197,16 +192,29 @@ export function cycleStepLength(
     sum += c.lambda;
     count++;
   }
-  if (count === 0) {
-    if (cycles.length > 0) warnings.push('no general motion cycle (every cycle turns): λ unknown');
-    return { lambda: null, warnings };
-  }
-  const mean = sum / count;
-  if (mean < minLambda) {
+  const mean = count > 0 ? sum / count : 0;
+  // Measured whatever λ is used: a fixed λ does not make in-place motion travel.
+  const inPlace = count > 0 && mean < minLambda;
+  const noTravel = () =>
     warnings.push(
       `no travel: the root moves ${mean.toPrecision(3)} units per cycle (in-place motion), ` +
         'so the path cannot be edited',
     );
+  if (params.lambda !== null) {
+    if (params.lambda > 0 && Number.isFinite(params.lambda)) {
+      if (inPlace) noTravel();
+      return inPlace
+        ? { lambda: params.lambda, warnings, inPlace }
+        : { lambda: params.lambda, warnings };
+    }
+    warnings.push(`fixed λ ${params.lambda} is not a positive length; measuring it instead`);
+  }
+  if (count === 0) {
+    if (cycles.length > 0) warnings.push('no general motion cycle (every cycle turns): λ unknown');
+    return { lambda: null, warnings };
+  }
+  if (inPlace) {
+    noTravel();
     return { lambda: null, warnings, inPlace: true };
   }
   return { lambda: mean, warnings };

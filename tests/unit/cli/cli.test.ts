@@ -72,7 +72,7 @@ describe('cli', () => {
       2,
     );
     expect(err.join('').trim()).toMatch(
-      /^footpath: treadmill\.bvh: handle 1: .*in place.*no path to edit$/,
+      /^footpath: treadmill\.bvh: handle 1: .*in place.*no path to edit \(`footpath travel` walks it on a still floor first\)$/,
     );
     expect('out.bvh' in files).toBe(false);
   });

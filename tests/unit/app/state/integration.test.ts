@@ -84,6 +84,13 @@ describe('editor store with the real core', () => {
     expect(s1.session.status!.kind).toBe('warning');
     expect(s1.session.status!.text).toMatch(/moves in place.*no path to edit/);
 
+    // A saved or shared edit with moves opens the clip without them, and says so.
+    const linked = { ...s0.doc, moves: [{ index: 1, dx: 30, dz: 0 }] };
+    const text = writeBvh(inPlaceWalk());
+    expect(await store.getState().loadClipText(text, source.name, source, linked)).toBe(true);
+    expect(store.getState().doc.moves).toEqual([]);
+    expect(store.getState().session.status!.text).toMatch(/handle moves were dropped/);
+
     // Walked on a still floor it is a new clip with a path (not a loop: walked once).
     expect(await store.getState().walkInPlace()).toBe(true);
     const s2 = store.getState();

@@ -8,6 +8,7 @@ import { applyEdit, setUntouchedEnds } from '../../../../src/core/edit/pipeline'
 import { DEFAULT_ANALYSIS_PARAMS } from '../../../../src/core/gait/types';
 import { setStrideEqualisation, type StrideLanding } from '../../../../src/core/edit/strides';
 import { withRootTravel } from '../../../../src/core/edit/travel';
+import { computeMetrics } from '../../../../src/core/metrics/metrics';
 import { QUALITY_EDITS, largestVelocityStep } from '../../../../bench/qualityEdits';
 import { bend, editDoc, endPull, fullAssemblyEdit } from './fixtures';
 
@@ -64,11 +65,18 @@ describe.skipIf(!existsSync(MOCAP))('applyEdit on real clips (../shared/mocap)',
   it('mixamo_walking_inplace walked 6 times on a still floor is a walk whose path edits', () => {
     const treadmill = load('mixamo_walking_inplace.bvh');
     const { motion, travel } = withRootTravel(treadmill, { loops: 6 });
-    expect(motion.frameCount).toBe(31 + 5 * 30);
+    // Its last frame is the step before its first, not a copy: all 31 frames each loop.
+    expect(motion.frameCount).toBe(6 * 31);
     // 1 s a cycle at the belt's 1.7 m/s, 6 times.
     expect((travel * treadmill.cmPerUnit) / 100).toBeGreaterThan(9);
     const walk = analyzeMotion(parseBvh(writeBvh(motion)).motion);
     expect(walk.inPlace).toBe(false);
+    // The seams slip the stance foot no more than the frames of one loop do.
+    const once = withRootTravel(treadmill).motion;
+    const onceSkate = computeMetrics({ motion: once, analysis: analyzeMotion(once) }).skate;
+    const loopedSkate = computeMetrics({ motion: walk.motion, analysis: walk }).skate;
+    expect(loopedSkate.p95Cm).toBeLessThanOrEqual(onceSkate.p95Cm * 1.2 + 0.01);
+    expect(loopedSkate.meanCm).toBeLessThanOrEqual(onceSkate.meanCm * 1.2 + 0.01);
     expect(walk.cycles.filter((c) => c.general).length).toBeGreaterThanOrEqual(4);
     const edit = applyEdit(walk, editDoc(walk, 'footpath', bend(walk, 0.15))).report.metrics;
     expect(edit.input.skate.meanCm).toBeLessThan(0.5);

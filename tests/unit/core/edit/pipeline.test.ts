@@ -641,6 +641,13 @@ describe('applyEdit — methods, report and edge cases', () => {
       ),
     ).toBe(false);
     expect(rigidMove(Float64Array.of(1, 2), Float64Array.of(9, 9))).toBe(true);
+    // A turn typed with three decimals: rigid within a tolerance, not exactly.
+    const typed = map((x, z) => [c * x - s * z + 1, s * x + c * z + 2]).map(
+      (v) => Math.round(v * 1000) / 1000,
+    );
+    expect(rigidMove(P, typed)).toBe(false);
+    expect(rigidMove(P, typed, 0.002)).toBe(true);
+    expect(rigidMove(P, one, 0.002)).toBe(false);
   });
 
   it('without feet the plants are skipped with a warning', () => {

@@ -7,6 +7,8 @@ import { jointChainPositions } from '../../../../src/core/motion/fk';
 import { poseFromMotion } from '../../../../src/core/motion/pose';
 import type { ChannelId, Motion } from '../../../../src/core/motion/types';
 import { generateSampleWalk } from '../../../../src/core/sample/walk';
+import { parseBvh } from '../../../../src/core/bvh/parse';
+import { writeBvh } from '../../../../src/core/bvh/write';
 import { inPlaceWalk } from './fixtures';
 
 /** A straight walk (no turn, no hop) and the motion root it has. */
@@ -78,11 +80,14 @@ describe('withRootTravel (in-place motion walked on a still floor)', () => {
       computeMetrics({ motion: straight, analysis: straightAnalysis }).skate.meanCm + 0.01,
     );
     expect(travel).toBeCloseTo(straightAnalysis.path.arcLength.at(-1)!, -1);
-    // Only the root's translation changed.
+    // Only the root's x and z translation changed.
     const C = straight.skeleton.channelCount;
     const joint = straight.skeleton.joints[root];
+    const moved = [0, 2].map(
+      (axis) => joint.channelStart + joint.channels.indexOf(axis as ChannelId),
+    );
     for (let c = 0; c < C; c++) {
-      if (c === joint.channelStart || c === joint.channelStart + 2) continue;
+      if (moved.includes(c)) continue;
       for (let f = 0; f < straight.frameCount; f += 37)
         expect(motion.data[f * C + c]).toBe(straight.data[f * C + c]);
     }
@@ -111,11 +116,75 @@ describe('withRootTravel (in-place motion walked on a still floor)', () => {
     expect(metrics.skate.meanCm).toBeLessThanOrEqual(source.skate.meanCm + 0.05);
   });
 
+  it('loops a cycle whose last frame is the step before its first: every frame, no slip', () => {
+    const cycles = straightAnalysis.cycles.filter((c) => c.general);
+    const a = cycles[2].start,
+      b = cycles[3].start - 1; // the frame before the pose repeats
+    const loop = analyzeMotion(pinned(slice(straight, a, b), root));
+    const loops = 5;
+    const { motion, travel } = withRootTravel(loop, { loops });
+    expect(motion.frameCount).toBe(loops * (b - a + 1));
+    const cycleTravel = straightAnalysis.path.arcLength[b + 1] - straightAnalysis.path.arcLength[a];
+    expect(travel / (loops * cycleTravel)).toBeGreaterThan(0.97);
+    expect(travel / (loops * cycleTravel)).toBeLessThan(1.03);
+    // The roots across each seam step as the source's did there (its frame b → b + 1).
+    const xz = rootXZ(motion, root),
+      src = rootXZ(straight, root);
+    const want = Math.hypot(src[(b + 1) * 2] - src[b * 2], src[(b + 1) * 2 + 1] - src[b * 2 + 1]);
+    for (let k = 1; k < loops; k++) {
+      const o = k * (b - a + 1);
+      const got = Math.hypot(xz[o * 2] - xz[o * 2 - 2], xz[o * 2 + 1] - xz[o * 2 - 1]);
+      expect(Math.abs(got - want) * straightAnalysis.cmPerUnit).toBeLessThan(0.5);
+    }
+  });
+
+  it('carries the travel into the frame of a rotated parent above the motion root', () => {
+    // The straight walk under a static Armature joint turned 90° about +Y.
+    const lines = writeBvh(straight).split('\n');
+    const rootLine = lines.findIndex((l) => l.startsWith('ROOT '));
+    const motionLine = lines.findIndex((l) => l.startsWith('MOTION'));
+    const framesStart = lines.findIndex((l) => l.startsWith('Frame Time')) + 1;
+    const wrapped = [
+      ...lines.slice(0, rootLine),
+      'ROOT Armature',
+      '{',
+      '  OFFSET 0 0 0',
+      '  CHANNELS 3 Zrotation Xrotation Yrotation',
+      lines[rootLine].replace(/^ROOT/, 'JOINT'),
+      ...lines.slice(rootLine + 1, motionLine),
+      '}',
+      ...lines.slice(motionLine, framesStart),
+      ...lines.slice(framesStart).map((l) => (l.trim() === '' ? l : `0 0 90 ${l}`)),
+    ].join('\n');
+    const walk = parseBvh(wrapped).motion;
+    const walkAnalysis = analyzeMotion(walk);
+    const hips = walkAnalysis.motionRoot;
+    expect(walk.skeleton.joints[hips].parent).toBe(0);
+    const still = analyzeMotion(pinned(walk, hips));
+    expect(still.inPlace).toBe(true);
+    const want = rootXZ(walk, hips),
+      got = rootXZ(withRootTravel(still).motion, hips);
+    let worst = 0;
+    for (let f = 0; f < walk.frameCount; f++) {
+      worst = Math.max(
+        worst,
+        Math.hypot(got[f * 2] - want[f * 2], got[f * 2 + 1] - want[f * 2 + 1]),
+      );
+    }
+    expect(worst * walkAnalysis.cmPerUnit).toBeLessThan(2);
+  });
+
   it('refuses a clip that travels, a stand, a clip that is no loop and a bad loop count', () => {
     expect(refusal(() => withRootTravel(straightAnalysis)).kind).toBe('notInPlace');
-    const stand = analyzeMotion(slice(pinned(straight, root), 0, 0));
+    // Two seconds standing on one frame's pose: planted feet that never slide.
+    const C = straight.skeleton.channelCount;
+    const row = straight.data.subarray(100 * C, 101 * C);
+    const data = new Float64Array(120 * C);
+    for (let f = 0; f < 120; f++) data.set(row, f * C);
+    const stand = analyzeMotion({ ...straight, frameCount: 120, data });
     expect(stand.inPlace).toBe(true);
-    expect(refusal(() => withRootTravel(stand)).message).toMatch(/no foot contacts|do not slide/);
+    expect(stand.contacts!.left.intervals.length).toBeGreaterThan(0);
+    expect(refusal(() => withRootTravel(stand)).message).toMatch(/do not slide/);
     const curving = analyzeMotion(inPlaceWalk());
     expect(refusal(() => withRootTravel(curving, { loops: 3 })).message).toMatch(
       /not one seamless cycle/,

@@ -300,6 +300,13 @@ describe('cycleStepLength (λ for eq. 2)', () => {
     const s = cycleStepLength([cycle(0.3), cycle(0.2)], params, 5);
     expect(s.lambda).toBeNull();
     expect(s.warnings.join(' ')).toMatch(/no travel: .*path cannot be edited/);
+    expect(s.inPlace).toBe(true);
+    // A fixed λ is used, but the motion still stays in place.
+    const fixed = cycleStepLength([cycle(0.3), cycle(0.2)], { lambda: 40 }, 5);
+    expect(fixed.lambda).toBe(40);
+    expect(fixed.inPlace).toBe(true);
+    expect(fixed.warnings.join(' ')).toMatch(/no travel/);
+    expect(cycleStepLength([cycle(100)], { lambda: 40 }, 5).inPlace).toBeUndefined();
   });
 
   it('is null without general cycles', () => {
