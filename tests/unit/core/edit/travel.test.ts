@@ -44,6 +44,15 @@ function rootXZ(motion: Motion, root: number): Float64Array {
   return out;
 }
 
+/** The largest distance between the matching points of two F×2 paths. */
+function largestGap(a: Float64Array, b: Float64Array): number {
+  let worst = 0;
+  for (let i = 0; i < a.length; i += 2) {
+    worst = Math.max(worst, Math.hypot(a[i] - b[i], a[i + 1] - b[i + 1]));
+  }
+  return worst;
+}
+
 function refusal(run: () => unknown): EditError {
   try {
     run();
@@ -62,15 +71,7 @@ describe('withRootTravel (in-place motion walked on a still floor)', () => {
     expect(still.inPlace).toBe(true);
     const { motion, travel } = withRootTravel(still);
     expect(motion.frameCount).toBe(straight.frameCount);
-    const want = rootXZ(straight, root),
-      got = rootXZ(motion, root);
-    let worst = 0;
-    for (let f = 0; f < straight.frameCount; f++) {
-      worst = Math.max(
-        worst,
-        Math.hypot(got[f * 2] - want[f * 2], got[f * 2 + 1] - want[f * 2 + 1]),
-      );
-    }
+    const worst = largestGap(rootXZ(motion, root), rootXZ(straight, root));
     // The toe-offs leave a millimetre each (the stance foot hands over to one still settling).
     expect(worst * straightAnalysis.cmPerUnit).toBeLessThan(2);
     const walked = analyzeMotion(motion);
@@ -162,15 +163,7 @@ describe('withRootTravel (in-place motion walked on a still floor)', () => {
     expect(walk.skeleton.joints[hips].parent).toBe(0);
     const still = analyzeMotion(pinned(walk, hips));
     expect(still.inPlace).toBe(true);
-    const want = rootXZ(walk, hips),
-      got = rootXZ(withRootTravel(still).motion, hips);
-    let worst = 0;
-    for (let f = 0; f < walk.frameCount; f++) {
-      worst = Math.max(
-        worst,
-        Math.hypot(got[f * 2] - want[f * 2], got[f * 2 + 1] - want[f * 2 + 1]),
-      );
-    }
+    const worst = largestGap(rootXZ(withRootTravel(still).motion, hips), rootXZ(walk, hips));
     expect(worst * walkAnalysis.cmPerUnit).toBeLessThan(2);
   });
 
