@@ -445,6 +445,9 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
               analysisWarnings.length > 1 ? ` (+${analysisWarnings.length - 1} more)` : '';
             notes.push(`${analysisWarnings[0]!}${more}`);
           }
+          if (analysis !== null && canWalk(analysis)) {
+            notes.push('"walk it on a still floor" in the panel gives it the travel of its feet');
+          }
           if (matchedPending) notes.push('applied the shared edit');
           if (droppedMoves) {
             notes.push("the edit's handle moves were dropped: the clip moves in place");

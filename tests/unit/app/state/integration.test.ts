@@ -70,7 +70,7 @@ describe('editor store with the real core', () => {
     );
     const s0 = store.getState();
     expect(s0.session.analysis!.inPlace).toBe(true);
-    expect(s0.session.status!.text).toMatch(/no travel/);
+    expect(s0.session.status!.text).toMatch(/no travel.*"walk it on a still floor"/);
     const handles = handlePositions(s0)!;
     store.getState().beginDrag(1);
     store.getState().dragTo(handles[2]! + 50, handles[3]!);
