@@ -18,7 +18,7 @@ import { directionFidelity, rootTrack } from '../src/core/metrics/direction';
 import type { Motion } from '../src/core/motion/types';
 import { generateSampleWalk } from '../src/core/sample/walk';
 import { MOCAP, hasMocap, round, table } from './lib';
-import { QUALITY_EDITS as EDITS, largestVelocityStep } from './qualityEdits';
+import { QUALITY_EDITS as EDITS, endTravelRatios, largestVelocityStep } from './qualityEdits';
 
 const WALKING_CLIPS = [
   'cmu_16_11.bvh',
@@ -47,6 +47,8 @@ interface Row {
   unreachable: number;
   /** Largest frame-to-frame change of the root's (x, z) velocity, over the input's (not a target). */
   rootJerkVsInput: number;
+  /** Root travel over the source's before the first cycle and after the last (endTravelRatios). */
+  endTravel: [number | null, number | null];
   /**
    * Moving frames, and those whose root moves more than 60° off the source's direction turned
    * by the edit's heading change (metrics/direction.ts; not a target).
@@ -207,6 +209,9 @@ function measureEdits(
             Math.max(1e-12, largestVelocityStep(analysis.path.points)),
           2,
         ),
+        endTravel: endTravelRatios(analysis, result.rootPath, report.frameMap).map((x) =>
+          x === null ? null : round(x, 2),
+        ) as [number | null, number | null],
         movingFrames: direction.moving,
         offDirection: direction.off,
         ms: round(report.ms, 1),
@@ -244,6 +249,7 @@ if (process.argv.includes('--json')) {
     'max Δrot° (in)',
     'IK miss',
     'root Δv ×in',
+    'ends ×src',
     'off-dir',
     'ms',
     'targets',
@@ -262,6 +268,7 @@ if (process.argv.includes('--json')) {
     `${r.poseMaxDeg} (${r.inputPoseMaxDeg})`,
     r.unreachable,
     r.rootJerkVsInput,
+    r.endTravel.map((x) => x ?? '-').join('/'),
     `${r.offDirection}/${r.movingFrames}`,
     r.ms,
     r.checks

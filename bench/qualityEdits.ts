@@ -81,3 +81,34 @@ export function largestVelocityStep(xz: ArrayLike<number>): number {
   }
   return worst;
 }
+
+/**
+ * How far the root travels, over its source's travel, in the walk's ends: the output frames
+ * playing source frames before the first motion cycle (head) and after the last (tail). The
+ * speed ratio measures whole cycles only; these frames take what the cycles leave of a
+ * length change. Null for an end with under a fifth of a leg of source travel.
+ */
+export function endTravelRatios(
+  analysis: Analysis,
+  rootPath: ArrayLike<number>,
+  frameMap: readonly number[],
+): [number | null, number | null] {
+  const arc = analysis.path.arcLength;
+  const first = analysis.cycles.length > 0 ? analysis.cycles[0].start : 0;
+  const last = analysis.cycles.length > 0 ? analysis.cycles[analysis.cycles.length - 1].end : 0;
+  const out = [0, 0],
+    src = [0, 0];
+  for (let o = 1; o < frameMap.length; o++) {
+    const a = frameMap[o - 1],
+      b = frameMap[o];
+    const end = a < first && b < first ? 0 : a >= last && b >= last ? 1 : -1;
+    if (end < 0 || analysis.cycles.length === 0) continue;
+    out[end] += Math.hypot(
+      rootPath[o * 2] - rootPath[o * 2 - 2],
+      rootPath[o * 2 + 1] - rootPath[o * 2 - 1],
+    );
+    src[end] += Math.abs(arc[b] - arc[a]);
+  }
+  const ratio = (k: number) => (src[k] >= 0.2 * analysis.legLength ? out[k] / src[k] : null);
+  return [ratio(0), ratio(1)];
+}

@@ -19,6 +19,7 @@ import type { Motion } from '../../../../src/core/motion/types';
 import { analyzeMotion } from '../../../../src/core/analysis/analyze';
 import { DEFAULT_ANALYSIS_PARAMS } from '../../../../src/core/gait/types';
 import { boneLengthError } from '../../../../src/core/metrics/metrics';
+import { endTravelRatios } from '../../../../bench/qualityEdits';
 import {
   bend,
   editDoc,
@@ -648,6 +649,15 @@ describe('applyEdit — methods, report and edge cases', () => {
     expect(rigidMove(P, typed)).toBe(false);
     expect(rigidMove(P, typed, 0.002)).toBe(true);
     expect(rigidMove(P, one, 0.002)).toBe(false);
+  });
+
+  it("endTravelRatios (quality's ends column): 1 for the input, 2 for a path twice as long", () => {
+    const res = applyEdit(analysis, editDoc(analysis, 'footpath', []));
+    const [head, tail] = endTravelRatios(analysis, res.rootPath, res.report.frameMap);
+    expect(head).toBeNull(); // the sample's first cycle starts at frame 5
+    expect(tail).toBeCloseTo(1, 12);
+    const doubled = res.rootPath.map((v) => 2 * v);
+    expect(endTravelRatios(analysis, doubled, res.report.frameMap)[1]).toBeCloseTo(2, 12);
   });
 
   it('without feet the plants are skipped with a warning', () => {
