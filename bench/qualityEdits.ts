@@ -93,16 +93,18 @@ export function endTravelRatios(
   rootPath: ArrayLike<number>,
   frameMap: readonly number[],
 ): [number | null, number | null] {
+  const { cycles } = analysis;
+  if (cycles.length === 0) return [null, null];
   const arc = analysis.path.arcLength;
-  const first = analysis.cycles.length > 0 ? analysis.cycles[0].start : 0;
-  const last = analysis.cycles.length > 0 ? analysis.cycles[analysis.cycles.length - 1].end : 0;
+  const first = cycles[0].start,
+    last = cycles[cycles.length - 1].end;
   const out = [0, 0],
     src = [0, 0];
   for (let o = 1; o < frameMap.length; o++) {
     const a = frameMap[o - 1],
       b = frameMap[o];
     const end = a < first && b < first ? 0 : a >= last && b >= last ? 1 : -1;
-    if (end < 0 || analysis.cycles.length === 0) continue;
+    if (end < 0) continue;
     out[end] += Math.hypot(
       rootPath[o * 2] - rootPath[o * 2 - 2],
       rootPath[o * 2 + 1] - rootPath[o * 2 - 1],

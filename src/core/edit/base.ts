@@ -199,9 +199,13 @@ function buildBase(analysis: Analysis): EditBase {
   // came near (above BODY_TURN_FACTOR times its own fastest yaw step) are left out too, so
   // an edit moving such a turn by a few frames cannot spin the body round.
   let bodyTurn = 0;
-  for (let f = (analysis.firstFrame ?? 0) + 1; f < F; f++) {
-    const step = Math.abs(angleDiff(yawOf(rootRot, f * 4), yawOf(rootRot, (f - 1) * 4)));
+  const firstMotion = analysis.firstFrame ?? 0;
+  let prevYaw = F > firstMotion ? yawOf(rootRot, firstMotion * 4) : 0;
+  for (let f = firstMotion + 1; f < F; f++) {
+    const yaw = yawOf(rootRot, f * 4);
+    const step = Math.abs(angleDiff(yaw, prevYaw));
     if (step > bodyTurn) bodyTurn = step;
+    prevYaw = yaw;
   }
   let refTurn = 0;
   // The spline's own turning, its cusps left out (the frames bridged around them).

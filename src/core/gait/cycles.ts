@@ -200,22 +200,16 @@ export function cycleStepLength(
       `no travel: the root moves ${mean.toPrecision(3)} units per cycle (in-place motion), ` +
         'so the path cannot be edited',
     );
+  const done = (lambda: number | null): StepLength => {
+    if (!inPlace) return { lambda, warnings };
+    noTravel();
+    return { lambda, warnings, inPlace };
+  };
   if (params.lambda !== null) {
-    if (params.lambda > 0 && Number.isFinite(params.lambda)) {
-      if (inPlace) noTravel();
-      return inPlace
-        ? { lambda: params.lambda, warnings, inPlace }
-        : { lambda: params.lambda, warnings };
-    }
+    if (params.lambda > 0 && Number.isFinite(params.lambda)) return done(params.lambda);
     warnings.push(`fixed λ ${params.lambda} is not a positive length; measuring it instead`);
   }
-  if (count === 0) {
-    if (cycles.length > 0) warnings.push('no general motion cycle (every cycle turns): λ unknown');
-    return { lambda: null, warnings };
-  }
-  if (inPlace) {
-    noTravel();
-    return { lambda: null, warnings, inPlace: true };
-  }
-  return { lambda: mean, warnings };
+  if (count === 0 && cycles.length > 0)
+    warnings.push('no general motion cycle (every cycle turns): λ unknown');
+  return done(count === 0 || inPlace ? null : mean);
 }

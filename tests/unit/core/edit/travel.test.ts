@@ -3,8 +3,7 @@ import { analyzeMotion } from '../../../../src/core/analysis/analyze';
 import { EditError } from '../../../../src/core/edit/errors';
 import { withRootTravel } from '../../../../src/core/edit/travel';
 import { computeMetrics } from '../../../../src/core/metrics/metrics';
-import { jointChainPositions } from '../../../../src/core/motion/fk';
-import { poseFromMotion } from '../../../../src/core/motion/pose';
+import { rootTrack } from '../../../../src/core/metrics/direction';
 import type { ChannelId, Motion } from '../../../../src/core/motion/types';
 import { generateSampleWalk } from '../../../../src/core/sample/walk';
 import { parseBvh } from '../../../../src/core/bvh/parse';
@@ -31,17 +30,6 @@ function pinned(motion: Motion, root: number): Motion {
 function slice(motion: Motion, a: number, b: number): Motion {
   const C = motion.skeleton.channelCount;
   return { ...motion, frameCount: b - a + 1, data: motion.data.slice(a * C, (b + 1) * C) };
-}
-
-function rootXZ(motion: Motion, root: number): Float64Array {
-  const pose = poseFromMotion(motion);
-  const pos = jointChainPositions(motion.skeleton, pose, Int32Array.of(root), 0, motion.frameCount);
-  const out = new Float64Array(motion.frameCount * 2);
-  for (let f = 0; f < motion.frameCount; f++) {
-    out[f * 2] = pos[f * 3];
-    out[f * 2 + 1] = pos[f * 3 + 2];
-  }
-  return out;
 }
 
 /** The largest distance between the matching points of two F×2 paths. */
@@ -71,7 +59,7 @@ describe('withRootTravel (in-place motion walked on a still floor)', () => {
     expect(still.inPlace).toBe(true);
     const { motion, travel } = withRootTravel(still);
     expect(motion.frameCount).toBe(straight.frameCount);
-    const worst = largestGap(rootXZ(motion, root), rootXZ(straight, root));
+    const worst = largestGap(rootTrack(motion, root).xz, rootTrack(straight, root).xz);
     // The toe-offs leave a millimetre each (the stance foot hands over to one still settling).
     expect(worst * straightAnalysis.cmPerUnit).toBeLessThan(2);
     const walked = analyzeMotion(motion);
@@ -129,8 +117,8 @@ describe('withRootTravel (in-place motion walked on a still floor)', () => {
     expect(travel / (loops * cycleTravel)).toBeGreaterThan(0.97);
     expect(travel / (loops * cycleTravel)).toBeLessThan(1.03);
     // The roots across each seam step as the source's did there (its frame b → b + 1).
-    const xz = rootXZ(motion, root),
-      src = rootXZ(straight, root);
+    const xz = rootTrack(motion, root).xz,
+      src = rootTrack(straight, root).xz;
     const want = Math.hypot(src[(b + 1) * 2] - src[b * 2], src[(b + 1) * 2 + 1] - src[b * 2 + 1]);
     for (let k = 1; k < loops; k++) {
       const o = k * (b - a + 1);
@@ -163,7 +151,10 @@ describe('withRootTravel (in-place motion walked on a still floor)', () => {
     expect(walk.skeleton.joints[hips].parent).toBe(0);
     const still = analyzeMotion(pinned(walk, hips));
     expect(still.inPlace).toBe(true);
-    const worst = largestGap(rootXZ(withRootTravel(still).motion, hips), rootXZ(walk, hips));
+    const worst = largestGap(
+      rootTrack(withRootTravel(still).motion, hips).xz,
+      rootTrack(walk, hips).xz,
+    );
     expect(worst * walkAnalysis.cmPerUnit).toBeLessThan(2);
   });
 
