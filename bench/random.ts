@@ -6,7 +6,9 @@
  * handle count. Per clip it counts the edits that keep every cycle's speed ratio in [0.9, 1.1],
  * that skate more than the input (+0.01 cm), that turn a joint faster between two frames than
  * the input ever does (and by more than 90°), that leave IK targets unreached, and that the
- * engine refuses with a typed error (a handle moved on in-place motion); it also checks that
+ * engine refuses with a typed error (a handle moved on in-place motion), and the ends of the
+ * walk (the root's travel before the first cycle and after the last, as `npm run quality`'s
+ * "ends ×src") that travel more than 10 % more or less than their source; it also checks that
  * every output is finite and re-parses. Not targets: a report of the edge cases.
  */
 import { readFileSync, readdirSync } from 'node:fs';
@@ -21,6 +23,7 @@ import { DEFAULT_ANALYSIS_PARAMS } from '../src/core/gait/types';
 import type { Motion } from '../src/core/motion/types';
 import { generateSampleWalk } from '../src/core/sample/walk';
 import { MOCAP, hasMocap, round, table } from './lib';
+import { endTravelRatios } from './qualityEdits';
 
 function argValue(flag: string, fallback: string): string {
   const i = process.argv.indexOf(flag);
@@ -47,6 +50,9 @@ interface ClipTally {
   stepAboveInput: number;
   stepAbove90: number;
   unreachable: number;
+  /** Ends measured (endTravelRatios not null), and those beyond ±10 % of their source. */
+  ends: number;
+  endsOff: number;
   /** Edits the engine refused with a typed error (in-place motion: no path to edit). */
   refused: number;
   failed: number;
@@ -63,6 +69,8 @@ function emptyTally(clip: string): ClipTally {
     stepAboveInput: 0,
     stepAbove90: 0,
     unreachable: 0,
+    ends: 0,
+    endsOff: 0,
     refused: 0,
     failed: 0,
   };
@@ -141,6 +149,11 @@ for (const { name, motion } of clips()) {
           if (output.poseMaxDeltaDeg > 90) t.stepAbove90++;
         }
         if (output.reach.frames > 0) t.unreachable++;
+        for (const r of endTravelRatios(analysis, result.rootPath, result.report.frameMap)) {
+          if (r === null) continue;
+          t.ends++;
+          if (Math.abs(r - 1) > 0.1) t.endsOff++;
+        }
       } catch (error) {
         // An edit the engine refuses with a typed error is an answer, not a failure.
         if ((error as Error).name === 'EditError') {
@@ -182,6 +195,7 @@ if (process.argv.includes('--json')) {
     'skate > input',
     'joint step > input (> 90°)',
     'IK unreached',
+    'ends off > 10 %',
     'refused',
     'failed',
   ];
@@ -193,6 +207,7 @@ if (process.argv.includes('--json')) {
     t.skateAboveInput,
     `${t.stepAboveInput} (${t.stepAbove90})`,
     t.unreachable,
+    `${t.endsOff}/${t.ends}`,
     t.refused,
     t.failed,
   ];

@@ -206,8 +206,76 @@ const STRIDE_SOLVE_STEPS = 8;
 const STRIDE_BISECTIONS = 10;
 /** Half-width of the stretch's turn at a knot, × the seam blend's half-width, in frames. */
 const KNOT_TRANSITION = 3;
+/**
+ * |ln ρ| up to which the direct layout spreads the residual of whole cycles over the cycles
+ * and the frames between them alike; beyond it the cycles stay at ρ = e^±band and the frames
+ * between them take the rest. Within LOCAL_STRIDE_BAND (pipeline), as a kept landing's are.
+ */
+export const SHARED_STRIDE_BAND = Math.log(1.05);
+/** Rounding of a cycle laid at the band's edge (its chord is found to ~1e-4 of the path). */
+const STRIDE_BAND_SLACK = 1e-3;
 /** A layout whose worst |ln ratio| is below this has every cycle on its λ. */
 const STRIDE_EXACT = 1e-6;
+
+/**
+ * A landing's cost, to choose between landings: its worst cycle (|ln ratio|) while some cycle
+ * lies beyond SHARED_STRIDE_BAND (1 + it, so such a landing loses to any within); within the
+ * band, the worse of that and the gaps' weighted stretch (gapWeights × |ln stretch|), so the
+ * landing that keeps every step of the walk nearest its own length is kept.
+ */
+function landingCost(cycles: number, gaps: number): number {
+  if (!(cycles <= SHARED_STRIDE_BAND + STRIDE_BAND_SLACK)) return 1 + cycles;
+  return Math.max(cycles, gaps);
+}
+
+/** Least weight of a gap (a stand whose root hardly moves): its stretch may go 1/this as far. */
+const GAP_WEIGHT_MIN = 0.05;
+
+/**
+ * How much each gap's stretch counts against a cycle's (gap i before run i, gap R after the
+ * last run): its kept travel per output frame over the cycles', in [GAP_WEIGHT_MIN, 1] — 1
+ * for a gap that walks as fast (a step into or out of the walk, a special cycle), little for a
+ * stand, where a stretch hardly shows; 0 for an empty gap.
+ */
+export function gapWeights(ctx: StrideRuns): Float64Array {
+  const { runs, ks, ke, tl } = ctx;
+  const anchors = ctx.anchors ?? NO_ANCHORS;
+  const { k0: kOrigin, k1: kEnd } = spanOf(
+    tl,
+    anchors,
+    ctx.carriedArc,
+    ctx.base.frames,
+    ctx.totalKept,
+  );
+  const R = runs.length;
+  let runKept = 0,
+    runFrames = 0;
+  for (let i = 0; i < R; i++) {
+    runKept += ke[i] - ks[i];
+    runFrames += runs[i].outputEnd - runs[i].outputStart;
+  }
+  const speed = runFrames > 0 ? runKept / runFrames : 0;
+  const first = anchors.head !== null ? anchors.head.output : 0,
+    last = anchors.tail !== null ? anchors.tail.output : tl.count - 1;
+  const out = new Float64Array(R + 1);
+  for (let i = 0; i <= R; i++) {
+    const kept = (i < R ? ks[i] : kEnd) - (i > 0 ? ke[i - 1] : kOrigin);
+    if (!(kept > 0)) continue;
+    const frames = Math.max(
+      1,
+      (i < R ? runs[i].outputStart : last) - (i > 0 ? runs[i - 1].outputEnd : first),
+    );
+    out[i] = speed > 0 ? Math.min(1, Math.max(GAP_WEIGHT_MIN, kept / frames / speed)) : 1;
+  }
+  return out;
+}
+
+/** The weighted stretch of the gaps when all share one stretch g: max weight × |ln g|. */
+function sharedGapCost(weights: Float64Array, g: number): number {
+  let w = 0;
+  for (let i = 0; i < weights.length; i++) w = Math.max(w, weights[i]);
+  return w * Math.abs(Math.log(g));
+}
 
 /** What the two stride landings share: the output cycles and where they start and end. */
 export interface StrideRuns {
@@ -229,11 +297,11 @@ export interface StrideRuns {
  * Corrects the landing: a uniform stretch gives every cycle the same carried ARC, but its
  * speed ratio is the root's displacement over the cycle (its stride, design §5), and the
  * carried path bends and curls where the edit swings a large root offset round — there the
- * same arc is a shorter chord. Two landings are tried, each measured on the root as
- * placement will put it (`landedRoot`): the direct layout (`layStrides`) and the reweighting
- * passes (`reweightStrides`, which win where the carried path curls so that no cycle-by-cycle
- * layout reaches every λ); the one whose worst cycle is nearest 1 is kept, or the uniform
- * landing when neither beats it. The plan (cycle count, splices, time warp) is unchanged. The
+ * same arc is a shorter chord. Landings are tried, each measured on the root as placement
+ * will put it (`landedRoot`): the direct layout (`layStrides`), shared and on the cycles' own
+ * λ, and the reweighting passes (`reweightStrides`, which win where the carried path curls so
+ * that no cycle-by-cycle layout reaches every λ); the one of least `landingCost` is kept, or
+ * the uniform landing when none beats it. The plan (cycle count, splices, time warp) is unchanged. The
  * output cycles are the metric's (metrics.cycleRuns), in order. With `given` anchors, the
  * untouched ends keep their own places and the landings span the path between them.
  * Returns the carried arc the last frame leaves unreached (the layout may stop short rather
@@ -311,32 +379,64 @@ export function equaliseStrides(
     fromF = new Int32Array(R),
     toF = new Int32Array(R);
   const uniformWorst = landRuns(ctx, carriedArc, ratio, fromF, toF);
-  const knots: Knots = {
+  const newKnots = (): Knots => ({
     k: new Float64Array(2 * R),
     t: new Float64Array(2 * R),
     n: 0,
     end: carriedArc[F - 1],
-  };
-  const laid = _strides !== 'passes' ? layStrides(ctx, knots) : Infinity;
+  });
+  // The landing the plan is judged by (its choices of cycle count, trims and untouched ends
+  // compare the worst cycle): of the uniform one, the direct layout on the cycles' own λ and
+  // the reweighting passes, the one whose worst cycle is nearest 1.
+  const ownKnots = newKnots();
+  const laidOwn =
+    _strides === 'best' || _strides === 'layout' ? layStrides(ctx, ownKnots, false) : Infinity;
   // The passes only where the layout left some cycle off its λ.
   const passes =
-    laid > STRIDE_EXACT && _strides !== 'layout'
+    laidOwn > STRIDE_EXACT && (_strides === 'best' || _strides === 'passes')
       ? reweightStrides(ctx, sc, uniformWorst, ratio, fromF, toF)
       : Infinity;
+  const judged =
+    laidOwn < Math.min(uniformWorst, passes)
+      ? 'layout'
+      : passes < uniformWorst
+        ? 'passes'
+        : 'uniform';
+  const t1 = tail !== null ? anchorArc(tl, tail, carriedArc) : 0;
+  // The frames before an untouched suffix cannot stop short of it: such a layout is no use.
+  const stopsShort = (k: Knots): boolean => tail !== null && k.end < t1 - 1e-6 * t1;
+  const judgedWorst = judged === 'layout' ? laidOwn : judged === 'passes' ? passes : uniformWorst;
+  const worst = judged === 'layout' && stopsShort(ownKnots) ? Infinity : judgedWorst;
+  // The landing applied: that one, or the shared layout where it costs less (landingCost,
+  // which counts the gaps' weighted stretch too) — the same plan, its residual spread over
+  // the walk instead of put into its first and last steps.
+  const weights = gapWeights(ctx);
+  const gapsOn = (measure: Float64Array): number => {
+    const s = spanOf(tl, anchors, measure, F, totalKept);
+    return sharedGapCost(weights, (s.t1 - s.t0) / (s.k1 - s.k0));
+  };
+  const judgedCost = landingCost(
+    judgedWorst,
+    judged === 'layout'
+      ? (ownKnots.gapCost ?? 0)
+      : gapsOn(judged === 'passes' ? sc.bestCum : carriedArc),
+  );
+  const sharedKnots = newKnots();
+  const laidShared =
+    _strides === 'best' || _strides === 'shared' ? layStrides(ctx, sharedKnots, true) : Infinity;
+  const shared =
+    laidShared < Infinity &&
+    !stopsShort(sharedKnots) &&
+    landingCost(laidShared, sharedKnots.gapCost ?? 0) < judgedCost;
   // The stretch turns over the pop smoothing's half-width around each knot, in kept travel.
   const transition = (KNOT_TRANSITION * base.blendHalf * totalKept) / tl.count;
-  if (laid < Math.min(uniformWorst, passes)) {
+  if (shared || judged === 'layout') {
+    const knots = shared ? sharedKnots : ownKnots;
     landByKnots(ctx, sc, knots, transition);
-    if (tail === null) return { unreached: carriedArc[F - 1] - knots.end, worst: laid };
-    // The frames before an untouched suffix cannot stop short of it: that layout is no use.
-    const t1 = anchorArc(tl, tail, carriedArc);
-    return { unreached: 0, worst: knots.end < t1 - 1e-6 * t1 ? Infinity : laid };
+    return { unreached: tail === null ? carriedArc[F - 1] - knots.end : 0, worst };
   }
-  if (passes < uniformWorst) {
-    landFrames(sc, tl, sc.bestCum, F, totalKept, anchors);
-    return { unreached: 0, worst: passes };
-  }
-  return { unreached: 0, worst: uniformWorst };
+  if (judged === 'passes') landFrames(sc, tl, sc.bestCum, F, totalKept, anchors);
+  return { unreached: 0, worst };
 }
 
 /** What equaliseStrides left: carried arc the last frame does not reach, worst |ln ratio|. */
@@ -422,12 +522,16 @@ function reweightStrides(
 /**
  * The direct layout. In order, each output cycle gets, from where it starts on the carried
  * path, the stretch whose landed root covers ρ·λ — the crossing nearest its uniform stretch,
- * within [STRETCH_MIN, STRETCH_MAX] of it (else the frame nearest the target) — and the
- * frames between cycles share what is left at one stretch g within the same bounds. ρ = 1
- * when such a g exists; otherwise g sits at its bound and the cycles share the ρ nearest 1
- * that fits. Writes the map's knots (each run's start and end); returns the worst |ln ratio|.
+ * within [STRETCH_MIN, STRETCH_MAX] of it (else the frame nearest the target) — and each gap
+ * (the frames before a cycle, after the last) a stretch of its own within the same bounds.
+ * What whole cycles leave of the length change is taken up by one level c (a weighted
+ * minimax): with `shared`, ρ = e^±c up to SHARED_STRIDE_BAND and gap i's stretch e^±c/wᵢ
+ * (gapWeights: a walking gap changes as the cycles do, a stand more), so no step of the walk
+ * stands out; without it (the cycles on their own λ) ρ = 1 and every gap shares one stretch.
+ * Where the bounds leave no such level, the cycles share the ρ nearest 1 that fits. Writes the
+ * map's knots (each run's start and end) and their gapCost; returns the worst |ln ratio|.
  */
-export function layStrides(ctx: StrideRuns, knots: Knots): number {
+export function layStrides(ctx: StrideRuns, knots: Knots, shared = true): number {
   const { base, tl, carried, carriedArc, carriedCS, runs, ks, ke, totalKept } = ctx;
   const F = base.frames;
   const R = runs.length;
@@ -441,9 +545,6 @@ export function layStrides(ctx: StrideRuns, knots: Knots): number {
   } = spanOf(tl, ctx.anchors ?? NO_ANCHORS, carriedArc, F, totalKept);
   const uniform = (total - tOrigin) / (kEnd - kOrigin);
   const chord = new Float64Array(R);
-  let runKept = 0; // kept travel inside some run
-  for (let i = 0; i < R; i++) runKept += ke[i] - Math.max(ks[i], i > 0 ? ke[i - 1] : kOrigin);
-  const gapKept = kEnd - kOrigin - runKept;
   /** Chord from _rootA to output frame o landed at t (on carried frame f when t is its arc). */
   const chordTo = (o: number, t: number, f = -1): number => {
     if (f >= 0 && f < F - 1) landedRoot(base, tl, carried, carriedCS, o, f, 0, _rootB);
@@ -522,20 +623,27 @@ export function layStrides(ctx: StrideRuns, knots: Knots): number {
   const tolerance = 1e-4 * total;
   const gMin = STRETCH_MIN * uniform,
     gMax = STRETCH_MAX * uniform;
-  /** Lays the cycles out with gap stretch g and chords ρ·λ; the carried arc length used. */
-  const lay = (g: number, rho: number): number => {
+  const clampG = (x: number): number => Math.min(gMax, Math.max(gMin, x));
+  // Each gap's stretch (gap i before run i, gap R after the last run) and weight.
+  const weights = gapWeights(ctx);
+  // The own-λ layout: every gap alike (weight 1) and the cycles held at ρ = 1 (no band).
+  const solveWeights = shared ? weights : Float64Array.from(weights, (w) => (w > 0 ? 1 : 0));
+  const band = shared ? SHARED_STRIDE_BAND : 0;
+  const stretch = new Float64Array(R + 1).fill(clampG(1));
+  /** Lays the cycles out with chords ρ·λ and the gaps at `stretch`; the carried arc length used. */
+  const lay = (rho: number): number => {
     deficit = 0;
     short = false;
     let n = 0;
     for (let i = 0; i < R; i++) {
-      // The start: after a gap at stretch g, or inside the run before it, on the map so far.
+      // The start: after a gap at its stretch, or inside the run before it, on the map so far.
       let j = n - 1;
       while (j >= 0 && K[j] > ks[i]) j--;
       const k0 = j >= 0 ? K[j] : kOrigin,
         t0 = j >= 0 ? T[j] : tOrigin;
       const start =
         j === n - 1
-          ? Math.min(total, t0 + g * (ks[i] - k0))
+          ? Math.min(total, t0 + stretch[i] * (ks[i] - k0))
           : t0 + ((ks[i] - k0) / (K[j + 1] - k0)) * (T[j + 1] - t0);
       K.copyWithin(j + 2, j + 1, n);
       T.copyWithin(j + 2, j + 1, n);
@@ -550,74 +658,97 @@ export function layStrides(ctx: StrideRuns, knots: Knots): number {
     // The frames after the last cycle (a stand, a last step) stretch at most as far as a gap
     // may: beyond that they would glide, so the map stops short of the path's end instead.
     knots.end = Math.min(total, T[n - 1] + gMax * (kEnd - K[n - 1]));
-    return T[n - 1] + g * (kEnd - K[n - 1]) + deficit;
+    return T[n - 1] + stretch[R] * (kEnd - K[n - 1]) + deficit;
   };
-  let laidAt = NaN, // the gap stretch of the last lay at ρ = 1, and its excess
-    laidExcess = NaN;
-  const excess = (g: number): number => {
-    laidAt = g;
-    return (laidExcess = lay(g, 1) - total);
-  };
-  // The gap stretch that uses up the carried path (where the cycles start moves with it, and
-  // not smoothly where a crossing appears or goes): from the uniform one, a first step along
-  // the slope of the gaps alone, steps on towards the bound until the excess changes sign,
-  // then Illinois regula falsi inside the bracket.
-  let g = uniform,
-    h = excess(g);
-  if (gapKept > 0 && Math.abs(h) > tolerance) {
-    const bound = h > 0 ? gMin : gMax;
-    let a = g,
-      ha = h,
-      b = Math.min(gMax, Math.max(gMin, g - h / gapKept)),
-      hb = excess(b);
+  /**
+   * A root of fn from x (its excess hx) towards `bound`: a first step to `first`, steps on
+   * along the secant towards the bound until the excess changes sign (where the cycles start
+   * moves with the stretch, and not smoothly where a crossing appears or goes), then Illinois
+   * regula falsi inside the bracket; at most STRIDE_SOLVE_STEPS of each. The lay left is the
+   * last one tried.
+   */
+  const solve = (
+    fn: (x: number) => number,
+    x: number,
+    hx: number,
+    bound: number,
+    first: number,
+  ) => {
+    const lo = Math.min(x, bound),
+      hi = Math.max(x, bound);
+    let a = x,
+      ha = hx,
+      b = Math.min(hi, Math.max(lo, first)),
+      hb = fn(b);
     for (let it = 0; it < STRIDE_SOLVE_STEPS && ha * hb > 0 && b !== bound; it++) {
       const slope = (hb - ha) / (b - a);
       let next = slope > 0 ? b - hb / slope : bound;
       if ((next - b) * (bound - b) <= 0) next = bound; // keep heading for the bound
-      next = Math.min(gMax, Math.max(gMin, next));
+      next = Math.min(hi, Math.max(lo, next));
       a = b;
       ha = hb;
       b = next;
-      hb = excess(b);
+      hb = fn(b);
     }
-    if (Math.abs(hb) <= tolerance || ha * hb > 0) {
-      g = b;
-      h = hb;
-    } else {
-      let side = 0;
-      for (let it = 0; it < STRIDE_SOLVE_STEPS; it++) {
-        const x = (a * hb - b * ha) / (hb - ha);
-        const hx = excess(x);
-        if (Math.abs(hx) <= tolerance) break;
-        if (hx * hb > 0) {
-          b = x;
-          hb = hx;
-          if (side === -1) ha *= 0.5;
-          side = -1;
-        } else {
-          a = x;
-          ha = hx;
-          if (side === 1) hb *= 0.5;
-          side = 1;
-        }
+    if (Math.abs(hb) <= tolerance || ha * hb > 0) return;
+    let side = 0;
+    for (let it = 0; it < STRIDE_SOLVE_STEPS; it++) {
+      const xi = (a * hb - b * ha) / (hb - ha);
+      const hxi = fn(xi);
+      if (Math.abs(hxi) <= tolerance) return;
+      if (hxi * hb > 0) {
+        b = xi;
+        hb = hxi;
+        if (side === -1) ha *= 0.5;
+        side = -1;
+      } else {
+        a = xi;
+        ha = hxi;
+        if (side === 1) hb *= 0.5;
+        side = 1;
       }
-      g = laidAt;
-      h = laidExcess;
     }
+  };
+  let rho = 1,
+    h = lay(1) - total;
+  if (Math.abs(h) > tolerance) {
+    // One level c of change for the whole walk (weighted minimax): the cycles' ratio is
+    // e^±c (within SHARED_STRIDE_BAND: beyond it the cycles stay at its edge), gap i's
+    // stretch e^±c/weight (within the bounds), so a gap that walks shares the cycles' change
+    // (the residual of whole cycles spreads over the walk, not into its first and last
+    // steps) and a stand takes up more of it first. Excess grows with c; the largest level
+    // that matters puts every gap at its bound.
+    const dir = h > 0 ? -1 : 1;
+    const bound = Math.log(dir > 0 ? gMax : gMin);
+    let top = band;
+    for (let i = 0; i <= R; i++)
+      if (solveWeights[i] > 0) top = Math.max(top, solveWeights[i] * Math.abs(bound));
+    const level = (c: number): number => {
+      for (let i = 0; i <= R; i++)
+        stretch[i] =
+          solveWeights[i] > 0 ? clampG(Math.exp((dir * c) / solveWeights[i])) : clampG(1);
+      rho = Math.exp(dir * Math.min(c, band));
+      return (h = lay(rho) - total);
+    };
+    solve(level, 0, h, top, Math.min(top, Math.abs(h) / total));
   }
   if (Math.abs(h) > tolerance) {
-    // No gap stretch in bounds lets every cycle keep its λ: they share the ratio nearest 1
-    // that fits (bisection: lay is not smooth in ρ where a crossing appears or goes).
+    // No stretch in bounds lets the cycles keep ρ: they share the ratio nearest 1 that fits
+    // (bisection: lay is not smooth in ρ where a crossing appears or goes).
     const shrink = h > 0;
-    let lo = shrink ? STRETCH_MIN : 1,
-      hi = shrink ? 1 : STRETCH_MAX;
+    let lo = shrink ? STRETCH_MIN : rho,
+      hi = shrink ? rho : STRETCH_MAX;
     for (let it = 0; it < STRIDE_BISECTIONS; it++) {
       const mid = 0.5 * (lo + hi);
-      if (lay(g, mid) <= total && !short) lo = mid;
+      if (lay(mid) <= total && !short) lo = mid;
       else hi = mid;
     }
-    lay(g, shrink ? lo : hi);
+    lay(shrink ? lo : hi);
   }
+  let gapCost = 0;
+  for (let i = 0; i <= R; i++)
+    gapCost = Math.max(gapCost, weights[i] * Math.abs(Math.log(stretch[i])));
+  knots.gapCost = gapCost;
   let worst = 0;
   for (let i = 0; i < R; i++)
     worst = Math.max(worst, Math.abs(Math.log(chord[i] / runs[i].lambda)));
@@ -634,6 +765,8 @@ export interface Knots {
    * the last cycle at the gaps' largest stretch do not reach it (they would glide there).
    */
   end: number;
+  /** The gaps' weighted stretch laid last: max over gaps of gapWeights × |ln stretch|. */
+  gapCost?: number;
 }
 
 /**
@@ -742,12 +875,13 @@ export function landByKnots(
 }
 
 /** Which landings equaliseStrides may keep (a test hook; 'best' in use). */
-export type StrideLanding = 'best' | 'layout' | 'passes' | 'uniform';
+export type StrideLanding = 'best' | 'layout' | 'shared' | 'passes' | 'uniform';
 let _strides: StrideLanding = 'best';
 
 /**
- * Test hook: 'uniform' lands every frame by the uniform stretch alone; 'layout' / 'passes'
- * let equaliseStrides keep only that landing (or the uniform one); 'best' is the default.
+ * Test hook: 'uniform' lands every frame by the uniform stretch alone; 'layout' (the direct
+ * layout on the cycles' own λ), 'shared' (the shared direct layout) or 'passes' let
+ * equaliseStrides keep only that landing (or the uniform one); 'best' is the default.
  */
 export function setStrideEqualisation(mode: StrideLanding): void {
   _strides = mode;

@@ -6,10 +6,18 @@ import { parseBvh } from '../../../../src/core/bvh/parse';
 import { writeBvh } from '../../../../src/core/bvh/write';
 import { applyEdit, setUntouchedEnds } from '../../../../src/core/edit/pipeline';
 import { DEFAULT_ANALYSIS_PARAMS } from '../../../../src/core/gait/types';
-import { setStrideEqualisation, type StrideLanding } from '../../../../src/core/edit/strides';
+import {
+  SHARED_STRIDE_BAND,
+  setStrideEqualisation,
+  type StrideLanding,
+} from '../../../../src/core/edit/strides';
 import { withRootTravel } from '../../../../src/core/edit/travel';
 import { computeMetrics } from '../../../../src/core/metrics/metrics';
-import { QUALITY_EDITS, largestVelocityStep } from '../../../../bench/qualityEdits';
+import {
+  QUALITY_EDITS,
+  endTravelRatios,
+  largestVelocityStep,
+} from '../../../../bench/qualityEdits';
 import { bend, editDoc, endPull, fullAssemblyEdit } from './fixtures';
 
 const MOCAP = path.resolve(__dirname, '../../../../../shared/mocap');
@@ -176,30 +184,45 @@ describe.skipIf(!existsSync(MOCAP))(
 describe.skipIf(!existsSync(MOCAP))('the direct stride layout (../shared/mocap)', () => {
   // The landings compared on the whole clip (the untouched ends off: they change where the
   // layout starts and ends, not how it lays the cycles).
-  const ratios = (name: string, editName: string, mode: StrideLanding) => {
+  /** The cycles' speed ratios and the ends' travel ratios (endTravelRatios) of a landing. */
+  const landed = (name: string, editName: string, mode: StrideLanding) => {
     const analysis = load(name);
     const edit = QUALITY_EDITS.find((e) => e.name === editName)!;
     setStrideEqualisation(mode);
     setUntouchedEnds(false);
     try {
-      return applyEdit(analysis, editDoc(analysis, 'footpath', edit.moves(analysis))).report.metrics
-        .output.speedRatio!;
+      const r = applyEdit(analysis, editDoc(analysis, 'footpath', edit.moves(analysis)));
+      const ends = endTravelRatios(analysis, r.rootPath, r.report.frameMap);
+      return { ...r.report.metrics.output.speedRatio!, ends };
     } finally {
       setStrideEqualisation('best');
       setUntouchedEnds(true);
     }
   };
+  const ratios = (name: string, editName: string, mode: StrideLanding) => {
+    const { min, max } = landed(name, editName, mode);
+    return { min, max };
+  };
+  /** The largest |ln| of an end's travel ratio (ends not measured count as 0). */
+  const endsOff = (ends: (number | null)[]) =>
+    Math.max(...ends.map((e) => (e === null ? 0 : Math.abs(Math.log(e)))));
 
   it('Walk-In-Circle shorten 20 %: every cycle within 5 % of its λ, where the passes leave 8 %', () => {
     const passes = ratios('mixamo_Walk-In-Circle.bvh', 'shorten 20%', 'passes');
     expect(passes.min).toBeLessThan(0.95);
-    const laid = ratios('mixamo_Walk-In-Circle.bvh', 'shorten 20%', 'layout');
+    const laid = landed('mixamo_Walk-In-Circle.bvh', 'shorten 20%', 'layout');
     expect(laid.min).toBeGreaterThanOrEqual(0.95);
     expect(laid.max).toBeLessThanOrEqual(1.05);
-    expect(ratios('mixamo_Walk-In-Circle.bvh', 'shorten 20%', 'best')).toEqual(laid);
+    // On its own λ the cycles leave the first and last steps 0.82–0.83 of their source's
+    // travel; shared, the walk takes the change alike (0.96–0.97), every cycle in the band.
+    expect(endsOff(laid.ends)).toBeGreaterThan(Math.log(1 / 0.85));
+    const best = landed('mixamo_Walk-In-Circle.bvh', 'shorten 20%', 'best');
+    expect(best.min).toBeGreaterThanOrEqual(0.9);
+    expect(best.max).toBeLessThanOrEqual(1.1);
+    expect(endsOff(best.ends)).toBeLessThan(Math.log(1 / 0.95));
   });
 
-  it('a run whose two cycles overlap: both land on their λ', () => {
+  it('a run whose two cycles overlap: both land on their λ, or share one ratio', () => {
     const analysis = load('bandai2_run_normal_001.bvh');
     const [first, second] = analysis.cycles;
     expect(second.start).toBeLessThan(first.end); // they share frames
@@ -208,6 +231,9 @@ describe.skipIf(!existsSync(MOCAP))('the direct stride layout (../shared/mocap)'
     const laid = ratios('bandai2_run_normal_001.bvh', 'bend 15%', 'layout');
     expect(laid.min).toBeGreaterThanOrEqual(0.99);
     expect(laid.max).toBeLessThanOrEqual(1.01);
+    const shared = landed('bandai2_run_normal_001.bvh', 'bend 15%', 'shared');
+    expect(shared.max - shared.min).toBeLessThan(0.01);
+    expect(shared.max).toBeLessThanOrEqual(Math.exp(SHARED_STRIDE_BAND) + 0.01);
   });
 });
 

@@ -5,6 +5,8 @@
 import { describe, expect, it } from 'vitest';
 import type { EditBase } from '../../../../src/core/edit/base';
 import {
+  SHARED_STRIDE_BAND,
+  gapWeights,
   landByKnots,
   layStrides,
   mapScratch,
@@ -14,11 +16,16 @@ import {
 import type { Timeline } from '../../../../src/core/edit/timeline';
 import type { CycleRun } from '../../../../src/core/metrics/metrics';
 
-/** A straight carried path of `length` units over length + 1 frames, runs in kept travel. */
+/**
+ * A straight carried path of `length` units over length + 1 frames, runs in kept travel; the
+ * output frames (one per unit of kept travel unless `frames` maps kept travel to an output
+ * frame) only set the runs' frames and so the gaps' speeds (gapWeights).
+ */
 function straight(
   length: number,
   totalKept: number,
   runs: { ks: number; ke: number; lambda: number }[],
+  frames: (kept: number) => number = (k) => Math.round(k),
 ): { ctx: StrideRuns; knots: Knots } {
   const F = length + 1;
   const carried = new Float64Array(F * 2);
@@ -35,18 +42,18 @@ function straight(
     rel: new Float64Array(F * 3),
     relSlow: new Float64Array(F * 2),
   } as unknown as EditBase;
-  const Fo = 2 * runs.length;
+  const Fo = frames(totalKept) + 1;
   const tl = {
     count: Fo,
     fa: new Int32Array(Fo),
     fb: new Int32Array(Fo),
     w: new Float64Array(Fo),
   } as unknown as Timeline;
-  const cycleRuns: CycleRun[] = runs.map((r, i) => ({
+  const cycleRuns: CycleRun[] = runs.map((r) => ({
     sourceStart: 0,
     sourceEnd: 1,
-    outputStart: 2 * i,
-    outputEnd: 2 * i + 1,
+    outputStart: frames(r.ks),
+    outputEnd: frames(r.ke),
     lambda: r.lambda,
   }));
   const ctx: StrideRuns = {
@@ -68,10 +75,10 @@ function straight(
 }
 
 describe('stride layout (layStrides)', () => {
-  it('one cycle gets its λ, the frames around it share the rest at one stretch', () => {
+  it('on its own λ: one cycle gets its λ, the frames around it share the rest at one stretch', () => {
     // 100 units of path for 100 of kept travel; the cycle covers 20 of travel, λ = 15.
     const { ctx, knots } = straight(100, 100, [{ ks: 10, ke: 30, lambda: 15 }]);
-    expect(layStrides(ctx, knots)).toBeLessThan(1e-9);
+    expect(layStrides(ctx, knots, false)).toBeLessThan(1e-9);
     expect(knots.n).toBe(2);
     expect(Array.from(knots.k)).toEqual([10, 30]);
     // The gaps' 80 of travel take the other 85 units: g = 85 / 80.
@@ -119,13 +126,63 @@ describe('stride layout (layStrides)', () => {
     for (let o = 981; o <= 1000; o++) expect(t(o) - t(o - 1)).toBeLessThan(0.1 * 2.5);
   });
 
+  it('shared: the cycle and the frames around it change by one ratio', () => {
+    // λ = 19 for 20 of travel, 80 of gaps at their source speed: 99 units for 100 of path.
+    // One ratio ρ for all: 19ρ + 80ρ = 100.
+    const { ctx, knots } = straight(100, 100, [{ ks: 10, ke: 30, lambda: 19 }]);
+    const rho = 100 / 99;
+    expect(layStrides(ctx, knots)).toBeCloseTo(Math.log(rho), 4);
+    expect(knots.t[0]).toBeCloseTo(10 * rho, 2);
+    expect(knots.t[1] - knots.t[0]).toBeCloseTo(19 * rho, 2);
+    expect(knots.gapCost).toBeCloseTo(Math.log(rho), 4);
+    // On its own λ the gaps alone take the 1 unit: 80g = 81.
+    const own = straight(100, 100, [{ ks: 10, ke: 30, lambda: 19 }]);
+    expect(layStrides(own.ctx, own.knots, false)).toBeLessThan(1e-9);
+    expect(own.knots.t[0]).toBeCloseTo((10 * 81) / 80, 2);
+    expect(own.knots.gapCost).toBeCloseTo(Math.log(81 / 80), 4);
+  });
+
+  it('shared: the cycles stop at the band’s edge, the gaps take the rest', () => {
+    // λ = 15 for 20 of travel: one ratio would be 100/95 (beyond 5 %); the cycle stays at
+    // 1.05 (15.75 units) and the 80 of gaps take the other 84.25.
+    const { ctx, knots } = straight(100, 100, [{ ks: 10, ke: 30, lambda: 15 }]);
+    expect(Math.exp(SHARED_STRIDE_BAND)).toBeCloseTo(1.05, 12);
+    expect(layStrides(ctx, knots)).toBeCloseTo(SHARED_STRIDE_BAND, 4);
+    expect(knots.t[1] - knots.t[0]).toBeCloseTo(15.75, 2);
+    const g = 84.25 / 80;
+    expect(knots.t[0]).toBeCloseTo(10 * g, 2);
+    expect(knots.gapCost).toBeCloseTo(Math.log(g), 3);
+  });
+
+  it('shared: a slow gap (a stand) stretches by its weight more than the walk', () => {
+    // Kept travel 0–10 plays over output frames 0–40 (a quarter of the walk's speed, weight
+    // ¼), the cycle 10–30 and the rest one frame per unit. Level c: the cycle's ratio e^c,
+    // the walking tail's e^c, the slow head's e^4c: 10·e^4c + 19·e^c + 70·e^c = 100.
+    const frames = (k: number) => (k <= 10 ? Math.round(4 * k) : Math.round(k + 30));
+    const { ctx, knots } = straight(100, 100, [{ ks: 10, ke: 30, lambda: 19 }], frames);
+    expect(Array.from(gapWeights(ctx))).toEqual([0.25, 1]);
+    let lo = 0,
+      hi = 0.1;
+    for (let it = 0; it < 60; it++) {
+      const c = 0.5 * (lo + hi);
+      if (10 * Math.exp(4 * c) + 89 * Math.exp(c) > 100) hi = c;
+      else lo = c;
+    }
+    const c = lo;
+    expect(layStrides(ctx, knots)).toBeCloseTo(c, 4);
+    expect(knots.t[0]).toBeCloseTo(10 * Math.exp(4 * c), 2);
+    expect(knots.t[1] - knots.t[0]).toBeCloseTo(19 * Math.exp(c), 2);
+    // The weighted stretch is the same for both gaps: ¼·4c = 1·c.
+    expect(knots.gapCost).toBeCloseTo(c, 4);
+  });
+
   it('a cycle starting inside the one before starts where the map laid so far puts it', () => {
     // A: travel 10–30, λ 24; B: travel 25–45, λ 20 (they share 25–30).
     const { ctx, knots } = straight(100, 100, [
       { ks: 10, ke: 30, lambda: 24 },
       { ks: 25, ke: 45, lambda: 20 },
     ]);
-    expect(layStrides(ctx, knots)).toBeLessThan(1e-9);
+    expect(layStrides(ctx, knots, false)).toBeLessThan(1e-9);
     expect(knots.n).toBe(4);
     expect(Array.from(knots.k)).toEqual([10, 25, 30, 45]);
     const t0 = knots.t[0];

@@ -6,12 +6,17 @@
  */
 import { describe, expect, it } from 'vitest';
 import { applyEdit } from '../../../../src/core/edit/pipeline';
-import { setStrideEqualisation, type StrideLanding } from '../../../../src/core/edit/strides';
+import {
+  SHARED_STRIDE_BAND,
+  setStrideEqualisation,
+  type StrideLanding,
+} from '../../../../src/core/edit/strides';
 import { poseFromMotion } from '../../../../src/core/motion/pose';
 import { jointChainPositions } from '../../../../src/core/motion/fk';
 import type { Analysis } from '../../../../src/core/analysis/types';
 import type { HandleMove } from '../../../../src/core/doc/types';
 import { editDoc, sample, travelDirection } from './fixtures';
+import { QUALITY_EDITS, endTravelRatios } from '../../../../bench/qualityEdits';
 
 const pathLength = (a: Analysis) => a.path.segmentLengths.reduce((s, x) => s + x, 0);
 
@@ -163,6 +168,34 @@ describe('footpath quality targets on the sample', () => {
     expect(none).toEqual(analysis.motion.data);
   });
 
+  it('the ends of the walk take the length change as the cycles do (the shared layout)', () => {
+    // What whole cycles leave of a length change: on their own λ the frames before the first
+    // cycle and after the last take it all; shared, the walk takes it alike.
+    const ends = (edit: (typeof QUALITY_EDITS)[number], mode: StrideLanding) => {
+      setStrideEqualisation(mode);
+      try {
+        const r = applyEdit(analysis, editDoc(analysis, 'footpath', edit.moves(analysis)));
+        const sr = r.report.metrics.output.speedRatio!;
+        const off = endTravelRatios(analysis, r.rootPath, r.report.frameMap).map((e) =>
+          e === null ? 0 : Math.abs(Math.log(e)),
+        );
+        return { ends: Math.max(...off), cycles: Math.max(-Math.log(sr.min), Math.log(sr.max)) };
+      } finally {
+        setStrideEqualisation('best');
+      }
+    };
+    let ownWorst = 0;
+    for (const edit of QUALITY_EDITS) {
+      const own = ends(edit, 'layout'),
+        best = ends(edit, 'best');
+      ownWorst = Math.max(ownWorst, own.ends);
+      expect(best.ends).toBeLessThan(Math.log(1.07));
+      expect(best.ends).toBeLessThanOrEqual(own.ends + 1e-3);
+      expect(best.cycles).toBeLessThan(SHARED_STRIDE_BAND + 0.01);
+    }
+    expect(ownWorst).toBeGreaterThan(Math.log(1.1)); // 0.86–1.12 on their own λ
+  });
+
   it('equalised strides: the direct layout and the reweighting passes each even them out', () => {
     const doc = editDoc(analysis, 'footpath', sCurve(analysis, 0.35));
     const worst = (mode: StrideLanding) => {
@@ -176,9 +209,12 @@ describe('footpath quality targets on the sample', () => {
     };
     const uniform = worst('uniform');
     expect(uniform).toBeGreaterThan(0.05); // the bent cycles ≈ 7 % short
-    // Each landing alone brings the worst cycle within 2 %; the default keeps the better one.
+    // Each landing alone brings the worst cycle within 2 %; the default keeps the better one,
+    // or spreads what whole cycles leave over the walk, within the shared band.
     expect(worst('layout')).toBeLessThan(0.02);
     expect(worst('passes')).toBeLessThan(0.02);
-    expect(worst('best')).toBeLessThanOrEqual(Math.min(worst('layout'), worst('passes')) + 1e-3);
+    expect(worst('best')).toBeLessThanOrEqual(
+      Math.max(Math.min(worst('layout'), worst('passes')) + 1e-3, SHARED_STRIDE_BAND),
+    );
   });
 });

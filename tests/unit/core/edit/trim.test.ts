@@ -3,6 +3,7 @@ import { analyzeMotion } from '../../../../src/core/analysis/analyze';
 import type { Analysis } from '../../../../src/core/analysis/types';
 import { editBase } from '../../../../src/core/edit/base';
 import { applyEdit, setUntouchedEnds, TRIM_BAND } from '../../../../src/core/edit/pipeline';
+import { SHARED_STRIDE_BAND } from '../../../../src/core/edit/strides';
 import { buildTimeline, wholeClipSpan } from '../../../../src/core/edit/timeline';
 import { generateSampleWalk } from '../../../../src/core/sample/walk';
 import { editDoc, sampleAnalysis } from './fixtures';
@@ -136,19 +137,24 @@ describe('footpath: trimming the ends when whole cycles cannot absorb the change
     const r = applyEdit(analysis, editDoc(analysis, 'footpath', endPull(analysis, -0.2)));
     const trims = r.report.splices.filter((s) => s.trim !== undefined);
     expect(trims.map((s) => s.trim)).toEqual(['tail']);
-    // Exact up to the cycle that runs into the changed part (it is laid with the change).
+    // Exact up to the cycle that runs into the changed part: it is laid with the change, at
+    // a ratio within the shared band, so its frames before the segment's end move by at most
+    // that part of their travel.
     const crossing = analysis.cycles.find((c) => c.start < cf[1] && c.end > cf[1])!;
-    const length = analysis.path.arcLength[analysis.motion.frameCount - 1];
+    const arc = analysis.path.arcLength;
+    const length = arc[analysis.motion.frameCount - 1];
+    const band = Math.exp(SHARED_STRIDE_BAND) - 1;
     for (let o = 0; o < cf[1]; o++) {
       expect(r.report.frameMap[o]).toBe(o);
       const d = Math.hypot(
         r.rootPath[o * 2] - source[o * 2],
         r.rootPath[o * 2 + 1] - source[o * 2 + 1],
       );
-      expect(d).toBeLessThan((o <= crossing.start ? 1e-9 : 1e-6) * length);
+      if (o <= crossing.start) expect(d).toBeLessThan(1e-9 * length);
+      else expect(d).toBeLessThan(band * (arc[o] - arc[crossing.start]) + 1e-6 * length);
     }
     for (const c of r.report.metrics.output.cycleSpeeds ?? [])
-      expect(Math.abs(c.ratio - 1)).toBeLessThan(0.01);
+      expect(Math.abs(Math.log(c.ratio))).toBeLessThan(SHARED_STRIDE_BAND + 0.01);
   });
 
   it('with no handle moved nothing is trimmed (identity)', () => {
