@@ -434,6 +434,8 @@ export function applyEdit(
       });
     }
     splices.sort((x, y) => x.outputFrame - y.outputFrame || x.sourceStart - y.sourceStart);
+    const travelRatios =
+      global !== null ? segmentTravelRatios(base, tl, placed.rootWorld, plants.rootShift, S) : null;
     for (let k = 0; k < S; k++) {
       segments.push(
         segmentReport(
@@ -447,7 +449,7 @@ export function applyEdit(
           added[k],
           slopeFired[k],
           timeScale,
-          global !== null ? landedSpeedRatio(base, tl, k, lengthsBefore, lengthsAfter) : undefined,
+          travelRatios !== null ? travelRatios[k] : undefined,
         ),
       );
     }
@@ -1204,29 +1206,33 @@ function localWarp(
 }
 
 /**
- * Speed ratio of edited segment k from the frames that land on it: edited arc length covered
- * over the source curve length those frames cover (their own segments' curve per fine travel).
+ * Residual stride ratio of each edited segment (SegmentReport.speedRatio): the root's travel
+ * over the output frames that land on it, over the source root's travel between the source
+ * positions those frames show — per step of the gait, so a time warp does not count, and
+ * measured on the root itself (a ratio of curve lengths misleads where the root walks far
+ * from the spline). Steps across a splice (tl.jump) are left out; 1 where nothing is left.
  */
-function landedSpeedRatio(
+function segmentTravelRatios(
   base: EditBase,
   tl: Timeline,
-  k: number,
-  before: Float64Array,
-  after: Float64Array,
-): number {
-  let srcLen = 0,
-    newLen = 0;
+  rootWorld: Float64Array,
+  shift: Float64Array | undefined,
+  S: number,
+): Float64Array {
+  const out = new Float64Array(S),
+    src = new Float64Array(S);
   const arc = base.analysis.path.arcLength;
+  const x = (o: number) => rootWorld[o * 3] + (shift ? shift[o * 2] : 0);
+  const z = (o: number) => rootWorld[o * 3 + 2] + (shift ? shift[o * 2 + 1] : 0);
+  const shown = (o: number) => arc[tl.fa[o]] + tl.w[o] * (arc[tl.fb[o]] - arc[tl.fa[o]]);
   for (let o = 1; o < tl.count; o++) {
-    if (tl.seg[o] !== k || tl.seg[o - 1] !== k || tl.jump[o] === 1) continue;
-    const sa = arc[tl.fa[o - 1]] + tl.w[o - 1] * (arc[tl.fb[o - 1]] - arc[tl.fa[o - 1]]);
-    const sb = arc[tl.fa[o]] + tl.w[o] * (arc[tl.fb[o]] - arc[tl.fa[o]]);
-    const sk = base.segOf[tl.fa[o]];
-    const T = base.segTravel[sk];
-    srcLen += T > 0 ? (Math.abs(sb - sa) * before[sk]) / T : 0;
-    newLen += Math.abs(tl.phi[o] - tl.phi[o - 1]) * after[k];
+    const k = tl.seg[o];
+    if (tl.seg[o - 1] !== k || tl.jump[o] === 1) continue;
+    out[k] += len2(x(o) - x(o - 1), z(o) - z(o - 1));
+    src[k] += Math.abs(shown(o) - shown(o - 1));
   }
-  return srcLen > 0 ? newLen / srcLen : 1;
+  for (let k = 0; k < S; k++) out[k] = src[k] > 0 ? out[k] / src[k] : 1;
+  return out;
 }
 
 /** F×2, i = f*2: cos, sin of the edited tangent heading at each source frame's place. */

@@ -135,6 +135,29 @@ describe.skipIf(!existsSync(MOCAP))(
         );
       },
     );
+    it.each(QUALITY_EDITS.map((e) => [e.name, e] as const))(
+      '%s: each segment’s reported speed ratio agrees with its cycles’',
+      (_name, edit) => {
+        // The report's per-segment ratio is the root's travel over its source's. A ratio of
+        // the curve's lengths instead read 0.39 for the shortened last segment (the spline
+        // 104 cm off the circle walked) while its cycles strode at 0.95–0.96. (A cycle's ratio
+        // is its chord over λ, the segment's a travel along a curving walk: they differ by a
+        // few per cent where the edit straightens the circle.)
+        const analysis = circle();
+        const res = applyEdit(analysis, editDoc(analysis, 'footpath', edit.moves(analysis)));
+        const cf = analysis.path.controlFrames;
+        const { frameMap, segments } = res.report;
+        for (const seg of segments) {
+          const inside = res.report.metrics.output.cycleSpeeds!.filter(
+            (c) => frameMap[c.outputStart] >= cf[seg.from] && frameMap[c.outputEnd] < cf[seg.to],
+          );
+          for (const c of inside)
+            expect(Math.abs(Math.log(seg.speedRatio / c.ratio))).toBeLessThan(0.12);
+          expect(seg.speedRatio).toBeGreaterThan(0.9);
+          expect(seg.speedRatio).toBeLessThan(1.1);
+        }
+      },
+    );
   },
 );
 
