@@ -6,12 +6,14 @@
 import { createHash } from 'node:crypto';
 import { basename } from 'node:path';
 import { analyzeMotion } from '../core/analysis/analyze';
+import { parseBvh } from '../core/bvh/parse';
 import { writeBvh } from '../core/bvh/write';
+import { walkedOf } from '../core/doc/document';
 import { validateDocument } from '../core/doc/validate';
 import { METHODS, type EditDocument, type HandleMove, type Method } from '../core/doc/types';
 import { applyEdit } from '../core/edit/pipeline';
 import { EditError } from '../core/edit/errors';
-import { canWalk } from '../core/edit/travel';
+import { canWalk, withRootTravel } from '../core/edit/travel';
 import { fitControls } from '../core/edit/fit';
 import { DEFAULT_ANALYSIS_PARAMS } from '../core/gait/types';
 import { integerArg, numberArg, parseArgs, single, UsageError } from './args';
@@ -75,9 +77,27 @@ export function runEdit(argv: readonly string[], io: Io): void {
       throw new UsageError(`--method: "${method}" is not one of ${METHODS.join(', ')}`);
     doc = { ...doc, method: method as Method };
   }
+  // An edit of the clip walked on a still floor (its source's `walked`, as the editor's links
+  // carry it): walk the clip given so first — through BVH text, as the editor and `travel`
+  // do, so all three give the same output.
+  const loops = walkedOf(doc.source);
+  let motion = clip.motion;
+  if (loops > 0) {
+    try {
+      // Analysed with the default parameters, as the editor walks a clip.
+      const walked = withRootTravel(analyzeMotion(motion), { loops }).motion;
+      motion = parseBvh(writeBvh(walked)).motion;
+    } catch (error) {
+      if (!(error instanceof EditError)) throw error;
+      throw new ClipError(
+        `${basename(clipPath)}: the edit is of it walked ×${loops} on a still floor: ${error.message}`,
+      );
+    }
+    io.out(`source: walked ×${loops} on a still floor, ${motion.frameCount} frames\n`);
+  }
   const controls = single(args, 'controls');
   // --controls auto: the fewest handles whose spline the walk follows (edit/fit.ts).
-  const fit = controls === 'auto' ? fitControls(clip.motion, doc.params) : null;
+  const fit = controls === 'auto' ? fitControls(motion, doc.params) : null;
   if (fit !== null) {
     doc = { ...doc, params: { ...doc.params, controls: fit.controls } };
     io.out(
@@ -96,7 +116,7 @@ export function runEdit(argv: readonly string[], io: Io): void {
       );
   }
 
-  const analysis = fit !== null ? fit.analysis : analyzeMotion(clip.motion, doc.params);
+  const analysis = fit !== null ? fit.analysis : analyzeMotion(motion, doc.params);
   let result;
   try {
     result = applyEdit(analysis, doc);

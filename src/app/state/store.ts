@@ -8,11 +8,15 @@
 import { createStore } from 'zustand/vanilla';
 import type { Mutate, StoreApi } from 'zustand/vanilla';
 import { subscribeWithSelector } from 'zustand/middleware';
+import { analyzeMotion } from '../../core/analysis/analyze';
 import type { Analysis } from '../../core/analysis/types';
+import { DEFAULT_ANALYSIS_PARAMS } from '../../core/gait/types';
 import {
   defaultDocument,
   documentsEqual,
   sameSource,
+  unwalked,
+  walkedOf,
   withMethod,
   withMove,
   withParams,
@@ -350,7 +354,7 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
         return session.clip !== null && session.drag === null && session.clip.frameCount >= 2;
       };
 
-      const loadClipText = async (
+      const openText = async (
         text: string,
         name: string,
         source: SourceRef,
@@ -507,6 +511,101 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
         }
       };
 
+      /**
+       * Walks the open in-place clip on a still floor — `loops` times, or (null) a seamless
+       * cycle for about WALK_SECONDS and anything else once — and opens the walked clip, with
+       * `linkedDoc` when given. Its source is the in-place clip's with the loops (walked), so
+       * its links and autosave name the clip a reader has.
+       */
+      const walkOpenClip = async (
+        loops: number | null,
+        linkedDoc?: EditDocument,
+      ): Promise<boolean> => {
+        const { clip, analysis } = get().session;
+        if (!canEdit() || clip === null || analysis === null) return false;
+        if (analysis.inPlace !== true) {
+          setSession({ status: status('warning', `${clip.name} travels already`) });
+          return false;
+        }
+        // Walked as analysed with the default parameters (the spline's aside), so a link's
+        // `walked`, which carries no parameters, walks it the same way.
+        const p = analysis.params,
+          d = DEFAULT_ANALYSIS_PARAMS;
+        const defaults =
+          p.contactHeight === d.contactHeight &&
+          p.contactSpeed === d.contactSpeed &&
+          p.lambda === d.lambda &&
+          p.turnLimitDeg === d.turnLimitDeg &&
+          p.slopeWindow === d.slopeWindow;
+        const walkable = defaults ? analysis : analyzeMotion(clip.motion);
+        const wanted =
+          loops ?? Math.min(MAX_WALK_LOOPS, Math.max(1, Math.ceil(WALK_SECONDS / clip.duration)));
+        let travelled: TravelResult;
+        let laps = wanted;
+        try {
+          try {
+            travelled = withRootTravel(walkable, { loops: wanted });
+          } catch (error) {
+            const fallBack =
+              loops === null &&
+              error instanceof EditError &&
+              error.kind === 'badLoops' &&
+              wanted > 1;
+            if (!fallBack) throw error;
+            travelled = withRootTravel(walkable);
+            laps = 1;
+          }
+        } catch (error) {
+          setSession({
+            status: status('error', `Could not walk ${clip.name}: ${describeError(error)}`),
+          });
+          return false;
+        }
+        const text = writeBvh(travelled.motion);
+        const name = `${clip.name.replace(/\.bvh$/i, '')} walked${laps > 1 ? ` ×${laps}` : ''}.bvh`;
+        const from = unwalked(clip.source);
+        const source: SourceRef =
+          from.kind === 'sample'
+            ? { kind: 'file', name, sha256: sha256Hex(new TextEncoder().encode(text)) }
+            : { ...from, walked: laps };
+        return openText(text, name, source, linkedDoc);
+      };
+
+      /**
+       * openText, but an edit of the clip walked on a still floor (its source's `walked`: a
+       * link, or the file a link asked for) first opens the in-place clip as it is, then walks
+       * it so and opens the walked clip with the edit.
+       */
+      const loadClipText = async (
+        text: string,
+        name: string,
+        source: SourceRef,
+        linkedDoc?: EditDocument,
+      ): Promise<boolean> => {
+        const pending = get().session.pendingFile;
+        const linked =
+          linkedDoc ??
+          (pending !== null &&
+          sameSource(source, { kind: 'file', name: pending.name, sha256: pending.sha256 })
+            ? pending.doc
+            : undefined);
+        const loops = linked !== undefined && walkedOf(source) === 0 ? walkedOf(linked.source) : 0;
+        if (loops === 0) return openText(text, name, source, linkedDoc);
+        if (linkedDoc === undefined) setSession({ pendingFile: null });
+        if (!(await openText(text, name, source))) return false;
+        if (!(await walkOpenClip(loops, linked))) return false;
+        const shown = get().session.status;
+        if (shown !== null) {
+          setSession({
+            status: status(
+              shown.kind,
+              `${shown.text}; applied the shared edit, of the clip walked ×${loops} on a still floor`,
+            ),
+          });
+        }
+        return true;
+      };
+
       const data: EditorData = {
         doc: placeholder,
         history: { past: [], future: [] },
@@ -651,39 +750,7 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
           setSession({ status: status('info', text) });
         },
 
-        walkInPlace: async () => {
-          const { clip, analysis } = get().session;
-          if (!canEdit() || clip === null || analysis === null) return false;
-          if (analysis.inPlace !== true) {
-            setSession({ status: status('warning', `${clip.name} travels already`) });
-            return false;
-          }
-          // A seamless cycle is walked for about WALK_SECONDS; anything else once.
-          const loops = Math.min(
-            MAX_WALK_LOOPS,
-            Math.max(1, Math.ceil(WALK_SECONDS / clip.duration)),
-          );
-          let travelled: TravelResult;
-          try {
-            try {
-              travelled = withRootTravel(analysis, { loops });
-            } catch (error) {
-              if (!(error instanceof EditError) || error.kind !== 'badLoops' || loops === 1)
-                throw error;
-              travelled = withRootTravel(analysis);
-            }
-          } catch (error) {
-            setSession({
-              status: status('error', `Could not walk ${clip.name}: ${describeError(error)}`),
-            });
-            return false;
-          }
-          const text = writeBvh(travelled.motion);
-          const laps = travelled.motion.frameCount === clip.frameCount ? 1 : loops;
-          const name = `${clip.name.replace(/\.bvh$/i, '')} walked${laps > 1 ? ` ×${laps}` : ''}.bvh`;
-          const sha256 = sha256Hex(new TextEncoder().encode(text));
-          return get().loadClipText(text, name, { kind: 'file', name, sha256 });
-        },
+        walkInPlace: () => walkOpenClip(null),
 
         setParams: (partial) => {
           if (!canEdit()) return;
@@ -780,7 +847,12 @@ export function createEditorStore(deps: EditorDeps = {}): EditorStore {
         expectFile: (name, sha256, doc) => {
           setSession({
             pendingFile: { name, sha256, doc },
-            status: status('info', `This link edits ${name}; open that file to see the edit.`),
+            status: status(
+              'info',
+              walkedOf(doc.source) > 0
+                ? `This link edits ${name} walked ×${walkedOf(doc.source)} on a still floor; open ${name} to see the edit.`
+                : `This link edits ${name}; open that file to see the edit.`,
+            ),
           });
         },
 

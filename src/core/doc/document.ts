@@ -44,10 +44,26 @@ export function documentsEqual(a: EditDocument, b: EditDocument): boolean {
   return JSON.stringify(a) === JSON.stringify(b);
 }
 
-/** Same clip? (A file is identified by its content hash, not its name.) */
+/**
+ * Same clip? (A file is identified by its content hash, not its name; a walk on a still floor
+ * of it is another clip, by its loops.)
+ */
 export function sameSource(a: SourceRef, b: SourceRef): boolean {
   if (a.kind === 'sample' && b.kind === 'sample') return a.id === b.id;
-  if (a.kind === 'url' && b.kind === 'url') return a.url === b.url;
-  if (a.kind === 'file' && b.kind === 'file') return a.sha256 === b.sha256;
+  if (a.kind === 'url' && b.kind === 'url') return a.url === b.url && walkedOf(a) === walkedOf(b);
+  if (a.kind === 'file' && b.kind === 'file')
+    return a.sha256 === b.sha256 && walkedOf(a) === walkedOf(b);
   return false;
+}
+
+/** Loops the source clip is walked on a still floor before the edit (0: as it is). */
+export function walkedOf(source: SourceRef): number {
+  return source.kind === 'sample' ? 0 : (source.walked ?? 0);
+}
+
+/** The source as it is, without a walk on a still floor (the clip its reader opens). */
+export function unwalked(source: SourceRef): SourceRef {
+  if (source.kind === 'url') return { kind: 'url', url: source.url };
+  if (source.kind === 'file') return { kind: 'file', name: source.name, sha256: source.sha256 };
+  return source;
 }

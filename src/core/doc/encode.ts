@@ -5,7 +5,8 @@
  * through validateDocument like any other untrusted document.
  *
  * Compact layout (v1): [v, source, method, params, moves]
- *   source  ["s", id] | ["u", url] | ["f", name, sha256]
+ *   source  ["s", id] | ["u", url] | ["f", name, sha256], each of the last two with the
+ *           loops of a walk on a still floor appended when there is one (SourceRef.walked)
  *   params  [controls, tension, contactHeight, contactSpeed, lambda|null, turnLimitDeg, slopeWindow]
  *   moves   flat [index0, dx0, dz0, index1, dx1, dz1, ...]
  */
@@ -76,8 +77,9 @@ export function fromBase64Url(text: string): Uint8Array {
 /** The document in compact tuple form (see the layout above). */
 export function compactDocument(doc: EditDocument): unknown[] {
   const s = doc.source;
-  const source =
+  const source: unknown[] =
     s.kind === 'sample' ? ['s', s.id] : s.kind === 'url' ? ['u', s.url] : ['f', s.name, s.sha256];
+  if (s.kind !== 'sample' && s.walked !== undefined) source.push(s.walked);
   const p = doc.params;
   const params = [
     p.controls,
@@ -93,9 +95,11 @@ export function compactDocument(doc: EditDocument): unknown[] {
   return [doc.v, source, doc.method, params, moves];
 }
 
-function tuple(value: unknown, path: string, length: number): unknown[] {
-  if (!Array.isArray(value) || value.length !== length) {
-    throw new DocError('schema', path, `expected a list of ${length} values`);
+/** The list of `length` (or up to `most`) values a compact field must be. */
+function tuple(value: unknown, path: string, length: number, most = length): unknown[] {
+  if (!Array.isArray(value) || value.length < length || value.length > most) {
+    const count = most > length ? `${length} or ${most}` : `${length}`;
+    throw new DocError('schema', path, `expected a list of ${count} values`);
   }
   return value;
 }
@@ -121,11 +125,14 @@ export function expandCompact(compact: unknown): unknown {
     const [, id] = tuple(rawSource, 'source', 2);
     source = { kind: 'sample', id };
   } else if (rawSource[0] === 'u') {
-    const [, url] = tuple(rawSource, 'source', 2);
-    source = { kind: 'url', url };
+    const [, url, walked] = tuple(rawSource, 'source', 2, 3);
+    source = rawSource.length === 3 ? { kind: 'url', url, walked } : { kind: 'url', url };
   } else if (rawSource[0] === 'f') {
-    const [, name, sha256] = tuple(rawSource, 'source', 3);
-    source = { kind: 'file', name, sha256 };
+    const [, name, sha256, walked] = tuple(rawSource, 'source', 3, 4);
+    source =
+      rawSource.length === 4
+        ? { kind: 'file', name, sha256, walked }
+        : { kind: 'file', name, sha256 };
   } else {
     throw new DocError('schema', 'source.kind', 'expected "s", "u" or "f"');
   }

@@ -6,6 +6,8 @@ export {
   defaultDocument,
   documentsEqual,
   sameSource,
+  unwalked,
+  walkedOf,
   withMethod,
   withMove,
   withParams,

@@ -30,6 +30,8 @@ export const DOC_LIMITS = {
   sampleIdMax: 64,
   urlMax: 2048,
   fileNameMax: 255,
+  /** SourceRef.walked: loops of the walk on a still floor (edit/travel MAX_LOOPS). */
+  walkedMax: 64,
 } as const;
 
 /** Keys that must never be copied, even as data (prototype pollution). */
@@ -127,21 +129,35 @@ export function validateSource(value: unknown, path = 'source'): SourceRef {
     if (!SAMPLE_ID.test(id)) fail(`${path}.id`, 'only letters, digits, ".", "_" and "-"');
     return { kind: 'sample', id };
   }
+  // `walked` is optional: present, it must be a loop count.
+  const walkedKey = Object.prototype.hasOwnProperty.call(value, 'walked') ? ['walked'] : [];
   if (kind === 'url') {
-    const r = record(value, path, ['kind', 'url']);
+    const r = record(value, path, ['kind', 'url', ...walkedKey]);
     const url = text(r.url, `${path}.url`, DOC_LIMITS.urlMax);
     if (!/^https?:\/\//i.test(url)) fail(`${path}.url`, 'only http: and https: URLs');
-    return { kind: 'url', url };
+    return r.walked === undefined
+      ? { kind: 'url', url }
+      : { kind: 'url', url, walked: walkedLoops(r.walked, `${path}.walked`) };
   }
   if (kind === 'file') {
-    const r = record(value, path, ['kind', 'name', 'sha256']);
+    const r = record(value, path, ['kind', 'name', 'sha256', ...walkedKey]);
     const name = text(r.name, `${path}.name`, DOC_LIMITS.fileNameMax);
     if (typeof r.sha256 !== 'string' || !SHA256_HEX.test(r.sha256)) {
       fail(`${path}.sha256`, 'expected 64 lowercase hex digits');
     }
-    return { kind: 'file', name, sha256: r.sha256 };
+    return r.walked === undefined
+      ? { kind: 'file', name, sha256: r.sha256 }
+      : { kind: 'file', name, sha256: r.sha256, walked: walkedLoops(r.walked, `${path}.walked`) };
   }
   return fail(`${path}.kind`, 'expected "sample", "url" or "file"');
+}
+
+function walkedLoops(value: unknown, path: string): number {
+  if (typeof value !== 'number' || !Number.isInteger(value)) fail(path, 'expected an integer');
+  if (value < 1 || value > DOC_LIMITS.walkedMax) {
+    fail(path, `expected 1 … ${DOC_LIMITS.walkedMax} loops, got ${value}`);
+  }
+  return value;
 }
 
 function method(value: unknown, path: string): Method {

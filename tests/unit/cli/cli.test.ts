@@ -3,6 +3,7 @@ import { main, type Io } from '../../../src/cli/main';
 import { parseBvh } from '../../../src/core/bvh/parse';
 import { sampleBvhText } from '../../../src/core/sample/walk';
 import { writeBvh } from '../../../src/core/bvh/write';
+import { DEFAULT_ANALYSIS_PARAMS } from '../../../src/core/gait/types';
 import { inPlaceWalk } from '../core/edit/fixtures';
 
 /** An in-memory file system and captured stdout/stderr. */
@@ -89,6 +90,48 @@ describe('cli', () => {
     expect(err.join('')).toMatch(/walk\.bvh: the clip travels already/);
     expect(await main(['travel', 'treadmill.bvh', '--loops', '0', '--out', 'x.bvh'], io)).toBe(2);
     expect('x.bvh' in files).toBe(false);
+  });
+
+  it('edit --edits of a walked clip (source.walked, as editor links carry it) walks the clip given first', async () => {
+    const treadmill = writeBvh(inPlaceWalk());
+    const doc = (walked: number) =>
+      JSON.stringify({
+        v: 1,
+        source: { kind: 'file', name: 'treadmill.bvh', sha256: '0'.repeat(64), walked },
+        method: 'footpath',
+        params: DEFAULT_ANALYSIS_PARAMS,
+        moves: [{ index: 2, dx: 40, dz: -30 }],
+      });
+    const { io, out, err, files } = fakeIo({
+      'treadmill.bvh': treadmill,
+      'e1.json': doc(1),
+      'e2.json': doc(2),
+    });
+    const args = (edits: string) => [
+      'edit',
+      'treadmill.bvh',
+      '--edits',
+      edits,
+      '--out',
+      'out.bvh',
+      '--report',
+      'r.json',
+    ];
+    expect(await main(args('e1.json'), io)).toBe(0);
+    expect(out.join('')).toMatch(/^source: walked ×1 on a still floor, 740 frames\n/);
+    const report = JSON.parse(files['r.json']);
+    expect(report.framesIn).toBe(740);
+    expect(report.controls[2].after[0] - report.controls[2].before[0]).toBeCloseTo(40, 9);
+    // The same edit of the walk done by hand, `travel` then `edit --move`.
+    expect(await main(['travel', 'treadmill.bvh', '--out', 'walked.bvh'], io)).toBe(0);
+    const byHand = ['edit', 'walked.bvh', '--move', '2:40,-30', '--out', 'hand.bvh'];
+    expect(await main(byHand, io)).toBe(0);
+    expect(files['out.bvh']).toBe(files['hand.bvh']);
+    // Twice: not a seamless cycle, so it cannot be walked twice; exit 2, nothing written.
+    delete files['out.bvh'];
+    expect(await main(args('e2.json'), io)).toBe(2);
+    expect(err.join('')).toMatch(/treadmill\.bvh: the edit is of it walked ×2 on a still floor: /);
+    expect('out.bvh' in files).toBe(false);
   });
 
   it('positions --csv writes one row per frame with x/y/z per node in file order', async () => {

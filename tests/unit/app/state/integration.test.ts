@@ -6,7 +6,10 @@ import { handlePositions } from '../../../../src/app/state/selectors';
 import { openLaunchRequest, readLaunchRequest, shareUrl } from '../../../../src/app/persist/share';
 import { SAMPLE_ID } from '../../../../src/core/sample/walk';
 import { writeBvh } from '../../../../src/core/bvh/write';
+import { sha256Hex } from '../../../../src/core/doc/sha256';
 import { inPlaceWalk } from '../../core/edit/fixtures';
+
+const utf8 = (text: string) => new TextEncoder().encode(text);
 
 const MOCAP = path.resolve(__dirname, '../../../../../shared/mocap');
 
@@ -103,6 +106,56 @@ describe('editor store with the real core', () => {
     // Walking a clip that travels is refused and keeps it.
     expect(await store.getState().walkInPlace()).toBe(false);
     expect(store.getState().session.clip).toBe(s2.session.clip);
+  });
+
+  it('a walked clip’s link names the in-place file: opening that file walks it and applies the edit', async () => {
+    const text = writeBvh(inPlaceWalk());
+    const source = { kind: 'file', name: 'treadmill.bvh', sha256: sha256Hex(utf8(text)) } as const;
+    const store = realStore();
+    expect(await store.getState().loadClipText(text, source.name, source)).toBe(true);
+    expect(await store.getState().walkInPlace()).toBe(true);
+    const walked = store.getState().session.clip!;
+    expect(walked.name).toBe('treadmill walked.bvh');
+    expect(walked.source).toEqual({ ...source, walked: 1 });
+    const handles = handlePositions(store.getState())!;
+    store.getState().beginDrag(2);
+    store.getState().dragTo(handles[4]! + 40, handles[5]! - 30);
+    store.getState().endDrag();
+    await store.getState().idle();
+    const edited = store.getState();
+    expect(edited.doc.moves).toHaveLength(1);
+    expect(edited.doc.source).toEqual({ ...source, walked: 1 });
+
+    const link = shareUrl(edited.doc, 'http://127.0.0.1:4173/');
+    const other = realStore();
+    expect(await openLaunchRequest(other, readLaunchRequest(link), { sampleId: SAMPLE_ID })).toBe(
+      true,
+    );
+    expect(other.getState().session.status!.text).toBe(
+      'This link edits treadmill.bvh walked ×1 on a still floor; open treadmill.bvh to see the edit.',
+    );
+    // The reader opens the in-place file they have (its own name, its content's hash).
+    expect(await other.getState().loadClipText(text, 'treadmill.bvh', source)).toBe(true);
+    const opened = other.getState();
+    expect(opened.session.clip!.name).toBe('treadmill walked.bvh');
+    expect(opened.session.clip!.source).toEqual({ ...source, walked: 1 });
+    expect(opened.session.pendingFile).toBeNull();
+    expect(opened.doc.moves).toEqual(edited.doc.moves);
+    expect(opened.session.status!.text).toMatch(/applied the shared edit, of the clip walked ×1/);
+    expect(Array.from(opened.session.result!.motion.data)).toEqual(
+      Array.from(edited.session.result!.motion.data),
+    );
+
+    // An edit of it walked twice: this clip is no seamless cycle, so it cannot be; the
+    // in-place clip stays open, as it is, and the status says why.
+    const third = realStore();
+    const twice = { ...edited.doc, source: { ...source, walked: 2 } };
+    expect(await third.getState().loadClipText(text, 'treadmill.bvh', source, twice)).toBe(false);
+    const kept = third.getState();
+    expect(kept.session.clip!.name).toBe('treadmill.bvh');
+    expect(kept.session.clip!.source).toEqual(source);
+    expect(kept.session.status!.kind).toBe('error');
+    expect(kept.session.status!.text).toMatch(/^Could not walk treadmill\.bvh: /);
   });
 
   it.skipIf(!existsSync(MOCAP))(

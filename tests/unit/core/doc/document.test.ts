@@ -3,6 +3,8 @@ import {
   defaultDocument,
   documentsEqual,
   sameSource,
+  unwalked,
+  walkedOf,
   withMethod,
   withMove,
   withParams,
@@ -60,5 +62,17 @@ describe('document builders', () => {
     expect(sameSource({ kind: 'url', url: 'https://a/x' }, { kind: 'sample', id: 'x' })).toBe(
       false,
     );
+    // A walk on a still floor is another clip; unwalked gives the one its reader opens.
+    const walked = { kind: 'file', name: 'x.bvh', sha256: sha, walked: 4 } as const;
+    expect(sameSource(walked, { kind: 'file', name: 'x.bvh', sha256: sha })).toBe(false);
+    expect(sameSource(walked, { ...walked, name: 'y.bvh' })).toBe(true);
+    expect(sameSource(walked, { ...walked, walked: 2 })).toBe(false);
+    expect(walkedOf(walked)).toBe(4);
+    expect(walkedOf(SOURCE)).toBe(0);
+    expect(unwalked(walked)).toEqual({ kind: 'file', name: 'x.bvh', sha256: sha });
+    expect(unwalked({ kind: 'url', url: 'https://a/x', walked: 2 })).toEqual({
+      kind: 'url',
+      url: 'https://a/x',
+    });
   });
 });

@@ -46,10 +46,14 @@ const docArbitrary = fc
         kind: fc.constant('sample' as const),
         id: fc.stringMatching(/^[A-Za-z0-9._-]{1,64}$/),
       }),
-      fc.record({
-        kind: fc.constant('url' as const),
-        url: fc.webUrl().filter((u) => u.length <= 2048),
-      }),
+      fc.record(
+        {
+          kind: fc.constant('url' as const),
+          url: fc.webUrl().filter((u) => u.length <= 2048),
+          walked: fc.integer({ min: 1, max: 64 }),
+        },
+        { requiredKeys: ['kind', 'url'] },
+      ),
       fc.record({
         kind: fc.constant('file' as const),
         name: fc
@@ -58,6 +62,7 @@ const docArbitrary = fc
             (s) => ![...s].some((ch) => ch.charCodeAt(0) < 0x20 || ch.charCodeAt(0) === 0x7f),
           ),
         sha256: fc.stringMatching(/^[0-9a-f]{64}$/),
+        walked: fc.option(fc.integer({ min: 1, max: 64 }), { nil: undefined }),
       }),
     ),
     method: fc.constantFrom<Method>('footpath', 'paper', 'naive'),
@@ -203,6 +208,30 @@ describe('encodeDocument / decodeDocument', () => {
     expect(error.path).toBe('moves[0].dx');
   });
 
+  it('carries a walk on a still floor (source.walked) after the file or URL, old links still read', () => {
+    const sha = 'c'.repeat(64);
+    for (const source of [
+      { kind: 'file', name: 'treadmill.bvh', sha256: sha, walked: 8 },
+      { kind: 'url', url: 'https://example.org/treadmill.bvh', walked: 3 },
+    ] as const) {
+      const doc = { ...typicalEdit(), source };
+      const compact = compactDocument(doc) as unknown[];
+      expect(compact[1]).toEqual(
+        source.kind === 'file' ? ['f', source.name, sha, 8] : ['u', source.url, 3],
+      );
+      expect(decodeDocument(encodeDocument(doc))).toEqual(doc);
+    }
+    // A link from before: no loops, no walked field.
+    const old = [1, ['f', 'treadmill.bvh', sha], 'footpath', compactDocument(typicalEdit())[3], []];
+    expect(decodeDocument(encodeRaw(old)).source).toEqual({
+      kind: 'file',
+      name: 'treadmill.bvh',
+      sha256: sha,
+    });
+    const bad = [1, ['f', 'treadmill.bvh', sha, 0], 'footpath', old[3], []];
+    expect(decodeError(encodeRaw(bad)).path).toBe('source.walked');
+  });
+
   it('rejects malformed compact layouts', () => {
     const base = compactDocument(typicalEdit());
     const shapes: [unknown, string][] = [
@@ -210,6 +239,8 @@ describe('encodeDocument / decodeDocument', () => {
       [[1, ['s', 'x'], 'paper'], ''],
       [[1, ['x', 'y'], 'paper', base[3], []], 'source.kind'],
       [[1, ['f', 'name'], 'paper', base[3], []], 'source'],
+      [[1, ['f', 'name', 'a'.repeat(64), 2, 3], 'paper', base[3], []], 'source'],
+      [[1, ['u', 'https://a/x', 2, 3], 'paper', base[3], []], 'source'],
       [[1, base[1], 'paper', [4, 0, 0.1], []], 'params'],
       [[1, base[1], 'paper', base[3], [0, 1]], 'moves'],
     ];

@@ -59,6 +59,13 @@ describe('validateDocument', () => {
     expect(JSON.stringify(input)).toBe(before);
   });
 
+  it('accepts a walk on a still floor (source.walked) on a file or URL', () => {
+    const file = { kind: 'file', name: 'walk 01.bvh', sha256: SHA, walked: 8 };
+    expect(validateDocument({ ...valid(), source: file }).source).toEqual(file);
+    const url = { kind: 'url', url: 'https://example.org/a.bvh', walked: 1 };
+    expect(validateDocument({ ...valid(), source: url }).source).toEqual(url);
+  });
+
   it('accepts every default document', () => {
     const doc = defaultDocument({ kind: 'sample', id: 'walk' });
     expect(validateDocument(JSON.parse(JSON.stringify(doc)))).toEqual(doc);
@@ -123,6 +130,16 @@ describe('validateDocument', () => {
       'only letters',
     ],
     ['empty sample id', (d) => (d.source = { kind: 'sample', id: '' }), 'source.id', 'empty'],
+    ['walked zero', (d) => (d.source.walked = 0), 'source.walked', 'expected 1 … 64 loops'],
+    ['walked too many', (d) => (d.source.walked = 65), 'source.walked', 'expected 1 … 64'],
+    ['walked fraction', (d) => (d.source.walked = 1.5), 'source.walked', 'expected an integer'],
+    ['walked text', (d) => (d.source.walked = '2'), 'source.walked', 'expected an integer'],
+    [
+      'walked sample',
+      (d) => (d.source = { kind: 'sample', id: 'x', walked: 2 }),
+      'source.walked',
+      'unknown field',
+    ],
   ];
   for (const [name, change, path, reason] of cases) {
     it(`rejects ${name} at ${path}`, () => {
