@@ -18,7 +18,12 @@
  */
 import type { Analysis } from '../analysis/types';
 import type { EditDocument } from '../doc/types';
-import { computeMetrics, cycleAveragedPath } from '../metrics/metrics';
+import {
+  MIN_LAMBDA_LEG_FRACTION,
+  computeMetrics,
+  cycleAveragedPath,
+  cycleRuns,
+} from '../metrics/metrics';
 import type { LazyRotations, MotionMetrics } from '../metrics/types';
 import { nodePositions } from '../motion/fk';
 import type { NodeRef, Pose } from '../motion/types';
@@ -43,6 +48,7 @@ import { angleDiff, placeDelta, referenceTransform } from './placement';
 import { footpathPlants, paperPlants, type PlantResult } from './plants';
 import { blendSeamJoints, limitRotationRate, seamWeight, smoothVelocitySteps } from './seams';
 import {
+  NO_ANCHORS,
   equaliseStrides,
   landFrames,
   mapScratch,
@@ -276,7 +282,7 @@ export function applyEdit(
   const splices: SpliceReport[] = [];
   let placed: Placed;
   let carried: Float64Array | null = null;
-  let plants: PlantResult = { unreachable: 0, maxMiss: 0, maxDrop: 0 };
+  let plants: PlantResult;
   let feetStale: Uint8Array | null = null;
 
   if (method === 'paper') {
@@ -331,71 +337,116 @@ export function applyEdit(
     const carriedCS = S > 0 ? carriedHeadingScratch(base.frames) : null;
     carried = carriedCS !== null ? carriedFinePath(base, edited, carriedCS) : null;
     const carriedArc = carried !== null && anyMoved ? cumulativeArc(carried) : null;
-    let planWarnings: string[] = [];
-    let global =
-      method === 'footpath' && carriedArc !== null
-        ? planGlobal(base, carriedArc, planWarnings)
-        : null;
-    let tl: Timeline;
-    let shift: Float64Array | null = null;
-    let land: Float64Array | null = null;
-    let timeScale = global !== null ? global.timeScale : 1;
-    if (global === null || carried === null || carriedArc === null || carriedCS === null) {
-      // naive, or nothing moved: every frame kept in place (identity when nothing moved).
-      const plans: SegmentPlan[] = [];
-      for (let k = 0; k < S; k++)
-        plans.push({ splices: [], outFrames: base.segEnd[k] - base.segStart[k] });
-      tl = S > 0 ? buildTimeline(base, plans) : identityTimeline(base.frames);
-    } else {
-      const ends = movedSegments(base, moved);
-      let mapped = mapPlan(base, global, carried, carriedArc, carriedCS, ends);
-      // The whole clip shares the change although an end is untouched: plan the splices and
-      // trims on the path between the untouched ends alone, and keep that plan when its
-      // landing keeps the ends with the cycles as close to their λ.
-      const region = untouchedRegion(base, ends);
-      if (!mapped.map.endsWhole && region !== null) {
-        const regionWarnings: string[] = [];
-        const plan = planGlobal(base, carriedArc, regionWarnings, region);
-        // Only a plan that absorbs the change there (whole cycles and trims, the stride
-        // within the trim band) is worth its cost; else the stand or the cycles would stretch.
-        if (Math.abs(Math.log(plan.stretch)) <= TRIM_BAND && !samePlan(plan, global)) {
-          const other = mapPlan(base, plan, carried, carriedArc, carriedCS, ends);
-          if (
-            other.map.endsWhole &&
-            other.map.worst <= Math.max(mapped.map.worst, LOCAL_STRIDE_BAND)
-          ) {
-            mapped = other;
-            global = plan;
-            planWarnings = regionWarnings;
+    /**
+     * The plan, the landing and the placement; `sharedAllowed` false leaves the shared
+     * stride layout out of the landing (strides.equaliseStrides).
+     */
+    const planAndPlace = (sharedAllowed: boolean) => {
+      let planWarnings: string[] = [];
+      let global =
+        method === 'footpath' && carriedArc !== null
+          ? planGlobal(base, carriedArc, planWarnings)
+          : null;
+      let tl: Timeline;
+      let shift: Float64Array | null = null;
+      let land: Float64Array | null = null;
+      let timeScale = global !== null ? global.timeScale : 1;
+      let shared = false;
+      const mapWarnings: string[] = [];
+      if (global === null || carried === null || carriedArc === null || carriedCS === null) {
+        // naive, or nothing moved: every frame kept in place (identity when nothing moved).
+        const plans: SegmentPlan[] = [];
+        for (let k = 0; k < S; k++)
+          plans.push({ splices: [], outFrames: base.segEnd[k] - base.segStart[k] });
+        tl = S > 0 ? buildTimeline(base, plans) : identityTimeline(base.frames);
+      } else {
+        const ends = movedSegments(base, moved);
+        let mapped = mapPlan(base, global, carried, carriedArc, carriedCS, ends, sharedAllowed);
+        // The whole clip shares the change although an end is untouched: plan the splices and
+        // trims on the path between the untouched ends alone, and keep that plan when its
+        // landing keeps the ends with the cycles as close to their λ.
+        const region = untouchedRegion(base, ends);
+        if (!mapped.map.endsWhole && region !== null) {
+          const regionWarnings: string[] = [];
+          const plan = planGlobal(base, carriedArc, regionWarnings, region);
+          // Only a plan that absorbs the change there (whole cycles and trims, the stride
+          // within the trim band) is worth its cost; else the stand or the cycles would stretch.
+          if (Math.abs(Math.log(plan.stretch)) <= TRIM_BAND && !samePlan(plan, global)) {
+            const other = mapPlan(base, plan, carried, carriedArc, carriedCS, ends, sharedAllowed);
+            if (
+              other.map.endsWhole &&
+              other.map.worst <= Math.max(mapped.map.worst, LOCAL_STRIDE_BAND)
+            ) {
+              mapped = other;
+              global = plan;
+              planWarnings = regionWarnings;
+            }
           }
         }
+        tl = mapped.tl;
+        timeScale = mapped.timeScale;
+        mapWarnings.push(...planWarnings, ...mapped.warnings);
+        shift = mapped.map.shift;
+        land = mapped.map.land;
+        shared = mapped.map.shared;
       }
-      tl = mapped.tl;
-      timeScale = mapped.timeScale;
-      warnings.push(...planWarnings, ...mapped.warnings);
-      shift = mapped.map.shift;
-      land = mapped.map.land;
+      stage('plan');
+      const placedNow = placeFootpath(
+        base,
+        edited,
+        tl,
+        moved,
+        method === 'footpath',
+        shift,
+        method === 'footpath' && reshaped && S > 0,
+        carried !== null ? _editTurn : null,
+        land,
+      );
+      stage('place');
+      let plantsNow: PlantResult = { unreachable: 0, maxMiss: 0, maxDrop: 0 };
+      let stale: Uint8Array | null = null;
+      if (method === 'footpath') {
+        plantsNow = footpathPlants(
+          base,
+          tl,
+          placedNow.pose,
+          placedNow.xf,
+          placedNow.flags,
+          reshaped,
+        );
+        // F': the frames rate limiting changes after the plants computed the feet.
+        stale = staleScratch(tl.count);
+        if (reshaped) limitRates(base, placedNow, inputMetrics(analysis).poseMaxDeltaDeg, stale);
+      }
+      stage('plants');
+      return {
+        global,
+        tl,
+        timeScale,
+        warnings: mapWarnings,
+        placed: placedNow,
+        plants: plantsNow,
+        stale,
+        shared,
+      };
+    };
+    let run = planAndPlace(true);
+    // The shared layout spreads what whole cycles leave within SHARED_STRIDE_BAND as laid;
+    // where placement and the plants (a root far off the curve swung round, the turn limit,
+    // the root moved for reach) put a cycle beyond TRIM_BAND instead, the plan's own landing
+    // is used.
+    if (
+      _sharedFallback &&
+      run.shared &&
+      placedWorstCycle(base, run.placed, run.tl, run.plants.rootShift) > TRIM_BAND
+    ) {
+      run = planAndPlace(false);
     }
-    stage('plan');
-    placed = placeFootpath(
-      base,
-      edited,
-      tl,
-      moved,
-      method === 'footpath',
-      shift,
-      method === 'footpath' && reshaped && S > 0,
-      carried !== null ? _editTurn : null,
-      land,
-    );
-    stage('place');
-    if (method === 'footpath') {
-      plants = footpathPlants(base, tl, placed.pose, placed.xf, placed.flags, reshaped);
-      // F': the frames rate limiting changes after the plants computed the feet.
-      feetStale = staleScratch(tl.count);
-      if (reshaped) limitRates(base, placed, inputMetrics(analysis).poseMaxDeltaDeg, feetStale);
-    }
-    stage('plants');
+    const { global, tl, timeScale } = run;
+    placed = run.placed;
+    plants = run.plants;
+    feetStale = run.stale;
+    warnings.push(...run.warnings);
     // Each splice belongs to the edited segment its seam lands on; trims to the end they cut.
     const deleted = new Int32Array(S),
       inserted = new Int32Array(S);
@@ -525,6 +576,30 @@ export function applyEdit(
     ms: performance.now() - t0,
   };
   return { motion, report, rootPath, editedCurve };
+}
+
+/**
+ * The placed root's worst cycle, |ln speed ratio| (the metric's cycles, on the root with the
+ * plants' move for reach; 0 without one).
+ */
+function placedWorstCycle(
+  base: EditBase,
+  placed: Placed,
+  tl: Timeline,
+  shift: Float64Array | undefined,
+): number {
+  const root = placed.rootWorld; // F'×3
+  const minLambda = MIN_LAMBDA_LEG_FRACTION * base.analysis.legLength;
+  const x = (o: number) => root[o * 3] + (shift ? shift[o * 2] : 0);
+  const z = (o: number) => root[o * 3 + 2] + (shift ? shift[o * 2 + 1] : 0);
+  let worst = 0;
+  for (const run of cycleRuns(tl.nearest, base.analysis.cycles, minLambda)) {
+    const o = run.outputStart,
+      p = run.outputEnd;
+    const chord = len2(x(p) - x(o), z(p) - z(o));
+    worst = Math.max(worst, Math.abs(Math.log(chord / run.lambda)));
+  }
+  return worst;
 }
 
 function segmentReport(
@@ -842,6 +917,7 @@ function mapPlan(
   carriedArc: Float64Array,
   carriedCS: Float64Array,
   ends: readonly [number, number],
+  sharedAllowed: boolean,
 ): MappedPlan {
   const spans = wholeClipSpan(base);
   const kept = keptTotals(base, 0, plan.splices, spans);
@@ -860,7 +936,7 @@ function mapPlan(
   ];
   const tl = buildTimeline(base, plans, spans);
   const warnings: string[] = [];
-  const map = mapGlobally(base, tl, carried, carriedArc, carriedCS, ends, warnings);
+  const map = mapGlobally(base, tl, carried, carriedArc, carriedCS, ends, warnings, sharedAllowed);
   const warp = plan.timeScale > 1 ? localWarp(base, tl, map, kept.frames, still) : null;
   if (warp !== null) {
     const tlLocal = buildTimeline(
@@ -869,7 +945,16 @@ function mapPlan(
       spans,
     );
     const localWarnings: string[] = [];
-    const local = mapGlobally(base, tlLocal, carried, carriedArc, carriedCS, ends, localWarnings);
+    const local = mapGlobally(
+      base,
+      tlLocal,
+      carried,
+      carriedArc,
+      carriedCS,
+      ends,
+      localWarnings,
+      sharedAllowed,
+    );
     if (local.ends !== null) {
       return { tl: tlLocal, map: local, timeScale: warp.timeScale, warnings: localWarnings };
     }
@@ -993,6 +1078,15 @@ function untouchedSuffix(
   return { output: first, kept: kept[first] };
 }
 
+let _sharedFallback = true;
+/**
+ * Test hook: false keeps the shared stride layout's landing even where placement puts a
+ * cycle beyond TRIM_BAND (applyEdit's fallback to the plan's own landing off).
+ */
+export function setSharedFallback(on: boolean): void {
+  _sharedFallback = on;
+}
+
 let _untouchedEnds = true;
 /**
  * Test hook: false lets the whole clip share a length change again (no untouched prefix or
@@ -1054,6 +1148,7 @@ function mapGlobally(
   carriedCS: Float64Array,
   moved: readonly [number, number],
   warnings: string[],
+  sharedAllowed: boolean,
 ): GlobalMap {
   const Fo = tl.count;
   const F = base.frames;
@@ -1070,9 +1165,12 @@ function mapGlobally(
   // The stride layout may stop short of the path's end rather than make a stand glide there.
   const K = _cumKept[S];
   landFrames(sc, tl, carriedArc, F, K);
-  const shared = equaliseStrides(base, tl, carried, carriedArc, carriedCS, sc, K);
-  const worst = shared.worst;
-  let short = shared.unreached;
+  const equalise = (anchors: Anchors) =>
+    equaliseStrides(base, tl, carried, carriedArc, carriedCS, sc, K, anchors, sharedAllowed);
+  const whole = equalise(NO_ANCHORS);
+  const worst = whole.worst;
+  let short = whole.unreached;
+  let sharedUsed = whole.shared;
   // The walk before the first and after the last moved segment stays as it was where that
   // lands the cycles better than when the whole clip shares the length change, or keeps
   // them within LOCAL_STRIDE_BAND with the span between stretched by at most TRIM_BAND (a
@@ -1104,13 +1202,14 @@ function mapGlobally(
     }
     for (const anchors of tries) {
       landFrames(sc, tl, carriedArc, F, K, anchors);
-      const local = equaliseStrides(base, tl, carried, carriedArc, carriedCS, sc, K, anchors);
+      const local = equalise(anchors);
       const fits =
         local.worst <= Math.max(worst, LOCAL_STRIDE_BAND) && stretch(anchors) <= TRIM_BAND;
       if (local.worst < worst || fits) {
         short = local.unreached;
         ends = anchors;
         landedWorst = local.worst;
+        sharedUsed = local.shared;
         break;
       }
     }
@@ -1155,6 +1254,7 @@ function mapGlobally(
     worst: landedWorst,
     endsWhole: (head === null && tail === null) || ends === wholeEnds0,
     land,
+    shared: sharedUsed,
   };
 }
 
@@ -1172,6 +1272,8 @@ interface GlobalMap {
   readonly endsWhole: boolean;
   /** F': where each output frame lands, as a fractional source frame (f + u). */
   readonly land: Float64Array;
+  /** True when the landing kept is the shared stride layout (strides.equaliseStrides). */
+  readonly shared: boolean;
 }
 
 /**

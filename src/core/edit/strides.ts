@@ -306,7 +306,8 @@ export interface StrideRuns {
  * untouched ends keep their own places and the landings span the path between them.
  * Returns the carried arc the last frame leaves unreached (the layout may stop short rather
  * than let a stand glide) and the kept landing's worst |ln ratio| (0 with no cycle to
- * measure; ∞ for a layout that stops short of an untouched suffix).
+ * measure; ∞ for a layout that stops short of an untouched suffix). `sharedAllowed` false
+ * leaves the shared layout out (pipeline's fallback where it placed a cycle off its band).
  */
 export function equaliseStrides(
   base: EditBase,
@@ -317,9 +318,10 @@ export function equaliseStrides(
   sc: MapScratch,
   totalKept: number,
   given: Anchors = NO_ANCHORS,
+  sharedAllowed = true,
 ): StrideOutcome {
   const F = base.frames;
-  const none = { unreached: 0, worst: 0 };
+  const none = { unreached: 0, worst: 0, shared: false };
   if (_strides === 'uniform' || !(totalKept > 0) || !(carriedArc[F - 1] > 0) || F < 3) return none;
   const minLambda = MIN_LAMBDA_LEG_FRACTION * base.analysis.legLength;
   // Cycles may overlap (two of bandai2's running cycles share 5 frames); one that ends before
@@ -423,9 +425,13 @@ export function equaliseStrides(
   );
   const sharedKnots = newKnots();
   const laidShared =
-    _strides === 'best' || _strides === 'shared' ? layStrides(ctx, sharedKnots, true) : Infinity;
+    sharedAllowed && (_strides === 'best' || _strides === 'shared')
+      ? layStrides(ctx, sharedKnots, true)
+      : Infinity;
+  // Only with every cycle laid within the band: beyond it (a path the cycles cannot fill)
+  // the judged landing stays.
   const shared =
-    laidShared < Infinity &&
+    laidShared <= SHARED_STRIDE_BAND + STRIDE_BAND_SLACK &&
     !stopsShort(sharedKnots) &&
     landingCost(laidShared, sharedKnots.gapCost ?? 0) < judgedCost;
   // The stretch turns over the pop smoothing's half-width around each knot, in kept travel.
@@ -433,16 +439,20 @@ export function equaliseStrides(
   if (shared || judged === 'layout') {
     const knots = shared ? sharedKnots : ownKnots;
     landByKnots(ctx, sc, knots, transition);
-    return { unreached: tail === null ? carriedArc[F - 1] - knots.end : 0, worst };
+    return { unreached: tail === null ? carriedArc[F - 1] - knots.end : 0, worst, shared };
   }
   if (judged === 'passes') landFrames(sc, tl, sc.bestCum, F, totalKept, anchors);
-  return { unreached: 0, worst };
+  return { unreached: 0, worst, shared: false };
 }
 
-/** What equaliseStrides left: carried arc the last frame does not reach, worst |ln ratio|. */
+/**
+ * What equaliseStrides left: carried arc the last frame does not reach, worst |ln ratio| of
+ * the landing judged, and whether the shared layout was applied.
+ */
 export interface StrideOutcome {
   readonly unreached: number;
   readonly worst: number;
+  readonly shared: boolean;
 }
 
 /**
@@ -626,10 +636,7 @@ export function layStrides(ctx: StrideRuns, knots: Knots, shared = true): number
   const clampG = (x: number): number => Math.min(gMax, Math.max(gMin, x));
   // Each gap's stretch (gap i before run i, gap R after the last run) and weight.
   const weights = gapWeights(ctx);
-  // The own-λ layout: every gap alike (weight 1) and the cycles held at ρ = 1 (no band).
-  const solveWeights = shared ? weights : Float64Array.from(weights, (w) => (w > 0 ? 1 : 0));
-  const band = shared ? SHARED_STRIDE_BAND : 0;
-  const stretch = new Float64Array(R + 1).fill(clampG(1));
+  const stretch = new Float64Array(R + 1).fill(shared ? clampG(1) : uniform);
   /** Lays the cycles out with chords ρ·λ and the gaps at `stretch`; the carried arc length used. */
   const lay = (rho: number): number => {
     deficit = 0;
@@ -711,7 +718,7 @@ export function layStrides(ctx: StrideRuns, knots: Knots, shared = true): number
   };
   let rho = 1,
     h = lay(1) - total;
-  if (Math.abs(h) > tolerance) {
+  if (shared && Math.abs(h) > tolerance) {
     // One level c of change for the whole walk (weighted minimax): the cycles' ratio is
     // e^±c (within SHARED_STRIDE_BAND: beyond it the cycles stay at its edge), gap i's
     // stretch e^±c/weight (within the bounds), so a gap that walks shares the cycles' change
@@ -720,17 +727,29 @@ export function layStrides(ctx: StrideRuns, knots: Knots, shared = true): number
     // that matters puts every gap at its bound.
     const dir = h > 0 ? -1 : 1;
     const bound = Math.log(dir > 0 ? gMax : gMin);
-    let top = band;
+    let top = SHARED_STRIDE_BAND;
     for (let i = 0; i <= R; i++)
-      if (solveWeights[i] > 0) top = Math.max(top, solveWeights[i] * Math.abs(bound));
+      if (weights[i] > 0) top = Math.max(top, weights[i] * Math.abs(bound));
     const level = (c: number): number => {
       for (let i = 0; i <= R; i++)
-        stretch[i] =
-          solveWeights[i] > 0 ? clampG(Math.exp((dir * c) / solveWeights[i])) : clampG(1);
-      rho = Math.exp(dir * Math.min(c, band));
+        stretch[i] = weights[i] > 0 ? clampG(Math.exp((dir * c) / weights[i])) : clampG(1);
+      rho = Math.exp(dir * Math.min(c, SHARED_STRIDE_BAND));
       return (h = lay(rho) - total);
     };
     solve(level, 0, h, top, Math.min(top, Math.abs(h) / total));
+  }
+  // On the cycles' own λ (ρ = 1): every gap shares one stretch g, from the uniform one, the
+  // first step along the slope of the gaps alone.
+  let runKept = 0; // kept travel inside some run (overlapping runs once)
+  for (let i = 0; i < R; i++) runKept += ke[i] - Math.max(ks[i], i > 0 ? ke[i - 1] : kOrigin);
+  const gapKept = kEnd - kOrigin - runKept;
+  if (!shared && gapKept > 0 && Math.abs(h) > tolerance) {
+    const g = uniform;
+    const oneStretch = (x: number): number => {
+      stretch.fill(x);
+      return (h = lay(1) - total);
+    };
+    solve(oneStretch, g, h, h > 0 ? gMin : gMax, clampG(g - h / gapKept));
   }
   if (Math.abs(h) > tolerance) {
     // No stretch in bounds lets the cycles keep ρ: they share the ratio nearest 1 that fits

@@ -4,7 +4,12 @@ import { describe, expect, it } from 'vitest';
 import { analyzeMotion } from '../../../../src/core/analysis/analyze';
 import { parseBvh } from '../../../../src/core/bvh/parse';
 import { writeBvh } from '../../../../src/core/bvh/write';
-import { applyEdit, setUntouchedEnds } from '../../../../src/core/edit/pipeline';
+import {
+  TRIM_BAND,
+  applyEdit,
+  setSharedFallback,
+  setUntouchedEnds,
+} from '../../../../src/core/edit/pipeline';
 import { DEFAULT_ANALYSIS_PARAMS } from '../../../../src/core/gait/types';
 import {
   SHARED_STRIDE_BAND,
@@ -257,6 +262,40 @@ describe.skipIf(!existsSync(MOCAP))('the direct stride layout (../shared/mocap)'
     const shared = landed('bandai2_run_normal_001.bvh', 'bend 15%', 'shared');
     expect(shared.max - shared.min).toBeLessThan(0.01);
     expect(shared.max).toBeLessThanOrEqual(Math.exp(SHARED_STRIDE_BAND) + 0.01);
+  });
+});
+
+describe.skipIf(!existsSync(MOCAP))('the shared stride layout as placed (../shared/mocap)', () => {
+  it('cmu_131_01, 6 handles, shorten 20 %: placed off its band, it gives way to the own-λ landing', () => {
+    // The root 46 cm off the spline at the turn on the spot: the shared layout lays every
+    // cycle within 5 %, but placed and planted one strides 13 % long; the own-λ landing keeps
+    // them within 2.5 %.
+    const motion = parseBvh(readFileSync(path.join(MOCAP, 'cmu_131_01.bvh'), 'utf8')).motion;
+    const analysis = analyzeMotion(motion, { ...DEFAULT_ANALYSIS_PARAMS, controls: 6 });
+    const edit = QUALITY_EDITS.find((e) => e.name === 'shorten 20%')!;
+    const doc = editDoc(analysis, 'footpath', edit.moves(analysis));
+    const worst = (r: ReturnType<typeof applyEdit>) => {
+      const sr = r.report.metrics.output!.speedRatio!;
+      return Math.max(-Math.log(sr.min), Math.log(sr.max));
+    };
+    setSharedFallback(false);
+    let unchecked: ReturnType<typeof applyEdit>;
+    try {
+      unchecked = applyEdit(analysis, doc);
+    } finally {
+      setSharedFallback(true);
+    }
+    expect(worst(unchecked)).toBeGreaterThan(TRIM_BAND);
+    const kept = applyEdit(analysis, doc);
+    expect(worst(kept)).toBeLessThan(Math.log(1.05));
+    setStrideEqualisation('layout');
+    try {
+      expect(Array.from(kept.motion.data)).toEqual(
+        Array.from(applyEdit(analysis, doc).motion.data),
+      );
+    } finally {
+      setStrideEqualisation('best');
+    }
   });
 });
 
