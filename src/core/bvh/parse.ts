@@ -15,7 +15,7 @@
  */
 import { BvhError, lineExcerpt, quote, type BvhErrorKind, type BvhWarning } from './errors';
 import { describeBadNumber, POW10, scanNumber, scanned } from './number';
-import type { ChannelId, EndSite, Joint, Motion, NodeRef, Skeleton } from '../motion/types';
+import type { ChannelId, EndSite, Joint, Motion, NodeRef, Skeleton, Vec3 } from '../motion/types';
 import { CHANNEL_NAMES } from '../motion/types';
 
 /** Limits checked before anything is allocated for them. */
@@ -56,30 +56,26 @@ const PROGRESS_STEP = 4 * 1024 * 1024;
 
 // Char codes: 9 tab, 10 LF, 13 CR, 32 space, 123 '{', 125 '}', 58 ':'.
 
-interface OpenNode {
-  /** Joint index, or -1 for an End Site. */
-  readonly joint: number;
-  readonly endSite: number;
-  readonly line: number;
-  hasOffset: boolean;
-  hasChannels: boolean;
-  hasChildren: boolean;
-}
+/**
+ * An open node on the stack is a number, not an object (a 10,000-deep chain holds them all at
+ * once): a joint index, or `~index` (negative) for an End Site. Its progress is a bit set.
+ */
+const HAS_OFFSET = 1;
+const HAS_CHANNELS = 2;
+const HAS_CHILDREN = 4;
 
-interface JointDraft {
-  name: string;
-  parent: number;
-  offset: [number, number, number];
-  channels: ChannelId[];
-  channelStart: number;
-  line: number;
-}
+/**
+ * Joints and End Sites are built once, in their final form, and filled in as their lines are
+ * read: per-joint drafts copied at the end cost a third of the hierarchy's memory.
+ */
+type Writable<T> = { -readonly [K in keyof T]: T[K] };
 
-interface EndSiteDraft {
-  parent: number;
-  offset: [number, number, number];
-  line: number;
-}
+/**
+ * Placeholders until OFFSET and CHANNELS are read. Never handed out: a node closed without
+ * them is an error, and MOTION is only read once every node is closed.
+ */
+const NO_OFFSET: Vec3 = [0, 0, 0];
+const NO_CHANNELS: readonly ChannelId[] = [];
 
 /** Parses BVH text into a Motion. Throws `BvhError` (and nothing else) on a bad file. */
 export function parseBvh(text: string, options: ParseOptions = {}): ParseResult {
@@ -97,10 +93,25 @@ class Reader {
   /** Index of the first character of the current line. */
   private lineStart = 0;
   private readonly warnings: BvhWarning[] = [];
-  private readonly joints: JointDraft[] = [];
-  private readonly endSites: EndSiteDraft[] = [];
+  private readonly joints: Writable<Joint>[] = [];
+  private readonly endSites: Writable<EndSite>[] = [];
   private readonly order: NodeRef[] = [];
-  private readonly stack: OpenNode[] = [];
+  /**
+   * Open nodes [0, depth), innermost last (see HAS_OFFSET), and each one's progress bits. Typed
+   * arrays grown by doubling: a deep chain's stack then lives off the JS heap, where it does not
+   * push the GC into copying every joint read so far.
+   */
+  private openNodes = new Int32Array(64);
+  private openFlags = new Uint8Array(64);
+  private depth = 0;
+  /** Scratch for one CHANNELS line. */
+  private readonly channelScratch: ChannelId[] = [0, 0, 0, 0, 0, 0];
+  /**
+   * One array per distinct channel list, shared by the joints that list it (a file has a few:
+   * a 10,000-joint chain would otherwise hold 10,000 copies of "Zrotation Xrotation Yrotation").
+   * Keyed by the ids as base-8 digits (id + 1 each, so lists of different lengths differ).
+   */
+  private readonly channelLists = new Map<number, readonly ChannelId[]>();
   private channelCount = 0;
 
   constructor(text: string, options: ParseOptions) {
@@ -229,16 +240,8 @@ class Reader {
     return p;
   }
 
-  /** Case-insensitive comparison of text[a, b) with an upper-case ASCII keyword. */
   private is(a: number, b: number, keyword: string): boolean {
-    if (b - a !== keyword.length) return false;
-    const text = this.text;
-    for (let i = 0; i < keyword.length; i++) {
-      let c = text.charCodeAt(a + i);
-      if (c >= 97 && c <= 122) c -= 32;
-      if (c !== keyword.charCodeAt(i)) return false;
-    }
-    return true;
+    return isKeyword(this.text, a, b, keyword);
   }
 
   /** Consumes the line break at `pos` (or accepts the end of the text). */
@@ -320,7 +323,6 @@ class Reader {
     this.pos = b;
     this.endLine('HIERARCHY');
 
-    const stack = this.stack;
     /** Set after ROOT/JOINT/End Site until its `{`. */
     let awaitingBrace = false;
     for (;;) {
@@ -328,7 +330,9 @@ class Reader {
       if (this.pos >= this.end) this.failEof(awaitingBrace);
       a = this.pos;
       b = this.tokenEnd();
-      const top = stack.length > 0 ? stack[stack.length - 1]! : undefined;
+      const depth = this.depth;
+      const top = depth > 0 ? this.openNodes[depth - 1]! : undefined;
+      const topFlags = depth > 0 ? this.openFlags[depth - 1]! : 0;
       if (awaitingBrace) {
         if (this.text.charCodeAt(a) !== 123) {
           this.fail('structure', `expected { after ${this.describeNode(top!)}`);
@@ -340,7 +344,7 @@ class Reader {
       const c = this.text.charCodeAt(a);
       if (c === 125) {
         if (top === undefined) this.fail('structure', 'extra }: no joint is open here');
-        this.closeNode(top);
+        this.closeNode(top, topFlags);
         this.pos = b;
         continue;
       }
@@ -353,12 +357,12 @@ class Reader {
         this.openJoint(-1, a);
         awaitingBrace = true;
       } else if (this.is(a, b, 'JOINT')) {
-        const parent = this.parentFor(top, 'JOINT');
+        const parent = this.parentFor(top, topFlags, 'JOINT');
         this.pos = b;
         this.openJoint(parent, a);
         awaitingBrace = true;
       } else if (this.is(a, b, 'END') || this.is(a, b, 'ENDSITE')) {
-        const parent = this.parentFor(top, 'End Site');
+        const parent = this.parentFor(top, topFlags, 'End Site');
         this.pos = b;
         if (b - a === 3) {
           this.skipInline();
@@ -377,20 +381,24 @@ class Reader {
         awaitingBrace = true;
       } else if (this.is(a, b, 'OFFSET')) {
         if (top === undefined) this.fail('structure', 'OFFSET outside any joint');
-        if (top.hasOffset) this.fail('structure', `second OFFSET in ${this.describeNode(top)}`);
-        if (top.hasChildren) {
+        if (topFlags & HAS_OFFSET) {
+          this.fail('structure', `second OFFSET in ${this.describeNode(top)}`);
+        }
+        if (topFlags & HAS_CHILDREN) {
           this.fail(
             'structure',
             `OFFSET of ${this.describeNode(top)} must come before its children`,
           );
         }
         this.pos = b;
-        const offset =
-          top.joint >= 0 ? this.joints[top.joint]!.offset : this.endSites[top.endSite]!.offset;
-        offset[0] = this.readNumber('OFFSET x');
-        offset[1] = this.readNumber('OFFSET y');
-        offset[2] = this.readNumber('OFFSET z');
-        top.hasOffset = true;
+        const x = this.readNumber('OFFSET x');
+        const y = this.readNumber('OFFSET y');
+        const z = this.readNumber('OFFSET z');
+        // Made from the values read: filling a [0, 0, 0] in would reallocate it as doubles.
+        const offset: Vec3 = [x, y, z];
+        if (top >= 0) this.joints[top]!.offset = offset;
+        else this.endSites[~top]!.offset = offset;
+        this.openFlags[depth - 1] = topFlags | HAS_OFFSET;
         this.skipInline();
         if (!this.atLineEnd() && this.text.charCodeAt(this.pos) !== 125) {
           if (scanNumber(this.text, this.pos) >= 0) {
@@ -400,17 +408,19 @@ class Reader {
         }
       } else if (this.is(a, b, 'CHANNELS')) {
         if (top === undefined) this.fail('structure', 'CHANNELS outside any joint');
-        if (top.joint < 0) this.fail('structure', 'an End Site cannot have CHANNELS');
-        if (top.hasChannels) this.fail('channels', `second CHANNELS in ${this.describeNode(top)}`);
-        if (top.hasChildren) {
+        if (top < 0) this.fail('structure', 'an End Site cannot have CHANNELS');
+        if (topFlags & HAS_CHANNELS) {
+          this.fail('channels', `second CHANNELS in ${this.describeNode(top)}`);
+        }
+        if (topFlags & HAS_CHILDREN) {
           this.fail(
             'channels',
             `CHANNELS of ${this.describeNode(top)} must come before its children`,
           );
         }
         this.pos = b;
-        this.readChannels(this.joints[top.joint]!);
-        top.hasChannels = true;
+        this.readChannels(this.joints[top]!);
+        this.openFlags[depth - 1] = topFlags | HAS_CHANNELS;
       } else if (this.is(a, b, 'MOTION')) {
         if (top !== undefined) {
           this.fail('structure', `MOTION inside ${this.describeNode(top)}: missing }?`);
@@ -430,57 +440,60 @@ class Reader {
   }
 
   private failEof(awaitingBrace: boolean): never {
-    const stack = this.stack;
+    const depth = this.depth;
     if (awaitingBrace) {
-      const top = stack[stack.length - 1]!;
+      const top = this.openNodes[depth - 1]!;
       this.fail('eof', `unexpected end of file after ${this.describeNode(top)}, expecting {`);
     }
-    if (stack.length === 0) {
+    if (depth === 0) {
       this.fail('eof', 'unexpected end of file: expected ROOT or MOTION');
     }
-    const top = stack[stack.length - 1]!;
+    const top = this.openNodes[depth - 1]!;
+    const flags = this.openFlags[depth - 1]!;
     const expecting =
-      top.joint < 0
-        ? top.hasOffset
+      top < 0
+        ? flags & HAS_OFFSET
           ? '}'
           : 'OFFSET'
-        : !top.hasOffset
+        : !(flags & HAS_OFFSET)
           ? 'OFFSET'
-          : !top.hasChannels
+          : !(flags & HAS_CHANNELS)
             ? 'CHANNELS'
             : 'JOINT, End Site or }';
     this.fail('eof', `unexpected end of file in ${this.describeNode(top)}, expecting ${expecting}`);
   }
 
-  private describeNode(node: OpenNode): string {
-    if (node.joint >= 0) {
-      const j = this.joints[node.joint]!;
+  /** `node`: a joint index, or `~index` for an End Site (see HAS_OFFSET). */
+  private describeNode(node: number): string {
+    if (node >= 0) {
+      const j = this.joints[node]!;
       return `${j.parent < 0 ? 'ROOT' : 'joint'} ${quoteName(j.name)} (line ${j.line})`;
     }
-    const parent = this.joints[this.endSites[node.endSite]!.parent]!;
-    return `the End Site of ${quoteName(parent.name)} (line ${node.line})`;
+    const endSite = this.endSites[~node]!;
+    const parent = this.joints[endSite.parent]!;
+    return `the End Site of ${quoteName(parent.name)} (line ${endSite.line})`;
   }
 
   /** The joint a new JOINT or End Site hangs from; the open node must be a complete joint. */
-  private parentFor(top: OpenNode | undefined, what: string): number {
+  private parentFor(top: number | undefined, topFlags: number, what: string): number {
     if (top === undefined) this.fail('structure', `${what} outside any ROOT`);
-    if (top.joint < 0) {
+    if (top < 0) {
       this.fail(
         'structure',
         `an End Site cannot have children (${what} inside ${this.describeNode(top)})`,
       );
     }
-    if (!top.hasOffset)
+    if (!(topFlags & HAS_OFFSET))
       this.fail('structure', `${this.describeNode(top)} has no OFFSET before its children`);
-    if (!top.hasChannels) {
+    if (!(topFlags & HAS_CHANNELS)) {
       this.fail('channels', `${this.describeNode(top)} has no CHANNELS line before its children`);
     }
-    top.hasChildren = true;
-    return top.joint;
+    this.openFlags[this.depth - 1] = topFlags | HAS_CHILDREN;
+    return top;
   }
 
   private checkDepth(): void {
-    if (this.stack.length + 1 > this.limits.maxDepth) {
+    if (this.depth + 1 > this.limits.maxDepth) {
       this.fail('limit', `the hierarchy is deeper than the ${this.limits.maxDepth}-level limit`);
     }
   }
@@ -505,51 +518,65 @@ class Reader {
     const line = this.line;
     const index = this.joints.length;
     if (name.length === 0) this.warn(line, `joint ${index} has no name`);
-    this.joints.push({ name, parent, offset: [0, 0, 0], channels: [], channelStart: 0, line });
-    this.order.push({ kind: 'joint', index });
-    this.stack.push({
-      joint: index,
-      endSite: -1,
+    this.joints.push({
+      name,
+      parent,
+      offset: NO_OFFSET,
+      channels: NO_CHANNELS,
+      channelStart: 0,
       line,
-      hasOffset: false,
-      hasChannels: false,
-      hasChildren: false,
     });
+    this.order.push({ kind: 'joint', index });
+    this.pushOpen(index);
     this.newline();
   }
 
   private openEndSite(parent: number): void {
     // End Sites do not count towards maxDepth: a chain of maxDepth joints may end in one.
     const index = this.endSites.length;
-    this.endSites.push({ parent, offset: [0, 0, 0], line: this.line });
-    this.order.push({ kind: 'end', index });
-    this.stack.push({
-      joint: -1,
-      endSite: index,
+    this.endSites.push({
+      parent,
+      offset: NO_OFFSET,
+      name: this.joints[parent]!.name + '_End',
       line: this.line,
-      hasOffset: false,
-      hasChannels: false,
-      hasChildren: false,
     });
+    this.order.push({ kind: 'end', index });
+    this.pushOpen(~index);
   }
 
-  private closeNode(node: OpenNode): void {
-    if (!node.hasOffset) this.fail('structure', `${this.describeNode(node)} has no OFFSET`);
-    if (node.joint >= 0 && !node.hasChannels) {
+  private closeNode(node: number, flags: number): void {
+    if (!(flags & HAS_OFFSET)) this.fail('structure', `${this.describeNode(node)} has no OFFSET`);
+    if (node >= 0 && !(flags & HAS_CHANNELS)) {
       this.fail('channels', `${this.describeNode(node)} has no CHANNELS line`);
     }
-    this.stack.pop();
+    this.depth--;
   }
 
-  private readChannels(joint: JointDraft): void {
+  private pushOpen(node: number): void {
+    if (this.depth === this.openNodes.length) {
+      const nodes = new Int32Array(this.depth * 2);
+      nodes.set(this.openNodes);
+      this.openNodes = nodes;
+      const flags = new Uint8Array(this.depth * 2);
+      flags.set(this.openFlags);
+      this.openFlags = flags;
+    }
+    this.openNodes[this.depth] = node;
+    this.openFlags[this.depth] = 0;
+    this.depth++;
+  }
+
+  private readChannels(joint: Writable<Joint>): void {
     const count = this.readCount('CHANNELS count', 'channels');
     const countAt = this.pos;
     if (count > 6) {
       this.fail('channels', `CHANNELS ${count}: a joint has at most 6 channels`, countAt - 1);
     }
     const text = this.text;
+    const ids = this.channelScratch;
     let seen = 0;
     let listed = 0;
+    let key = 0;
     for (;;) {
       this.skipInline();
       if (this.atLineEnd()) break;
@@ -572,7 +599,10 @@ class Reader {
           this.fail('channels', `${CHANNEL_NAMES[id]} is listed twice`, a);
         }
         seen |= 1 << id;
-        if (listed <= count) joint.channels.push(id as ChannelId);
+        if (listed <= count) {
+          ids[listed - 1] = id as ChannelId;
+          key = key * 8 + id + 1;
+        }
       }
       this.pos = b;
     }
@@ -582,6 +612,12 @@ class Reader {
         `CHANNELS says ${count} but lists ${listed} channel name${listed === 1 ? '' : 's'}`,
       );
     }
+    let channels = this.channelLists.get(key);
+    if (channels === undefined) {
+      channels = ids.slice(0, count);
+      this.channelLists.set(key, channels);
+    }
+    joint.channels = channels;
     joint.channelStart = this.channelCount;
     this.channelCount += count;
   }
@@ -775,8 +811,9 @@ class Reader {
           digits <= 15 &&
           (c === 32 || c === 9 || c === 10 || c === 13 || c !== c)
         ) {
-          v = mantissa / pow10[scale]!;
-          if (negative) v = -v;
+          // Signed before dividing (the same double: rounding is symmetric): before this loop is
+          // optimized, every double it makes is a heap object, and this makes one, not two.
+          v = (negative ? -mantissa : mantissa) / pow10[scale]!;
         } else {
           // Exponents, long mantissas and bad tokens: the general scanner decides.
           const q = scanNumber(text, start);
@@ -861,32 +898,37 @@ class Reader {
   // ---------------------------------------------------------------------------------------------
 
   private buildSkeleton(): Skeleton {
-    const joints: Joint[] = [];
-    const byName = new Map<string, number>();
-    for (const d of this.joints) {
-      const seenLine = byName.get(d.name);
-      if (seenLine !== undefined && d.name.length > 0) {
-        this.warn(d.line, `joint name ${quoteName(d.name)} is also used on line ${seenLine}`);
-      } else {
-        byName.set(d.name, d.line);
-      }
-      joints.push({
-        name: d.name,
-        parent: d.parent,
-        offset: d.offset,
-        channels: d.channels,
-        channelStart: d.channelStart,
-        line: d.line,
-      });
-    }
-    const endSites: EndSite[] = this.endSites.map((e) => ({
-      parent: e.parent,
-      offset: e.offset,
-      name: this.joints[e.parent]!.name + '_End',
-      line: e.line,
-    }));
+    this.warnDuplicateNames();
     this.warnings.sort((x, y) => x.line - y.line);
-    return { joints, endSites, order: this.order, channelCount: this.channelCount };
+    return {
+      joints: this.joints,
+      endSites: this.endSites,
+      order: this.order,
+      channelCount: this.channelCount,
+    };
+  }
+
+  /** Warns about each named joint whose name an earlier joint already has. */
+  private warnDuplicateNames(): void {
+    const joints = this.joints;
+    // Joint indices sorted by name, equal names in file order (the sort is stable): 4 bytes a
+    // joint, where a Map of the names cost ~90 and its growth triggered a GC at the peak.
+    const byName = new Int32Array(joints.length);
+    for (let i = 0; i < byName.length; i++) byName[i] = i;
+    byName.sort((x, y) => {
+      const a = joints[x]!.name;
+      const b = joints[y]!.name;
+      return a < b ? -1 : a > b ? 1 : 0;
+    });
+    let first = joints[byName[0]!]!;
+    for (let k = 1; k < byName.length; k++) {
+      const j = joints[byName[k]!]!;
+      if (j.name !== first.name) {
+        first = j;
+      } else if (j.name.length > 0) {
+        this.warn(j.line, `joint name ${quoteName(j.name)} is also used on line ${first.line}`);
+      }
+    }
   }
 }
 
@@ -895,14 +937,24 @@ function quoteName(name: string): string {
   return quote(name.length > 40 ? name.slice(0, 39) + '…' : name);
 }
 
-/** Channel id of text[a, b), case-insensitive, or -1. */
+/** Case-insensitive comparison of text[a, b) with an upper-case ASCII keyword. */
+function isKeyword(text: string, a: number, b: number, keyword: string): boolean {
+  if (b - a !== keyword.length) return false;
+  for (let i = 0; i < keyword.length; i++) {
+    let c = text.charCodeAt(a + i);
+    if (c >= 97 && c <= 122) c -= 32;
+    if (c !== keyword.charCodeAt(i)) return false;
+  }
+  return true;
+}
+
+/** Channel id of text[a, b), case-insensitive, or -1. Compares in place: no string per name. */
 function channelId(text: string, a: number, b: number): number {
   if (b - a !== 9) return -1;
   const axis = text.charCodeAt(a) | 32;
   if (axis < 120 || axis > 122) return -1; // x, y, z
-  const rest = text.slice(a + 1, b).toLowerCase();
-  if (rest === 'position') return axis - 120;
-  if (rest === 'rotation') return axis - 120 + 3;
+  if (isKeyword(text, a + 1, b, 'POSITION')) return axis - 120;
+  if (isKeyword(text, a + 1, b, 'ROTATION')) return axis - 120 + 3;
   return -1;
 }
 
