@@ -349,19 +349,20 @@ class Reader {
         continue;
       }
       if (c === 123) this.fail('structure', 'unexpected {');
-      if (this.is(a, b, 'ROOT')) {
+      const keyword = hierarchyKeyword(this.text, a, b);
+      if (keyword === ROOT) {
         if (top !== undefined) {
           this.fail('structure', `ROOT inside ${this.describeNode(top)}: missing } before it?`);
         }
         this.pos = b;
         this.openJoint(-1, a);
         awaitingBrace = true;
-      } else if (this.is(a, b, 'JOINT')) {
+      } else if (keyword === JOINT) {
         const parent = this.parentFor(top, topFlags, 'JOINT');
         this.pos = b;
         this.openJoint(parent, a);
         awaitingBrace = true;
-      } else if (this.is(a, b, 'END') || this.is(a, b, 'ENDSITE')) {
+      } else if (keyword === END_SITE) {
         const parent = this.parentFor(top, topFlags, 'End Site');
         this.pos = b;
         if (b - a === 3) {
@@ -379,7 +380,7 @@ class Reader {
         }
         this.openEndSite(parent);
         awaitingBrace = true;
-      } else if (this.is(a, b, 'OFFSET')) {
+      } else if (keyword === OFFSET) {
         if (top === undefined) this.fail('structure', 'OFFSET outside any joint');
         if (topFlags & HAS_OFFSET) {
           this.fail('structure', `second OFFSET in ${this.describeNode(top)}`);
@@ -406,7 +407,7 @@ class Reader {
           }
           this.fail('syntax', `unexpected ${quote(this.tokenText(this.pos))} after OFFSET`);
         }
-      } else if (this.is(a, b, 'CHANNELS')) {
+      } else if (keyword === CHANNELS) {
         if (top === undefined) this.fail('structure', 'CHANNELS outside any joint');
         if (top < 0) this.fail('structure', 'an End Site cannot have CHANNELS');
         if (topFlags & HAS_CHANNELS) {
@@ -421,7 +422,7 @@ class Reader {
         this.pos = b;
         this.readChannels(this.joints[top]!);
         this.openFlags[depth - 1] = topFlags | HAS_CHANNELS;
-      } else if (this.is(a, b, 'MOTION')) {
+      } else if (keyword === MOTION) {
         if (top !== undefined) {
           this.fail('structure', `MOTION inside ${this.describeNode(top)}: missing }?`);
         }
@@ -935,6 +936,37 @@ class Reader {
 /** A joint name for messages: quoted, at most 40 characters. */
 function quoteName(name: string): string {
   return quote(name.length > 40 ? name.slice(0, 39) + '…' : name);
+}
+
+// Hierarchy keywords, told apart once per token by hierarchyKeyword.
+const NOT_A_KEYWORD = 0;
+const ROOT = 1;
+const JOINT = 2;
+/** "End" (followed by "Site") or "EndSite". */
+const END_SITE = 3;
+const OFFSET = 4;
+const CHANNELS = 5;
+const MOTION = 6;
+
+/** Which hierarchy keyword text[a, b) is, in any letter case. */
+function hierarchyKeyword(text: string, a: number, b: number): number {
+  switch (b - a) {
+    case 3:
+      return isKeyword(text, a, b, 'END') ? END_SITE : NOT_A_KEYWORD;
+    case 4:
+      return isKeyword(text, a, b, 'ROOT') ? ROOT : NOT_A_KEYWORD;
+    case 5:
+      return isKeyword(text, a, b, 'JOINT') ? JOINT : NOT_A_KEYWORD;
+    case 6:
+      if (isKeyword(text, a, b, 'OFFSET')) return OFFSET;
+      return isKeyword(text, a, b, 'MOTION') ? MOTION : NOT_A_KEYWORD;
+    case 7:
+      return isKeyword(text, a, b, 'ENDSITE') ? END_SITE : NOT_A_KEYWORD;
+    case 8:
+      return isKeyword(text, a, b, 'CHANNELS') ? CHANNELS : NOT_A_KEYWORD;
+    default:
+      return NOT_A_KEYWORD;
+  }
 }
 
 /** Case-insensitive comparison of text[a, b) with an upper-case ASCII keyword. */
