@@ -31,7 +31,7 @@ export interface Joint {
   /** Index of the parent joint, -1 for a ROOT. Always parent < own index. */
   readonly parent: number;
   readonly offset: Vec3;
-  /** Channels in the order listed in the file. */
+  /** Channels in the order listed in the file. Joints listing the same channels may share it. */
   readonly channels: readonly ChannelId[];
   /** Column of this joint's first channel in a frame row. */
   readonly channelStart: number;
