@@ -78,6 +78,8 @@ import type {
 
 /** Largest time-warp factor per segment; beyond it the stride changes instead. */
 export const MAX_TIME_SCALE = 1.25;
+/** Handles closer than this many λ (one step: half a cycle) apart → the dense-handles warning. */
+export const DENSE_HANDLES_STEPS = 0.5;
 /** Root this many leg lengths from the spline (cycle-averaged) → the poor-fit warning. */
 export const POOR_FIT_LEGS = 0.3;
 /** Residual stride ratios closer to 1 than this are not time-warped. */
@@ -263,6 +265,17 @@ export function applyEdit(
     warnings.push(
       `the ${base.curve.count}-handle spline passes up to ${(base.maxSlowOffset * analysis.cmPerUnit).toFixed(0)} cm ` +
         `from the walk's cycle-averaged path: more handles fit it closer and edit it more predictably`,
+    );
+  }
+  const meanSegment = S > 0 ? base.curve.lengths.reduce((a, b) => a + b, 0) / S : 0;
+  if (lambda !== null && analysis.inPlace !== true && meanSegment < DENSE_HANDLES_STEPS * lambda) {
+    // Handles closer than a step follow the body's sway: an edit bends the path within a
+    // step, and the body must turn as sharply (dense handles on bandai2's 102-frame turn:
+    // hips at 21° a frame against the input's 17°).
+    warnings.push(
+      `${base.curve.count} handles put one every ${(meanSegment * analysis.cmPerUnit).toFixed(0)} cm of path, ` +
+        `closer than a step (${(0.5 * lambda * analysis.cmPerUnit).toFixed(0)} cm): the spline follows the sway, ` +
+        'so a drag bends the walk within a step; fewer handles edit more smoothly',
     );
   }
   if (method !== 'naive') {

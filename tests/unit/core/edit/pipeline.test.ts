@@ -719,6 +719,30 @@ describe('applyEdit — tiny clips', () => {
   );
 });
 
+describe('applyEdit — handles closer than a step', () => {
+  it('warns where the handles lie closer together than a step, and not at the default 4 or 25', () => {
+    const { sample: walk } = sample();
+    const warned = (controls: number) => {
+      const analysis = analyzeMotion(walk.motion, { ...DEFAULT_ANALYSIS_PARAMS, controls });
+      const step = 0.5 * analysis.lambda!;
+      const lengths = analysis.path.segmentLengths;
+      const mean = lengths.reduce((a, b) => a + b, 0) / lengths.length;
+      const w = applyEdit(analysis, editDoc(analysis, 'footpath', [])).report.warnings.find((x) =>
+        x.includes('closer than a step'),
+      );
+      return { w, dense: mean < step };
+    };
+    // The sample walks 1582 units with λ = 130.5: 26 handles put one every 63 units.
+    for (const controls of [4, 25])
+      expect(warned(controls)).toEqual({ w: undefined, dense: false });
+    const dense = warned(26);
+    expect(dense.dense).toBe(true);
+    expect(dense.w).toMatch(
+      /^26 handles put one every \d+ cm of path, closer than a step \(\d+ cm\)/,
+    );
+  });
+});
+
 describe('applyEdit — the walk before and after the edit stays put (footpath)', () => {
   // Six handles: a Cardinal segment k depends on the handles k − 1 … k + 2, so moving the
   // last one changes the spline from segment 3 on, and moving handle 1 changes it up to
