@@ -264,7 +264,8 @@ export function applyEdit(
     // swings with every change of the curve's heading (design §2.1 assumes a root near it).
     warnings.push(
       `the ${base.curve.count}-handle spline passes up to ${(base.maxSlowOffset * analysis.cmPerUnit).toFixed(0)} cm ` +
-        `from the walk's cycle-averaged path: more handles fit it closer and edit it more predictably`,
+        `from the walk's cycle-averaged path, and an edit swings that offset round with the ` +
+        `spline's heading: more handles fit it closer ("fit handles to the walk", --controls auto)`,
     );
   }
   const meanSegment = S > 0 ? base.curve.lengths.reduce((a, b) => a + b, 0) / S : 0;
