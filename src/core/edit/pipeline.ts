@@ -22,7 +22,7 @@ import {
   MIN_LAMBDA_LEG_FRACTION,
   computeMetrics,
   cycleAveragedPath,
-  cycleRuns,
+  cycleSpeedRatios,
 } from '../metrics/metrics';
 import type { LazyRotations, MotionMetrics } from '../metrics/types';
 import { nodePositions } from '../motion/fk';
@@ -298,6 +298,7 @@ export function applyEdit(
   let carried: Float64Array | null = null;
   let plants: PlantResult;
   let feetStale: Uint8Array | null = null;
+  let rootPath: Float64Array | null = null; // F'×2: the root's ground path (groundPath)
 
   if (method === 'paper') {
     const deletions: PaperDeletion[] = [];
@@ -445,17 +446,16 @@ export function applyEdit(
       };
     };
     let run = planAndPlace(true);
+    let ground = groundPath(run.placed.rootWorld, run.plants.rootShift, run.tl.count);
     // The shared layout spreads what whole cycles leave within SHARED_STRIDE_BAND as laid;
     // where placement and the plants (a root far off the curve swung round, the turn limit,
     // the root moved for reach) put a cycle beyond TRIM_BAND instead, the plan's own landing
     // is used.
-    if (
-      _sharedFallback &&
-      run.shared &&
-      placedWorstCycle(base, run.placed, run.tl, run.plants.rootShift) > TRIM_BAND
-    ) {
+    if (_sharedFallback && run.shared && worstCycle(base, ground, run.tl) > TRIM_BAND) {
       run = planAndPlace(false);
+      ground = groundPath(run.placed.rootWorld, run.plants.rootShift, run.tl.count);
     }
+    rootPath = ground;
     const { global, tl, timeScale } = run;
     placed = run.placed;
     plants = run.plants;
@@ -499,8 +499,7 @@ export function applyEdit(
       });
     }
     splices.sort((x, y) => x.outputFrame - y.outputFrame || x.sourceStart - y.sourceStart);
-    const travelRatios =
-      global !== null ? segmentTravelRatios(base, tl, placed.rootWorld, plants.rootShift, S) : null;
+    const travelRatios = global !== null ? segmentTravelRatios(base, tl, ground, S) : null;
     for (let k = 0; k < S; k++) {
       segments.push(
         segmentReport(
@@ -534,12 +533,7 @@ export function applyEdit(
     options.outputData,
   );
   stage('write');
-  const rootPath = new Float64Array(tl.count * 2); // F'×2, i = o*2
-  const shift = plants.rootShift;
-  for (let o = 0; o < tl.count; o++) {
-    rootPath[o * 2] = rootWorld[o * 3] + (shift ? shift[o * 2] : 0);
-    rootPath[o * 2 + 1] = rootWorld[o * 3 + 2] + (shift ? shift[o * 2 + 1] : 0);
-  }
+  rootPath ??= groundPath(rootWorld, plants.rootShift, tl.count);
   const editedCurve = S > 0 ? (carried ?? carriedFinePath(base, edited)) : moved.slice();
   const footPositions =
     withMetrics && base.legs
@@ -592,27 +586,22 @@ export function applyEdit(
   return { motion, report, rootPath, editedCurve };
 }
 
-/**
- * The placed root's worst cycle, |ln speed ratio| (the metric's cycles, on the root with the
- * plants' move for reach; 0 without one).
- */
-function placedWorstCycle(
-  base: EditBase,
-  placed: Placed,
-  tl: Timeline,
-  shift: Float64Array | undefined,
-): number {
-  const root = placed.rootWorld; // F'×3
-  const minLambda = MIN_LAMBDA_LEG_FRACTION * base.analysis.legLength;
-  const x = (o: number) => root[o * 3] + (shift ? shift[o * 2] : 0);
-  const z = (o: number) => root[o * 3 + 2] + (shift ? shift[o * 2 + 1] : 0);
-  let worst = 0;
-  for (const run of cycleRuns(tl.nearest, base.analysis.cycles, minLambda)) {
-    const o = run.outputStart,
-      p = run.outputEnd;
-    const chord = len2(x(p) - x(o), z(p) - z(o));
-    worst = Math.max(worst, Math.abs(Math.log(chord / run.lambda)));
+/** The root's ground path (x, z) per output frame, F'×2: placed, plus the plants' move for reach. */
+function groundPath(rootWorld: Float64Array, shift: Float64Array | undefined, Fo: number) {
+  const out = new Float64Array(Fo * 2); // F'×2, i = o*2
+  for (let o = 0; o < Fo; o++) {
+    out[o * 2] = rootWorld[o * 3] + (shift ? shift[o * 2] : 0);
+    out[o * 2 + 1] = rootWorld[o * 3 + 2] + (shift ? shift[o * 2 + 1] : 0);
   }
+  return out;
+}
+
+/** The worst cycle of a ground path, |ln speed ratio| (the metric's cycles; 0 without one). */
+function worstCycle(base: EditBase, ground: Float64Array, tl: Timeline): number {
+  const minLambda = MIN_LAMBDA_LEG_FRACTION * base.analysis.legLength;
+  let worst = 0;
+  for (const c of cycleSpeedRatios(ground, tl.nearest, base.analysis.cycles, minLambda))
+    worst = Math.max(worst, Math.abs(Math.log(c.ratio)));
   return worst;
 }
 
@@ -1331,20 +1320,17 @@ function localWarp(
 function segmentTravelRatios(
   base: EditBase,
   tl: Timeline,
-  rootWorld: Float64Array,
-  shift: Float64Array | undefined,
+  ground: Float64Array,
   S: number,
 ): Float64Array {
   const out = new Float64Array(S),
     src = new Float64Array(S);
   const arc = base.analysis.path.arcLength;
-  const x = (o: number) => rootWorld[o * 3] + (shift ? shift[o * 2] : 0);
-  const z = (o: number) => rootWorld[o * 3 + 2] + (shift ? shift[o * 2 + 1] : 0);
   const shown = (o: number) => arc[tl.fa[o]] + tl.w[o] * (arc[tl.fb[o]] - arc[tl.fa[o]]);
   for (let o = 1; o < tl.count; o++) {
     const k = tl.seg[o];
     if (tl.seg[o - 1] !== k || tl.jump[o] === 1) continue;
-    out[k] += len2(x(o) - x(o - 1), z(o) - z(o - 1));
+    out[k] += len2(ground[o * 2] - ground[o * 2 - 2], ground[o * 2 + 1] - ground[o * 2 - 1]);
     src[k] += Math.abs(shown(o) - shown(o - 1));
   }
   for (let k = 0; k < S; k++) out[k] = src[k] > 0 ? out[k] / src[k] : 1;
