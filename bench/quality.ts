@@ -15,6 +15,7 @@ import { applyEdit } from '../src/core/edit/pipeline';
 import { withRootTravel } from '../src/core/edit/travel';
 import { DEFAULT_ANALYSIS_PARAMS } from '../src/core/gait/types';
 import { directionFidelity, rootTrack } from '../src/core/metrics/direction';
+import { inSpeedBand } from '../src/core/metrics/metrics';
 import type { Motion } from '../src/core/motion/types';
 import { generateSampleWalk } from '../src/core/sample/walk';
 import { MOCAP, hasMocap, round, table } from './lib';
@@ -225,7 +226,7 @@ function measureEdits(
       skateBelowInput: fp.skateOutCm <= fp.skateInCm + 1e-9,
       skateFifthOfNaive: fp.skateOutCm <= naive.skateOutCm / 5 + 1e-9,
       speedRatioIn10pct:
-        fp.speedRatio === null || (fp.speedRatio[0] >= 0.9 && fp.speedRatio[1] <= 1.1),
+        fp.speedRatio === null || (inSpeedBand(fp.speedRatio[0]) && inSpeedBand(fp.speedRatio[1])),
       seamsWithinInput: fp.poseMaxDeg <= fp.inputPoseMaxDeg + 1e-6,
       pathWithin5cm: fp.pathMeanCm === null || fp.pathMeanCm <= 5,
     };

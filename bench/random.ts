@@ -20,6 +20,7 @@ import type { HandleMove } from '../src/core/doc/types';
 import { applyEdit } from '../src/core/edit/pipeline';
 import { withRootTravel } from '../src/core/edit/travel';
 import { DEFAULT_ANALYSIS_PARAMS } from '../src/core/gait/types';
+import { inSpeedBand } from '../src/core/metrics/metrics';
 import type { Motion } from '../src/core/motion/types';
 import { generateSampleWalk } from '../src/core/sample/walk';
 import { MOCAP, hasMocap, round, table } from './lib';
@@ -141,7 +142,7 @@ for (const { name, motion } of clips()) {
           );
           t.withCycles++;
           t.worstLnSum += worst;
-          if (worst <= Math.log(1.1)) t.inBand++;
+          if (inSpeedBand(output.speedRatio.min) && inSpeedBand(output.speedRatio.max)) t.inBand++;
         }
         if (output.skate.meanCm > input.skate.meanCm + 0.01) t.skateAboveInput++;
         if (output.poseMaxDeltaDeg > input.poseMaxDeltaDeg + 1e-6) {

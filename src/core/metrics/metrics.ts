@@ -63,6 +63,14 @@ export class MetricsError extends Error {
 
 /** Cycles with λ below this fraction of the leg length are in place: no speed ratio. */
 export const MIN_LAMBDA_LEG_FRACTION = 0.05;
+
+/** Issue 4's band for every cycle's speed ratio: [1 − this, 1 + this]. */
+export const SPEED_RATIO_BAND = 0.1;
+
+/** Whether a cycle's speed ratio lies within [1 − SPEED_RATIO_BAND, 1 + SPEED_RATIO_BAND]. */
+export function inSpeedBand(ratio: number): boolean {
+  return ratio >= 1 - SPEED_RATIO_BAND && ratio <= 1 + SPEED_RATIO_BAND;
+}
 /** Quantile reported as p95. */
 const P95 = 0.95;
 const RAD2DEG = 180 / Math.PI;
