@@ -23,8 +23,10 @@ import {
   computeMetrics,
   cycleAveragedPath,
   cycleSpeedRatios,
+  inSpeedBand,
+  SPEED_RATIO_BAND,
 } from '../metrics/metrics';
-import type { LazyRotations, MotionMetrics } from '../metrics/types';
+import type { CycleSpeed, LazyRotations, MotionMetrics } from '../metrics/types';
 import { nodePositions } from '../motion/fk';
 import type { NodeRef, Pose } from '../motion/types';
 import { len2 } from '../math/vec';
@@ -562,6 +564,17 @@ export function applyEdit(
   if (plants.unreachable > 0) {
     warnings.push(`${plants.unreachable} leg-frames could not reach their foot target`);
   }
+  // From the root's ground path, not the metrics: a preview without them warns alike.
+  const offStride = offStrideWarning(
+    cycleSpeedRatios(
+      rootPath,
+      tl.nearest,
+      analysis.cycles,
+      MIN_LAMBDA_LEG_FRACTION * analysis.legLength,
+    ),
+    analysis.motion.frameTime,
+  );
+  if (offStride !== null) warnings.push(offStride);
   const controls: ControlReport[] = [];
   for (let i = 0; i < base.curve.count; i++) {
     controls.push({
@@ -584,6 +597,32 @@ export function applyEdit(
     ms: performance.now() - t0,
   };
   return { motion, report, rootPath, editedCurve };
+}
+
+/** Most cycles the off-stride warning names, worst first. */
+export const OFF_STRIDE_LISTED = 3;
+
+/**
+ * The warning for the output cycles whose speed ratio leaves the issue's band (inSpeedBand),
+ * worst first with where they play, so the animator sees which steps the edit stretched or
+ * squeezed (the metrics panel shows only the range); null when every cycle is within it.
+ */
+export function offStrideWarning(cycles: readonly CycleSpeed[], frameTime: number): string | null {
+  const off = cycles.filter((c) => !inSpeedBand(c.ratio));
+  if (off.length === 0) return null;
+  off.sort((a, b) => Math.abs(Math.log(b.ratio)) - Math.abs(Math.log(a.ratio)));
+  const at = (o: number) => (o * frameTime).toFixed(2);
+  // Rounded away from 1, so a ratio just outside the band never reads as its edge.
+  const shown = (r: number) => (r < 1 ? Math.floor(r * 100) : Math.ceil(r * 100)) / 100;
+  const listed = off
+    .slice(0, OFF_STRIDE_LISTED)
+    .map((c) => `×${shown(c.ratio).toFixed(2)} at ${at(c.outputStart)}–${at(c.outputEnd)} s`);
+  if (off.length > OFF_STRIDE_LISTED) listed.push(`${off.length - OFF_STRIDE_LISTED} more`);
+  const pct = Math.round(SPEED_RATIO_BAND * 100);
+  return (
+    `${off.length} cycle${off.length === 1 ? ' strides' : 's stride'} beyond ±${pct} % of ` +
+    `${off.length === 1 ? 'its' : 'their'} source: ${listed.join(', ')}`
+  );
 }
 
 /** The root's ground path (x, z) per output frame, F'×2: placed, plus the plants' move for reach. */

@@ -2,6 +2,7 @@ import { describe, expect, it, vi } from 'vitest';
 import {
   applyEdit,
   editedControlPoints,
+  offStrideWarning,
   rigidMove,
   setUntouchedEnds,
 } from '../../../../src/core/edit/pipeline';
@@ -18,7 +19,8 @@ import type { HandleMove, Method } from '../../../../src/core/doc/types';
 import type { Motion } from '../../../../src/core/motion/types';
 import { analyzeMotion } from '../../../../src/core/analysis/analyze';
 import { DEFAULT_ANALYSIS_PARAMS } from '../../../../src/core/gait/types';
-import { boneLengthError } from '../../../../src/core/metrics/metrics';
+import { boneLengthError, inSpeedBand } from '../../../../src/core/metrics/metrics';
+import type { CycleSpeed } from '../../../../src/core/metrics/types';
 import { endTravelRatios } from '../../../../bench/qualityEdits';
 import {
   bend,
@@ -740,6 +742,69 @@ describe('applyEdit — handles closer than a step', () => {
     expect(dense.w).toMatch(
       /^26 handles put one every \d+ cm of path, closer than a step \(\d+ cm\)/,
     );
+  });
+});
+
+describe('applyEdit — cycles striding beyond the band', () => {
+  const cycle = (ratio: number, outputStart: number, outputEnd: number): CycleSpeed => ({
+    sourceStart: outputStart,
+    sourceEnd: outputEnd,
+    outputStart,
+    outputEnd,
+    ratio,
+  });
+
+  it('names the cycles outside [0.9, 1.1], worst first, with their output times', () => {
+    expect(
+      offStrideWarning([cycle(1, 0, 60), cycle(0.9, 60, 120), cycle(1.1, 120, 180)], 0.01),
+    ).toBe(null);
+    // |ln 1.2| = 0.18 > |ln 0.85| = 0.16: the stretched cycle is the worse one.
+    expect(
+      offStrideWarning([cycle(1, 0, 60), cycle(0.85, 60, 120), cycle(1.2, 120, 180)], 0.01),
+    ).toBe(
+      '2 cycles stride beyond ±10 % of their source: ×1.20 at 1.20–1.80 s, ×0.85 at 0.60–1.20 s',
+    );
+    // Rounded away from 1: 0.8996 is outside the band and must not read as its edge 0.90.
+    expect(offStrideWarning([cycle(0.8996, 30, 90)], 1 / 30)).toBe(
+      '1 cycle strides beyond ±10 % of its source: ×0.89 at 1.00–3.00 s',
+    );
+    const many = [0.5, 0.6, 0.7, 0.8, 1.3].map((r, i) => cycle(r, i * 10, i * 10 + 10));
+    expect(offStrideWarning(many, 0.1)).toBe(
+      '5 cycles stride beyond ±10 % of their source: ×0.50 at 0.00–1.00 s, ×0.60 at 1.00–2.00 s, ' +
+        '×0.70 at 2.00–3.00 s, 2 more',
+    );
+  });
+
+  it('warns on an edit that squeezes the last steps into a hairpin, and not on a mild one', () => {
+    const { analysis } = sample();
+    const p = analysis.path.controlPoints;
+    const N = p.length >> 1;
+    // The end handle pulled back one and a half segments along the last one: the path doubles
+    // back on itself and the last cycles have less room than their stride.
+    const back = (k: number) => [
+      {
+        index: N - 1,
+        dx: k * (p[(N - 2) * 2] - p[(N - 1) * 2]),
+        dz: k * (p[(N - 2) * 2 + 1] - p[(N - 1) * 2 + 1]),
+      },
+    ];
+    for (const [k, expectOff] of [
+      [0.3, false],
+      [1.5, true],
+    ] as const) {
+      const { report } = applyEdit(analysis, editDoc(analysis, 'footpath', back(k)));
+      const cycles = report.metrics.output.cycleSpeeds ?? [];
+      const off = cycles.filter((c) => !inSpeedBand(c.ratio));
+      expect(off.length > 0).toBe(expectOff);
+      const w = report.warnings.find((x) => x.includes('beyond ±10 %'));
+      if (!expectOff) expect(w).toBeUndefined();
+      else
+        expect(w).toMatch(
+          new RegExp(
+            `^${off.length} cycles? strides? beyond ±10 % of (its|their) source: ×0\\.\\d\\d at `,
+          ),
+        );
+    }
   });
 });
 
