@@ -20,6 +20,7 @@ import {
 const BONE = 0xe8d5b7;
 const FOOT = 0xff4fa3;
 const EDITED_PATH = 0x3ddc97;
+const OFF_STRIDE = 0xfff3bf; // COLORS.offStride
 
 test.describe.serial('editor', () => {
   // Generous: the 2-core machine is often shared with other jobs.
@@ -373,5 +374,57 @@ test.describe.serial('editor', () => {
     expect(after.clip!.name).toBe(before.clip!.name);
     expect(after.doc).toEqual(before.doc);
     expect(after.result!.checksum).toBe(before.result!.checksum);
+  });
+});
+
+test.describe('editor: steps the edit squeezes', () => {
+  test.describe.configure({ timeout: 120_000 });
+
+  test('a drag that squeezes steps names them and underlines them on the timeline', async ({
+    page,
+  }) => {
+    await openEditor(page);
+    const underlined = () =>
+      page.evaluate((hex) => {
+        const c = document.querySelector<HTMLCanvasElement>('.timeline-canvas')!;
+        const data = c.getContext('2d')!.getImageData(0, 0, c.width, c.height).data;
+        let n = 0;
+        for (let i = 0; i < data.length; i += 4) {
+          if (
+            data[i] === hex >> 16 &&
+            data[i + 1] === ((hex >> 8) & 255) &&
+            data[i + 2] === (hex & 255)
+          )
+            n++;
+        }
+        return n;
+      }, OFF_STRIDE);
+    expect(await underlined()).toBe(0);
+    await expect(page.getByTestId('metrics')).not.toContainText('beyond ±10 %');
+    // The end handle pulled back past its neighbour: the path doubles back and the last
+    // cycles have less room than their stride.
+    const end = await handleAt(page, 3);
+    const prev = await handleAt(page, 2);
+    await dragMouse(page, end, {
+      x: end.x + 1.5 * (prev.x - end.x),
+      y: end.y + 1.5 * (prev.y - end.y),
+    });
+    await settle(page);
+    const s = await state(page);
+    expect(s.doc.moves.map((m) => m.index)).toEqual([3]);
+    await expect(page.getByTestId('metrics')).toContainText(/cycles? strides? beyond ±10 %/);
+    const ratioCell = page
+      .getByTestId('metrics-table')
+      .locator('tr', { hasText: 'speed ratio' })
+      .locator('td')
+      .nth(2);
+    await expect(ratioCell).toHaveClass('worse');
+    expect(await underlined()).toBeGreaterThan(0);
+    // Undo takes the warning and the underline away again.
+    await page.keyboard.press('Control+z');
+    await settle(page);
+    await expect(page.getByTestId('metrics')).not.toContainText('beyond ±10 %');
+    await expect(ratioCell).not.toHaveClass('worse');
+    expect(await underlined()).toBe(0);
   });
 });

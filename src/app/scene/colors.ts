@@ -24,6 +24,8 @@ export const COLORS = {
   inserted: 0xc77dff,
   cycleGeneral: 0x5c7cfa,
   cycleSpecial: 0xffa94d,
+  /** Under an output cycle whose speed ratio leaves the ±10 % band (timeline). */
+  offStride: 0xfff3bf,
   playhead: 0xffffff,
 } as const;
 
@@ -50,4 +52,5 @@ export const LEGEND: readonly (readonly [ColorName, string])[] = [
   ['inserted', 'inserted cycle (on the edited path)'],
   ['cycleGeneral', 'general cycle (timeline)'],
   ['cycleSpecial', 'special cycle, a turn above the limit (timeline)'],
+  ['offStride', 'underline: a cycle striding beyond ±10 % of its source (timeline)'],
 ];

@@ -4,6 +4,7 @@
  * Rebuilt (as text nodes) whenever the result changes.
  */
 import type { AnyEditResult } from '../../core/edit/types';
+import { inSpeedBand } from '../../core/metrics/metrics';
 import type { MotionMetrics } from '../../core/metrics/types';
 import { el } from './dom';
 import { fixed } from './format';
@@ -80,6 +81,11 @@ export class MetricsPanel {
         ['', 'input', 'output'],
         rows.map((r) => [r[0], r[1], r[2]]),
         (r, c) => {
+          if (c === 2 && rows[r][0] === 'speed ratio' && output.speedRatio) {
+            // The band, not a comparison with the input (whose ratios are all 1).
+            const { min, max } = output.speedRatio;
+            return inSpeedBand(min) && inSpeedBand(max) ? '' : 'worse';
+          }
           if (c !== 2 || rows[r][3] === null) return '';
           const a = parseFloat(rows[r][1]);
           const b = parseFloat(rows[r][2]);

@@ -4,13 +4,15 @@
  *            a tick at the source frame being shown;
  *   bottom — the OUTPUT clip: each column coloured by the cycle of its source frame
  *            (report.frameMap), inserted runs in violet, seams of deletions as red ticks,
- *            and the playhead.
+ *            an underline under each cycle whose speed ratio leaves the ±10 % band, and the
+ *            playhead.
  * The static part is drawn once per result into an offscreen canvas; a playhead move only
  * blits it and draws two lines. Pointer down / drag scrubs.
  */
 import type { Analysis } from '../../core/analysis/types';
 import type { Cycle } from '../../core/gait/types';
 import type { AnyEditResult } from '../../core/edit/types';
+import { inSpeedBand } from '../../core/metrics/metrics';
 import { cssColor } from '../scene/colors';
 
 function cycleIndex(cycles: readonly Cycle[], frame: number): number {
@@ -203,6 +205,15 @@ export class Timeline {
             half,
           );
         }
+      }
+      // Steps the edit stretched or squeezed beyond the band: where to look, or to ease the drag.
+      const strip = Math.max(2, Math.round(half * 0.25));
+      ctx.fillStyle = cssColor('offStride');
+      for (const c of result.report.metrics.output?.cycleSpeeds ?? []) {
+        if (inSpeedBand(c.ratio) || nOut < 2) continue;
+        const x0 = (c.outputStart / (nOut - 1)) * width;
+        const x1 = (c.outputEnd / (nOut - 1)) * width;
+        ctx.fillRect(x0, height - strip, Math.max(2, x1 - x0), strip);
       }
     }
   }
