@@ -236,6 +236,79 @@ export function applyEdit(
   doc: EditDocument,
   options: ApplyEditOptions = {},
 ): AnyEditResult {
+  const t0 = performance.now();
+  const first = editOnce(analysis, doc, options, null);
+  if (!_altCounts || doc.method !== 'footpath' || analysis.lambda === null) return first;
+  // The count of whole cycles nearest the residual is not always one the carried path can
+  // hold: where its length lies in an out-and-back excursion no cycle reaches its chord,
+  // and squeezing the gaps to fit an inserted cycle moves the cycles into it (cmu_131_01,
+  // 6 handles: every cycle at 0.64, the walk 1.5 m short of the path's end). Where a cycle
+  // lands outside the speed band, the counts either side are edited too and one missing
+  // fewer of issue 4's targets (none it met) or, missing the same, with its worst cycle
+  // nearer its λ kept, with at most ALT_COUNT_MISSES more IK misses and no stand gliding more than
+  // STAND_GLIDE_MAX (a stretched stand is the other way to fill a path). Only failing edits
+  // pay; a preview chooses as the full edit does.
+  const minLambda = MIN_LAMBDA_LEG_FRACTION * analysis.legLength;
+  const speeds = (r: AnyEditResult) =>
+    cycleSpeedRatios(r.rootPath, r.report.frameMap, analysis.cycles, minLambda);
+  if (speeds(first).every((c) => inSpeedBand(c.ratio))) return first;
+  const withMetrics = options.outputMetrics !== false;
+  const full = withMetrics
+    ? (first as EditResult)
+    : (editOnce(analysis, doc, {}, null) as EditResult);
+  const total = full.report.segments.reduce((n, s) => n + s.cyclesDeleted - s.cyclesInserted, 0);
+  const glide = standGlide(analysis, full);
+  const misses = full.report.metrics.output.reach.frames;
+  let best = full;
+  let bestScore = targetScore(full);
+  for (const t of [total - 1, total + 1]) {
+    const alt = editOnce(analysis, doc, {}, t) as EditResult;
+    const altScore = targetScore(alt);
+    if (
+      alt.report.metrics.output.reach.frames <=
+        misses + ALT_COUNT_MISSES * 2 * alt.report.framesOut &&
+      standGlide(analysis, alt) <= Math.max(glide, STAND_GLIDE_MAX) &&
+      (altScore.missed & ~bestScore.missed) === 0 &&
+      (altScore.missed !== bestScore.missed || altScore.worst < bestScore.worst - 1e-9)
+    ) {
+      best = alt;
+      bestScore = altScore;
+    }
+  }
+  if (best === full) return first;
+  const report = { ...best.report, ms: performance.now() - t0 };
+  return withMetrics
+    ? { ...best, report }
+    : { ...best, report: { ...report, metrics: { input: report.metrics.input, output: null } } };
+}
+
+/**
+ * Which of issue 4's targets an edit misses, one bit each (1 a cycle outside the speed band,
+ * 2 skate above the input's, 4 a seam above the input's largest per-frame change, 8 the
+ * path more than 5 cm off), and its worst cycle's |ln ratio|. Another cycle count is kept
+ * only where it misses no target the first one met: no trading a stride for a skate.
+ */
+function targetScore(r: EditResult): { missed: number; worst: number } {
+  const { input, output } = r.report.metrics;
+  let missed = 0,
+    worst = 0;
+  if (output.speedRatio) {
+    const { min, max } = output.speedRatio;
+    if (!inSpeedBand(min) || !inSpeedBand(max)) missed |= 1;
+    worst = Math.max(-Math.log(min), Math.log(max));
+  }
+  if (output.skate.meanCm > input.skate.meanCm + 1e-9) missed |= 2;
+  if (output.poseMaxDeltaDeg > input.poseMaxDeltaDeg + 1e-6) missed |= 4;
+  if (output.pathFidelity && output.pathFidelity.meanCm > 5) missed |= 8;
+  return { missed, worst };
+}
+
+function editOnce(
+  analysis: Analysis,
+  doc: EditDocument,
+  options: ApplyEditOptions,
+  forcedTotal: number | null,
+): AnyEditResult {
   const withMetrics = options.outputMetrics !== false;
   const t0 = performance.now();
   _stageT = t0;
@@ -358,11 +431,11 @@ export function applyEdit(
      * The plan, the landing and the placement; `sharedAllowed` false leaves the shared
      * stride layout out of the landing (strides.equaliseStrides).
      */
-    const planAndPlace = (sharedAllowed: boolean) => {
+    const planAndPlace = (sharedAllowed: boolean, forcedTotal: number | null = null) => {
       let planWarnings: string[] = [];
       let global =
         method === 'footpath' && carriedArc !== null
-          ? planGlobal(base, carriedArc, planWarnings)
+          ? planGlobal(base, carriedArc, planWarnings, undefined, forcedTotal)
           : null;
       let tl: Timeline;
       let shift: Float64Array | null = null;
@@ -383,7 +456,7 @@ export function applyEdit(
         // trims on the path between the untouched ends alone, and keep that plan when its
         // landing keeps the ends with the cycles as close to their λ.
         const region = untouchedRegion(base, ends);
-        if (!mapped.map.endsWhole && region !== null) {
+        if (!mapped.map.endsWhole && region !== null && forcedTotal === null) {
           const regionWarnings: string[] = [];
           const plan = planGlobal(base, carriedArc, regionWarnings, region);
           // Only a plan that absorbs the change there (whole cycles and trims, the stride
@@ -447,14 +520,14 @@ export function applyEdit(
         shared,
       };
     };
-    let run = planAndPlace(true);
+    let run = planAndPlace(true, forcedTotal);
     let ground = groundPath(run.placed.rootWorld, run.plants.rootShift, run.tl.count);
     // The shared layout spreads what whole cycles leave within SHARED_STRIDE_BAND as laid;
     // where placement and the plants (a root far off the curve swung round, the turn limit,
     // the root moved for reach) put a cycle beyond TRIM_BAND instead, the plan's own landing
     // is used.
     if (_sharedFallback && run.shared && worstCycle(base, ground, run.tl) > TRIM_BAND) {
-      run = planAndPlace(false);
+      run = planAndPlace(false, forcedTotal);
       ground = groundPath(run.placed.rootWorld, run.plants.rootShift, run.tl.count);
     }
     rootPath = ground;
@@ -644,6 +717,36 @@ function worstCycle(base: EditBase, ground: Float64Array, tl: Timeline): number 
   return worst;
 }
 
+/** The most a stand before the first or after the last cycle may travel, × its source's. */
+const STAND_GLIDE_MAX = 2.5;
+
+/**
+ * The root's ground travel over the frames before the clip's first cycle, and over those
+ * after its last, each over its source's travel (the fine path's arc) there: the larger, or
+ * 0 without cycles or where the source stands still (< 1 % of a leg).
+ */
+function standGlide(analysis: Analysis, r: AnyEditResult): number {
+  const { cycles } = analysis;
+  if (cycles.length === 0) return 0;
+  const arc = analysis.path.arcLength;
+  const F = analysis.motion.frameCount;
+  const ground = r.rootPath;
+  const map = r.report.frameMap;
+  const first = Math.min(...cycles.map((c) => c.start));
+  const last = Math.max(...cycles.map((c) => c.end));
+  const tiny = 0.01 * analysis.legLength;
+  let head = 0,
+    tail = 0;
+  for (let o = 1; o < map.length; o++) {
+    const step = len2(ground[o * 2] - ground[o * 2 - 2], ground[o * 2 + 1] - ground[o * 2 - 1]);
+    if (map[o] <= first) head += step;
+    else if (map[o - 1] >= last) tail += step;
+  }
+  const headSrc = arc[Math.min(first, F - 1)] - arc[0];
+  const tailSrc = arc[F - 1] - arc[Math.min(last, F - 1)];
+  return Math.max(headSrc > tiny ? head / headSrc : 0, tailSrc > tiny ? tail / tailSrc : 0);
+}
+
 function segmentReport(
   base: EditBase,
   k: number,
@@ -716,6 +819,7 @@ function planGlobal(
   carriedArc: Float64Array,
   warnings: string[],
   region: Region = { from: 0, to: base.frames },
+  forcedTotal: number | null = null,
 ): GlobalPlan {
   const S = base.segStart.length;
   const F = base.frames;
@@ -775,7 +879,13 @@ function planGlobal(
   let bestErr = residual(sumL);
   let wanted = 0;
   const options: (readonly Splice[])[] = [[]];
-  if (lambda !== null && lambda > 0) {
+  if (lambda !== null && lambda > 0 && forcedTotal !== null) {
+    // One cycle count only (applyEdit lands the counts beside the residual's best).
+    const p = choose(forcedTotal);
+    options.push(p);
+    best = p;
+    bestErr = residual(keptTravel(p));
+  } else if (lambda !== null && lambda > 0) {
     wanted = Math.round((sumL - sumLn) / lambda);
     for (const total of [wanted - 1, wanted, wanted + 1]) {
       if (total === 0) continue;
@@ -1127,6 +1237,15 @@ let _sharedFallback = true;
  */
 export function setSharedFallback(on: boolean): void {
   _sharedFallback = on;
+}
+
+/** More leg-frames (a fraction of all) a cycle count beside the residual's may leave unreached. */
+const ALT_COUNT_MISSES = 0.01;
+
+let _altCounts = true;
+/** Test hook: false keeps the residual's cycle count however its cycles land. */
+export function setAlternativeCounts(on: boolean): void {
+  _altCounts = on;
 }
 
 let _untouchedEnds = true;

@@ -7,6 +7,7 @@ import { writeBvh } from '../../../../src/core/bvh/write';
 import {
   TRIM_BAND,
   applyEdit,
+  setAlternativeCounts,
   setSharedFallback,
   setUntouchedEnds,
 } from '../../../../src/core/edit/pipeline';
@@ -17,7 +18,7 @@ import {
   type StrideLanding,
 } from '../../../../src/core/edit/strides';
 import { withRootTravel } from '../../../../src/core/edit/travel';
-import { computeMetrics } from '../../../../src/core/metrics/metrics';
+import { computeMetrics, inSpeedBand } from '../../../../src/core/metrics/metrics';
 import {
   QUALITY_EDITS,
   endTravelRatios,
@@ -496,3 +497,67 @@ describe.skipIf(!existsSync(MOCAP))('a path that doubles back (../shared/mocap)'
     }
   });
 });
+
+describe.skipIf(!existsSync(MOCAP))(
+  'the cycle counts beside the residual’s (../shared/mocap)',
+  () => {
+    const motion = () => parseBvh(readFileSync(path.join(MOCAP, 'cmu_131_01.bvh'), 'utf8')).motion;
+
+    it('cmu_131_01, 6 handles: an inserted cycle that squeezes every cycle gives way to the count that lands them', () => {
+      // The carried path grows 13 units, mostly in the twist's out-and-back excursion, and the
+      // residual asks for one more cycle (26 units of fine-path travel). Squeezing the gaps to
+      // fit it moves the cycles into the excursion, where no chord reaches λ.
+      const analysis = analyzeMotion(motion(), { ...DEFAULT_ANALYSIS_PARAMS, controls: 6 });
+      const doc = editDoc(analysis, 'footpath', [
+        { index: 0, dx: -6.8, dz: -5 },
+        { index: 1, dx: -4.9, dz: -2.3 },
+        { index: 5, dx: -6.6, dz: -0.3 },
+      ]);
+      setAlternativeCounts(false);
+      let residualOnly: ReturnType<typeof applyEdit>;
+      try {
+        residualOnly = applyEdit(analysis, doc);
+      } finally {
+        setAlternativeCounts(true);
+      }
+      const ratios = (r: ReturnType<typeof applyEdit>) =>
+        r.report.metrics.output!.cycleSpeeds!.map((c) => c.ratio);
+      expect(residualOnly.report.splices.filter((s) => s.kind === 'inserted')).toHaveLength(1);
+      expect(Math.max(...ratios(residualOnly))).toBeLessThan(0.7);
+      expect(residualOnly.report.warnings.some((w) => w.includes("before the path's end"))).toBe(
+        true,
+      );
+      const kept = applyEdit(analysis, doc);
+      expect(kept.report.splices).toHaveLength(0);
+      expect(ratios(kept).every(inSpeedBand)).toBe(true);
+      expect(kept.report.warnings.some((w) => w.includes('beyond ±10 %'))).toBe(false);
+      // The walk reaches the end of the edited path again.
+      const Fo = kept.report.framesOut;
+      const F = analysis.motion.frameCount;
+      const gap = Math.hypot(
+        kept.rootPath[(Fo - 1) * 2] - kept.editedCurve[(F - 1) * 2],
+        kept.rootPath[(Fo - 1) * 2 + 1] - kept.editedCurve[(F - 1) * 2 + 1],
+      );
+      expect(gap).toBeLessThan(0.1 * analysis.legLength);
+    });
+
+    it('an edit whose cycles land within the band keeps the residual’s count, bit for bit', () => {
+      const analysis = analyzeMotion(motion(), { ...DEFAULT_ANALYSIS_PARAMS, controls: 4 });
+      for (const edit of QUALITY_EDITS) {
+        const doc = editDoc(analysis, 'footpath', edit.moves(analysis));
+        const kept = applyEdit(analysis, doc);
+        expect(kept.report.metrics.output.cycleSpeeds!.every((c) => inSpeedBand(c.ratio))).toBe(
+          true,
+        );
+        setAlternativeCounts(false);
+        try {
+          expect(Array.from(applyEdit(analysis, doc).motion.data)).toEqual(
+            Array.from(kept.motion.data),
+          );
+        } finally {
+          setAlternativeCounts(true);
+        }
+      }
+    });
+  },
+);
