@@ -5,6 +5,8 @@
 import { expect, test, type Page } from '@playwright/test';
 import { readFileSync } from 'node:fs';
 import path from 'node:path';
+import { encodeDocument } from '../../src/core/doc/encode';
+import type { EditDocument } from '../../src/core/doc/types';
 import {
   MOCAP,
   countColourInScreenshot,
@@ -380,7 +382,7 @@ test.describe.serial('editor', () => {
 test.describe('editor: steps the edit squeezes', () => {
   test.describe.configure({ timeout: 120_000 });
 
-  test('a drag that squeezes steps names them and underlines them on the timeline', async ({
+  test('an edit that squeezes steps names them and underlines them on the timeline', async ({
     page,
   }) => {
     await openEditor(page);
@@ -401,15 +403,16 @@ test.describe('editor: steps the edit squeezes', () => {
       }, OFF_STRIDE);
     expect(await underlined()).toBe(0);
     await expect(page.getByTestId('metrics')).not.toContainText('beyond ±10 %');
-    // The end handle pulled back past its neighbour: the path doubles back and the last
-    // cycles have less room than their stride.
-    const end = await handleAt(page, 3);
-    const prev = await handleAt(page, 2);
-    await dragMouse(page, end, {
-      x: end.x + 1.5 * (prev.x - end.x),
-      y: end.y + 1.5 * (prev.y - end.y),
-    });
-    await settle(page);
+    // The end handle pulled back 1.8 times the last segment, past its neighbour: the path
+    // doubles back and the last cycles have less room than their stride. Set through a
+    // share link in clip units (a screen drag's ground distance depends on the camera).
+    const clean = await state(page);
+    const [h2, h3] = [clean.handles[2], clean.handles[3]];
+    const doc = {
+      ...clean.doc,
+      moves: [{ index: 3, dx: 1.8 * (h2[0] - h3[0]), dz: 1.8 * (h2[1] - h3[1]) }],
+    } as unknown as EditDocument;
+    await openEditor(page, `/#e=${encodeDocument(doc)}`);
     const s = await state(page);
     expect(s.doc.moves.map((m) => m.index)).toEqual([3]);
     await expect(page.getByTestId('metrics')).toContainText(/cycles? strides? beyond ±10 %/);
@@ -420,8 +423,8 @@ test.describe('editor: steps the edit squeezes', () => {
       .nth(2);
     await expect(ratioCell).toHaveClass('worse');
     expect(await underlined()).toBeGreaterThan(0);
-    // Undo takes the warning and the underline away again.
-    await page.keyboard.press('Control+z');
+    // New drops the edit, and with it the warning and the underline.
+    await page.getByRole('button', { name: 'New' }).click();
     await settle(page);
     await expect(page.getByTestId('metrics')).not.toContainText('beyond ±10 %');
     await expect(ratioCell).not.toHaveClass('worse');
