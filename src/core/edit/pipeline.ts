@@ -237,8 +237,9 @@ export function applyEdit(
   options: ApplyEditOptions = {},
 ): AnyEditResult {
   const t0 = performance.now();
-  const first = editOnce(analysis, doc, options, null);
-  if (!_altCounts || doc.method !== 'footpath' || analysis.lambda === null) return first;
+  const choosing = _altCounts && doc.method === 'footpath' && analysis.lambda !== null;
+  const first = editOnce(analysis, doc, options, null, choosing);
+  if (!choosing) return first;
   // The count of whole cycles nearest the residual is not always one the carried path can
   // hold: where its length lies in an out-and-back excursion no cycle reaches its chord,
   // and squeezing the gaps to fit an inserted cycle moves the cycles into it (cmu_131_01,
@@ -253,9 +254,11 @@ export function applyEdit(
     cycleSpeedRatios(r.rootPath, r.report.frameMap, analysis.cycles, minLambda);
   if (speeds(first).every((c) => inSpeedBand(c.ratio))) return first;
   const withMetrics = options.outputMetrics !== false;
-  const full = withMetrics
-    ? (first as EditResult)
-    : (editOnce(analysis, doc, {}, null) as EditResult);
+  // A preview computed its metrics where a cycle left the band (editOnce's `offBandMetrics`).
+  const full =
+    first.report.metrics.output !== null
+      ? (first as EditResult)
+      : (editOnce(analysis, doc, {}, null) as EditResult);
   const total = full.report.segments.reduce((n, s) => n + s.cyclesDeleted - s.cyclesInserted, 0);
   const glide = standGlide(analysis, full);
   const misses = full.report.metrics.output.reach.frames;
@@ -275,11 +278,13 @@ export function applyEdit(
       bestScore = altScore;
     }
   }
-  if (best === full) return first;
-  const report = { ...best.report, ms: performance.now() - t0 };
-  return withMetrics
-    ? { ...best, report }
-    : { ...best, report: { ...report, metrics: { input: report.metrics.input, output: null } } };
+  // A preview's report has no output metrics, whichever run computed them.
+  const asAsked = (r: AnyEditResult, ms: number): AnyEditResult => {
+    const { input, output } = r.report.metrics;
+    const metrics = withMetrics || output === null ? r.report.metrics : { input, output: null };
+    return { ...r, report: { ...r.report, metrics, ms } };
+  };
+  return asAsked(best === full ? first : best, performance.now() - t0);
 }
 
 /**
@@ -303,13 +308,19 @@ function targetScore(r: EditResult): { missed: number; worst: number } {
   return { missed, worst };
 }
 
+/**
+ * One edit: applyEdit with the plan's whole-cycle count forced to `forcedTotal` (> 0
+ * deletes; null: the residual's). `offBandMetrics`: a preview computes the output metrics
+ * anyway where a cycle lands outside the speed band (applyEdit then compares counts by them).
+ */
 function editOnce(
   analysis: Analysis,
   doc: EditDocument,
   options: ApplyEditOptions,
   forcedTotal: number | null,
+  offBandMetrics = false,
 ): AnyEditResult {
-  const withMetrics = options.outputMetrics !== false;
+  let withMetrics = options.outputMetrics !== false;
   const t0 = performance.now();
   _stageT = t0;
   if (doc.params.controls !== analysis.params.controls) {
@@ -531,6 +542,12 @@ function editOnce(
       ground = groundPath(run.placed.rootWorld, run.plants.rootShift, run.tl.count);
     }
     rootPath = ground;
+    if (!withMetrics && offBandMetrics && lambda !== null) {
+      const minLambda = MIN_LAMBDA_LEG_FRACTION * analysis.legLength;
+      withMetrics = !cycleSpeedRatios(ground, run.tl.nearest, analysis.cycles, minLambda).every(
+        (c) => inSpeedBand(c.ratio),
+      );
+    }
     const { global, tl, timeScale } = run;
     placed = run.placed;
     plants = run.plants;

@@ -529,6 +529,10 @@ describe.skipIf(!existsSync(MOCAP))(
       );
       const kept = applyEdit(analysis, doc);
       expect(kept.report.splices).toHaveLength(0);
+      // A drag preview chooses the same count (by the full edit's metrics) and reports none.
+      const preview = applyEdit(analysis, doc, { outputMetrics: false });
+      expect(preview.report.metrics.output).toBeNull();
+      expect(Array.from(preview.motion.data)).toEqual(Array.from(kept.motion.data));
       expect(ratios(kept).every(inSpeedBand)).toBe(true);
       expect(kept.report.warnings.some((w) => w.includes('beyond ±10 %'))).toBe(false);
       // The walk reaches the end of the edited path again.

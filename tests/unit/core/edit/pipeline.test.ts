@@ -806,6 +806,27 @@ describe('applyEdit — cycles striding beyond the band', () => {
         );
     }
   });
+
+  it('a preview of an edit whose cycles leave the band writes the full edit’s motion, without metrics', () => {
+    // The cycle counts either side are tried there by the full edit's metrics (applyEdit).
+    const { analysis } = sample();
+    const p = analysis.path.controlPoints;
+    const N = p.length >> 1;
+    const moves = [
+      {
+        index: N - 1,
+        dx: 1.5 * (p[(N - 2) * 2] - p[(N - 1) * 2]),
+        dz: 1.5 * (p[(N - 2) * 2 + 1] - p[(N - 1) * 2 + 1]),
+      },
+    ];
+    const doc = editDoc(analysis, 'footpath', moves);
+    const full = applyEdit(analysis, doc);
+    expect(full.report.metrics.output.cycleSpeeds!.some((c) => !inSpeedBand(c.ratio))).toBe(true);
+    const preview = applyEdit(analysis, doc, { outputMetrics: false });
+    expect(preview.report.metrics.output).toBeNull();
+    expect(Array.from(preview.motion.data)).toEqual(Array.from(full.motion.data));
+    expect(preview.report.warnings).toEqual(full.report.warnings);
+  });
 });
 
 describe('applyEdit — the walk before and after the edit stays put (footpath)', () => {
