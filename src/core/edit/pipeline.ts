@@ -249,10 +249,7 @@ export function applyEdit(
   // nearer its λ kept, with at most ALT_COUNT_MISSES more IK misses and no stand gliding more than
   // STAND_GLIDE_MAX (a stretched stand is the other way to fill a path). Only failing edits
   // pay; a preview chooses as the full edit does.
-  const minLambda = MIN_LAMBDA_LEG_FRACTION * analysis.legLength;
-  const speeds = (r: AnyEditResult) =>
-    cycleSpeedRatios(r.rootPath, r.report.frameMap, analysis.cycles, minLambda);
-  if (speeds(first).every((c) => inSpeedBand(c.ratio))) return first;
+  if (cyclesInBand(analysis, first.rootPath, first.report.frameMap)) return first;
   const withMetrics = options.outputMetrics !== false;
   // A preview computed its metrics where a cycle left the band (editOnce's `offBandMetrics`).
   const full =
@@ -285,6 +282,18 @@ export function applyEdit(
     return { ...r, report: { ...r.report, metrics, ms } };
   };
   return asAsked(best === full ? first : best, performance.now() - t0);
+}
+
+/** True when every cycle of an output ground path (the metric's cycles) is in inSpeedBand. */
+function cyclesInBand(
+  analysis: Analysis,
+  ground: Float64Array,
+  frameMap: ArrayLike<number>,
+): boolean {
+  const minLambda = MIN_LAMBDA_LEG_FRACTION * analysis.legLength;
+  return cycleSpeedRatios(ground, frameMap, analysis.cycles, minLambda).every((c) =>
+    inSpeedBand(c.ratio),
+  );
 }
 
 /**
@@ -535,19 +544,16 @@ function editOnce(
     let ground = groundPath(run.placed.rootWorld, run.plants.rootShift, run.tl.count);
     // The shared layout spreads what whole cycles leave within SHARED_STRIDE_BAND as laid;
     // where placement and the plants (a root far off the curve swung round, the turn limit,
-    // the root moved for reach) put a cycle beyond TRIM_BAND instead, the plan's own landing
-    // is used.
-    if (_sharedFallback && run.shared && worstCycle(base, ground, run.tl) > TRIM_BAND) {
+    // the root moved for reach) put a cycle outside the speed band instead, the plan's own
+    // landing is used. (Until 2026-12-21 already beyond TRIM_BAND, 8 %: Walk-In-Circle
+    // "shorten 20 %" then kept its last step at 0.68 for a cycle at 0.91.)
+    if (_sharedFallback && run.shared && !cyclesInBand(analysis, ground, run.tl.nearest)) {
       run = planAndPlace(false, forcedTotal);
       ground = groundPath(run.placed.rootWorld, run.plants.rootShift, run.tl.count);
     }
     rootPath = ground;
-    if (!withMetrics && offBandMetrics && lambda !== null) {
-      const minLambda = MIN_LAMBDA_LEG_FRACTION * analysis.legLength;
-      withMetrics = !cycleSpeedRatios(ground, run.tl.nearest, analysis.cycles, minLambda).every(
-        (c) => inSpeedBand(c.ratio),
-      );
-    }
+    if (!withMetrics && offBandMetrics)
+      withMetrics = !cyclesInBand(analysis, ground, run.tl.nearest);
     const { global, tl, timeScale } = run;
     placed = run.placed;
     plants = run.plants;
@@ -723,15 +729,6 @@ function groundPath(rootWorld: Float64Array, shift: Float64Array | undefined, Fo
     out[o * 2 + 1] = rootWorld[o * 3 + 2] + (shift ? shift[o * 2 + 1] : 0);
   }
   return out;
-}
-
-/** The worst cycle of a ground path, |ln speed ratio| (the metric's cycles; 0 without one). */
-function worstCycle(base: EditBase, ground: Float64Array, tl: Timeline): number {
-  const minLambda = MIN_LAMBDA_LEG_FRACTION * base.analysis.legLength;
-  let worst = 0;
-  for (const c of cycleSpeedRatios(ground, tl.nearest, base.analysis.cycles, minLambda))
-    worst = Math.max(worst, Math.abs(Math.log(c.ratio)));
-  return worst;
 }
 
 /** The most a stand before the first or after the last cycle may travel, × its source's. */

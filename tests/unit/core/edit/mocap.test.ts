@@ -300,6 +300,27 @@ describe.skipIf(!existsSync(MOCAP))('the shared stride layout as placed (../shar
   });
 });
 
+describe.skipIf(!existsSync(MOCAP))(
+  'the shared landing kept while its cycles are in band (../shared/mocap)',
+  () => {
+    it.each(['shorten 20%', 'S-curve'])(
+      'Walk-In-Circle, %s: the first and last steps within 10 %, every cycle in [0.9, 1.1]',
+      (editName) => {
+        // As placed, a cycle of the shared landing strides at 0.91: the fallback to the own-λ
+        // landing fired beyond 8 % and left the last steps at 0.67–0.71 of their source's.
+        const analysis = load('mixamo_Walk-In-Circle.bvh');
+        const edit = QUALITY_EDITS.find((e) => e.name === editName)!;
+        const r = applyEdit(analysis, editDoc(analysis, 'footpath', edit.moves(analysis)));
+        expect(r.report.metrics.output.cycleSpeeds!.every((c) => inSpeedBand(c.ratio))).toBe(true);
+        const ends = endTravelRatios(analysis, r.rootPath, r.report.frameMap);
+        for (const e of ends)
+          if (e !== null) expect(Math.abs(Math.log(e))).toBeLessThan(Math.log(1.1));
+        expect(ends.some((e) => e !== null)).toBe(true);
+      },
+    );
+  },
+);
+
 describe.skipIf(!existsSync(MOCAP))('a stand after the last cycle (../shared/mocap)', () => {
   it('cmu_131_01, 8 handles, end pushed into its closing stand: the stand stays put, the walk reaches the end or says where it stops', () => {
     // With 8 handles the last segment holds only the 200-frame stand (its root travels 2.3
