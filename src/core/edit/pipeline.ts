@@ -51,6 +51,8 @@ import { footpathPlants, paperPlants, type PlantResult } from './plants';
 import { blendSeamJoints, limitRotationRate, seamWeight, smoothVelocitySteps } from './seams';
 import {
   NO_ANCHORS,
+  SHARED_STRIDE_BAND,
+  SHARED_STRIDE_BANDS,
   equaliseStrides,
   landFrames,
   mapScratch,
@@ -448,10 +450,10 @@ function editOnce(
     carried = carriedCS !== null ? carriedFinePath(base, edited, carriedCS) : null;
     const carriedArc = carried !== null && anyMoved ? cumulativeArc(carried) : null;
     /**
-     * The plan, the landing and the placement; `sharedAllowed` false leaves the shared
+     * The plan, the landing and the placement; `sharedBand` 0 leaves the shared
      * stride layout out of the landing (strides.equaliseStrides).
      */
-    const planAndPlace = (sharedAllowed: boolean, forcedTotal: number | null = null) => {
+    const planAndPlace = (sharedBand: number, forcedTotal: number | null = null) => {
       let planWarnings: string[] = [];
       let global =
         method === 'footpath' && carriedArc !== null
@@ -471,7 +473,7 @@ function editOnce(
         tl = S > 0 ? buildTimeline(base, plans) : identityTimeline(base.frames);
       } else {
         const ends = movedSegments(base, moved);
-        let mapped = mapPlan(base, global, carried, carriedArc, carriedCS, ends, sharedAllowed);
+        let mapped = mapPlan(base, global, carried, carriedArc, carriedCS, ends, sharedBand);
         // The whole clip shares the change although an end is untouched: plan the splices and
         // trims on the path between the untouched ends alone, and keep that plan when its
         // landing keeps the ends with the cycles as close to their λ.
@@ -482,7 +484,7 @@ function editOnce(
           // Only a plan that absorbs the change there (whole cycles and trims, the stride
           // within the trim band) is worth its cost; else the stand or the cycles would stretch.
           if (Math.abs(Math.log(plan.stretch)) <= TRIM_BAND && !samePlan(plan, global)) {
-            const other = mapPlan(base, plan, carried, carriedArc, carriedCS, ends, sharedAllowed);
+            const other = mapPlan(base, plan, carried, carriedArc, carriedCS, ends, sharedBand);
             if (
               other.map.endsWhole &&
               other.map.worst <= Math.max(mapped.map.worst, LOCAL_STRIDE_BAND)
@@ -540,15 +542,18 @@ function editOnce(
         shared,
       };
     };
-    let run = planAndPlace(true, forcedTotal);
+    // The shared layout spreads what whole cycles leave within its band as laid; where
+    // placement and the plants (a root far off the curve swung round, the turn limit, the root
+    // moved for reach) put a cycle outside the speed band instead, the next narrower band is
+    // tried, then the plan's own landing (band 0). (Until 2026-12-21 one band of 5 %, left
+    // beyond TRIM_BAND, 8 %: Walk-In-Circle "shorten 20 %" kept its last step at 0.68 for a
+    // cycle at 0.91.)
+    const bands = _sharedFallback ? [...SHARED_STRIDE_BANDS, 0] : [SHARED_STRIDE_BAND];
+    let run = planAndPlace(bands[0], forcedTotal);
     let ground = groundPath(run.placed.rootWorld, run.plants.rootShift, run.tl.count);
-    // The shared layout spreads what whole cycles leave within SHARED_STRIDE_BAND as laid;
-    // where placement and the plants (a root far off the curve swung round, the turn limit,
-    // the root moved for reach) put a cycle outside the speed band instead, the plan's own
-    // landing is used. (Until 2026-12-21 already beyond TRIM_BAND, 8 %: Walk-In-Circle
-    // "shorten 20 %" then kept its last step at 0.68 for a cycle at 0.91.)
-    if (_sharedFallback && run.shared && !cyclesInBand(analysis, ground, run.tl.nearest)) {
-      run = planAndPlace(false, forcedTotal);
+    for (let b = 1; b < bands.length && run.shared; b++) {
+      if (cyclesInBand(analysis, ground, run.tl.nearest)) break;
+      run = planAndPlace(bands[b], forcedTotal);
       ground = groundPath(run.placed.rootWorld, run.plants.rootShift, run.tl.count);
     }
     rootPath = ground;
@@ -1083,7 +1088,7 @@ function mapPlan(
   carriedArc: Float64Array,
   carriedCS: Float64Array,
   ends: readonly [number, number],
-  sharedAllowed: boolean,
+  sharedBand: number,
 ): MappedPlan {
   const spans = wholeClipSpan(base);
   const kept = keptTotals(base, 0, plan.splices, spans);
@@ -1102,7 +1107,7 @@ function mapPlan(
   ];
   const tl = buildTimeline(base, plans, spans);
   const warnings: string[] = [];
-  const map = mapGlobally(base, tl, carried, carriedArc, carriedCS, ends, warnings, sharedAllowed);
+  const map = mapGlobally(base, tl, carried, carriedArc, carriedCS, ends, warnings, sharedBand);
   const warp = plan.timeScale > 1 ? localWarp(base, tl, map, kept.frames, still) : null;
   if (warp !== null) {
     const tlLocal = buildTimeline(
@@ -1119,7 +1124,7 @@ function mapPlan(
       carriedCS,
       ends,
       localWarnings,
-      sharedAllowed,
+      sharedBand,
     );
     if (local.ends !== null) {
       return { tl: tlLocal, map: local, timeScale: warp.timeScale, warnings: localWarnings };
@@ -1323,7 +1328,7 @@ function mapGlobally(
   carriedCS: Float64Array,
   moved: readonly [number, number],
   warnings: string[],
-  sharedAllowed: boolean,
+  sharedBand: number,
 ): GlobalMap {
   const Fo = tl.count;
   const F = base.frames;
@@ -1340,8 +1345,20 @@ function mapGlobally(
   // The stride layout may stop short of the path's end rather than make a stand glide there.
   const K = _cumKept[S];
   landFrames(sc, tl, carriedArc, F, K);
+  // Between untouched ends the shared layout keeps its cycles within LOCAL_STRIDE_BAND, the
+  // band such a landing is kept by.
   const equalise = (anchors: Anchors) =>
-    equaliseStrides(base, tl, carried, carriedArc, carriedCS, sc, K, anchors, sharedAllowed);
+    equaliseStrides(
+      base,
+      tl,
+      carried,
+      carriedArc,
+      carriedCS,
+      sc,
+      K,
+      anchors,
+      anchors === NO_ANCHORS ? sharedBand : Math.min(sharedBand, LOCAL_STRIDE_BAND),
+    );
   const whole = equalise(NO_ANCHORS);
   const worst = whole.worst;
   let short = whole.unreached;

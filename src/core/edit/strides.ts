@@ -207,11 +207,16 @@ const STRIDE_BISECTIONS = 10;
 /** Half-width of the stretch's turn at a knot, × the seam blend's half-width, in frames. */
 const KNOT_TRANSITION = 3;
 /**
- * |ln ρ| up to which the direct layout spreads the residual of whole cycles over the cycles
+ * |ln ρ| up to which the shared layout spreads the residual of whole cycles over the cycles
  * and the frames between them alike; beyond it the cycles stay at ρ = e^±band and the frames
- * between them take the rest. Within LOCAL_STRIDE_BAND (pipeline), as a kept landing's are.
+ * between them take the rest. applyEdit tries the bands in order (pipeline.ts): 7 %, then,
+ * where a cycle lands off the speed band as placed, 5 % (= LOCAL_STRIDE_BAND, as a kept
+ * landing's), then the cycles' own λ. The wider band brings the first and last steps nearer
+ * their source's (random edits: ends beyond ±10 % 93 → 52 of 717).
  */
-export const SHARED_STRIDE_BAND = Math.log(1.05);
+export const SHARED_STRIDE_BANDS: readonly number[] = [Math.log(1.07), Math.log(1.05)];
+/** The first band tried, the default of layStrides and equaliseStrides. */
+export const SHARED_STRIDE_BAND = SHARED_STRIDE_BANDS[0];
 /** Rounding of a cycle laid at the band's edge (its chord is found to ~1e-4 of the path). */
 const STRIDE_BAND_SLACK = 1e-3;
 /** A layout whose worst |ln ratio| is below this has every cycle on its λ. */
@@ -219,12 +224,12 @@ const STRIDE_EXACT = 1e-6;
 
 /**
  * A landing's cost, to choose between landings: its worst cycle (|ln ratio|) while some cycle
- * lies beyond SHARED_STRIDE_BAND (1 + it, so such a landing loses to any within); within the
+ * lies beyond the shared `band` (1 + it, so such a landing loses to any within); within the
  * band, the worse of that and the gaps' weighted stretch (gapWeights × |ln stretch|), so the
  * landing that keeps every step of the walk nearest its own length is kept.
  */
-function landingCost(cycles: number, gaps: number): number {
-  if (!(cycles <= SHARED_STRIDE_BAND + STRIDE_BAND_SLACK)) return 1 + cycles;
+function landingCost(cycles: number, gaps: number, band: number): number {
+  if (!(cycles <= band + STRIDE_BAND_SLACK)) return 1 + cycles;
   return Math.max(cycles, gaps);
 }
 
@@ -306,8 +311,9 @@ export interface StrideRuns {
  * untouched ends keep their own places and the landings span the path between them.
  * Returns the carried arc the last frame leaves unreached (the layout may stop short rather
  * than let a stand glide) and the kept landing's worst |ln ratio| (0 with no cycle to
- * measure; ∞ for a layout that stops short of an untouched suffix). `sharedAllowed` false
- * leaves the shared layout out (pipeline's fallback where it placed a cycle off its band).
+ * measure; ∞ for a layout that stops short of an untouched suffix). `sharedBand` is the
+ * shared layout's band (0 leaves it out: pipeline's last fallback where it placed a cycle off
+ * the speed band).
  */
 export function equaliseStrides(
   base: EditBase,
@@ -318,7 +324,7 @@ export function equaliseStrides(
   sc: MapScratch,
   totalKept: number,
   given: Anchors = NO_ANCHORS,
-  sharedAllowed = true,
+  sharedBand = SHARED_STRIDE_BAND,
 ): StrideOutcome {
   const F = base.frames;
   const none = { unreached: 0, worst: 0, shared: false };
@@ -422,18 +428,19 @@ export function equaliseStrides(
     judged === 'layout'
       ? (ownKnots.gapCost ?? 0)
       : gapsOn(judged === 'passes' ? sc.bestCum : carriedArc),
+    sharedBand,
   );
   const sharedKnots = newKnots();
   const laidShared =
-    sharedAllowed && (_strides === 'best' || _strides === 'shared')
-      ? layStrides(ctx, sharedKnots, true)
+    sharedBand > 0 && (_strides === 'best' || _strides === 'shared')
+      ? layStrides(ctx, sharedKnots, true, sharedBand)
       : Infinity;
   // Only with every cycle laid within the band: beyond it (a path the cycles cannot fill)
   // the judged landing stays.
   const shared =
-    laidShared <= SHARED_STRIDE_BAND + STRIDE_BAND_SLACK &&
+    laidShared <= sharedBand + STRIDE_BAND_SLACK &&
     !stopsShort(sharedKnots) &&
-    landingCost(laidShared, sharedKnots.gapCost ?? 0) < judgedCost;
+    landingCost(laidShared, sharedKnots.gapCost ?? 0, sharedBand) < judgedCost;
   // The stretch turns over the pop smoothing's half-width around each knot, in kept travel.
   const transition = (KNOT_TRANSITION * base.blendHalf * totalKept) / tl.count;
   if (shared || judged === 'layout') {
@@ -535,13 +542,18 @@ function reweightStrides(
  * within [STRETCH_MIN, STRETCH_MAX] of it (else the frame nearest the target) — and each gap
  * (the frames before a cycle, after the last) a stretch of its own within the same bounds.
  * What whole cycles leave of the length change is taken up by one level c (a weighted
- * minimax): with `shared`, ρ = e^±c up to SHARED_STRIDE_BAND and gap i's stretch e^±c/wᵢ
+ * minimax): with `shared`, ρ = e^±c up to `band` and gap i's stretch e^±c/wᵢ
  * (gapWeights: a walking gap changes as the cycles do, a stand more), so no step of the walk
  * stands out; without it (the cycles on their own λ) ρ = 1 and every gap shares one stretch.
  * Where the bounds leave no such level, the cycles share the ρ nearest 1 that fits. Writes the
  * map's knots (each run's start and end) and their gapCost; returns the worst |ln ratio|.
  */
-export function layStrides(ctx: StrideRuns, knots: Knots, shared = true): number {
+export function layStrides(
+  ctx: StrideRuns,
+  knots: Knots,
+  shared = true,
+  band = SHARED_STRIDE_BAND,
+): number {
   const { base, tl, carried, carriedArc, carriedCS, runs, ks, ke, totalKept } = ctx;
   const F = base.frames;
   const R = runs.length;
@@ -720,20 +732,20 @@ export function layStrides(ctx: StrideRuns, knots: Knots, shared = true): number
     h = lay(1) - total;
   if (shared && Math.abs(h) > tolerance) {
     // One level c of change for the whole walk (weighted minimax): the cycles' ratio is
-    // e^±c (within SHARED_STRIDE_BAND: beyond it the cycles stay at its edge), gap i's
+    // e^±c (within the band: beyond it the cycles stay at its edge), gap i's
     // stretch e^±c/weight (within the bounds), so a gap that walks shares the cycles' change
     // (the residual of whole cycles spreads over the walk, not into its first and last
     // steps) and a stand takes up more of it first. Excess grows with c; the largest level
     // that matters puts every gap at its bound.
     const dir = h > 0 ? -1 : 1;
     const bound = Math.log(dir > 0 ? gMax : gMin);
-    let top = SHARED_STRIDE_BAND;
+    let top = band;
     for (let i = 0; i <= R; i++)
       if (weights[i] > 0) top = Math.max(top, weights[i] * Math.abs(bound));
     const level = (c: number): number => {
       for (let i = 0; i <= R; i++)
         stretch[i] = weights[i] > 0 ? clampG(Math.exp((dir * c) / weights[i])) : clampG(1);
-      rho = Math.exp(dir * Math.min(c, SHARED_STRIDE_BAND));
+      rho = Math.exp(dir * Math.min(c, band));
       return (h = lay(rho) - total);
     };
     solve(level, 0, h, top, Math.min(top, Math.abs(h) / total));

@@ -6,6 +6,7 @@ import { describe, expect, it } from 'vitest';
 import type { EditBase } from '../../../../src/core/edit/base';
 import {
   SHARED_STRIDE_BAND,
+  SHARED_STRIDE_BANDS,
   gapWeights,
   landByKnots,
   layStrides,
@@ -146,12 +147,18 @@ describe('stride layout (layStrides)', () => {
     // λ = 15 for 20 of travel: one ratio would be 100/95 (beyond 5 %); the cycle stays at
     // 1.05 (15.75 units) and the 80 of gaps take the other 84.25.
     const { ctx, knots } = straight(100, 100, [{ ks: 10, ke: 30, lambda: 15 }]);
-    expect(Math.exp(SHARED_STRIDE_BAND)).toBeCloseTo(1.05, 12);
-    expect(layStrides(ctx, knots)).toBeCloseTo(SHARED_STRIDE_BAND, 4);
+    const band = SHARED_STRIDE_BANDS[1];
+    expect(Math.exp(band)).toBeCloseTo(1.05, 12);
+    expect(layStrides(ctx, knots, true, band)).toBeCloseTo(band, 4);
     expect(knots.t[1] - knots.t[0]).toBeCloseTo(15.75, 2);
     const g = 84.25 / 80;
     expect(knots.t[0]).toBeCloseTo(10 * g, 2);
     expect(knots.gapCost).toBeCloseTo(Math.log(g), 3);
+    // Within the default 7 % one ratio fits: 15ρ + 80ρ = 100.
+    expect(Math.exp(SHARED_STRIDE_BAND)).toBeCloseTo(1.07, 12);
+    const wide = straight(100, 100, [{ ks: 10, ke: 30, lambda: 15 }]);
+    expect(layStrides(wide.ctx, wide.knots)).toBeCloseTo(Math.log(100 / 95), 4);
+    expect(wide.knots.t[1] - wide.knots.t[0]).toBeCloseTo((15 * 100) / 95, 2);
   });
 
   it('shared: a slow gap (a stand) stretches by its weight more than the walk', () => {
