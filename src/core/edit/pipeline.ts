@@ -246,11 +246,11 @@ export function applyEdit(
   // hold: where its length lies in an out-and-back excursion no cycle reaches its chord,
   // and squeezing the gaps to fit an inserted cycle moves the cycles into it (cmu_131_01,
   // 6 handles: every cycle at 0.64, the walk 1.5 m short of the path's end). Where a cycle
-  // lands outside the speed band, the counts either side are edited too and one missing
-  // fewer of issue 4's targets (none it met) or, missing the same, with its worst cycle
-  // nearer its λ kept, with at most ALT_COUNT_MISSES more IK misses and no stand gliding more than
-  // STAND_GLIDE_MAX (a stretched stand is the other way to fill a path). Only failing edits
-  // pay; a preview chooses as the full edit does.
+  // lands outside the speed band, the counts either side are edited too, and one is kept
+  // that misses fewer of issue 4's targets (none the first met) or the same ones with its
+  // worst cycle nearer its λ, with at most ALT_COUNT_MISSES more IK misses and no stand
+  // gliding more than STAND_GLIDE_MAX (a stretched stand is the other way to fill a path).
+  // Only failing edits pay; a preview chooses as the full edit does.
   if (cyclesInBand(analysis, first.rootPath, first.report.frameMap)) return first;
   const withMetrics = options.outputMetrics !== false;
   // A preview computed its metrics where a cycle left the band (editOnce's `offBandMetrics`).
@@ -286,16 +286,23 @@ export function applyEdit(
   return asAsked(best === full ? first : best, performance.now() - t0);
 }
 
-/** True when every cycle of an output ground path (the metric's cycles) is in inSpeedBand. */
+/** The speed ratio of every cycle of an output ground path (the metric's cycles). */
+function outputCycleSpeeds(
+  analysis: Analysis,
+  ground: Float64Array,
+  frameMap: ArrayLike<number>,
+): CycleSpeed[] {
+  const minLambda = MIN_LAMBDA_LEG_FRACTION * analysis.legLength;
+  return cycleSpeedRatios(ground, frameMap, analysis.cycles, minLambda);
+}
+
+/** True when every cycle of an output ground path is within inSpeedBand. */
 function cyclesInBand(
   analysis: Analysis,
   ground: Float64Array,
   frameMap: ArrayLike<number>,
 ): boolean {
-  const minLambda = MIN_LAMBDA_LEG_FRACTION * analysis.legLength;
-  return cycleSpeedRatios(ground, frameMap, analysis.cycles, minLambda).every((c) =>
-    inSpeedBand(c.ratio),
-  );
+  return outputCycleSpeeds(analysis, ground, frameMap).every((c) => inSpeedBand(c.ratio));
 }
 
 /**
@@ -667,12 +674,7 @@ function editOnce(
   }
   // From the root's ground path, not the metrics: a preview without them warns alike.
   const offStride = offStrideWarning(
-    cycleSpeedRatios(
-      rootPath,
-      tl.nearest,
-      analysis.cycles,
-      MIN_LAMBDA_LEG_FRACTION * analysis.legLength,
-    ),
+    outputCycleSpeeds(analysis, rootPath, tl.nearest),
     analysis.motion.frameTime,
   );
   if (offStride !== null) warnings.push(offStride);
