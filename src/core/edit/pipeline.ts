@@ -945,7 +945,10 @@ function planGlobal(
   const stretch = K > 0 ? sumLn / K : 1;
   if (stretch < 0.9 || stretch > 1.1) {
     warnings.push(
-      `stride stretched ×${stretch.toFixed(3)}: too few general cycles to delete or insert`,
+      `stride stretched ×${stretch.toFixed(3)}: ` +
+        (forcedTotal === null
+          ? 'too few general cycles to delete or insert'
+          : 'the cycle count nearest the path length squeezed or stretched the cycles more'),
     );
   }
   // Time is only ever stretched: compressing it (r < 1) makes every per-frame rotation change

@@ -556,6 +556,10 @@ describe.skipIf(!existsSync(MOCAP))(
       expect(Array.from(preview.motion.data)).toEqual(Array.from(kept.motion.data));
       expect(ratios(kept).every(inSpeedBand)).toBe(true);
       expect(kept.report.warnings.some((w) => w.includes('beyond ±10 %'))).toBe(false);
+      // The stride stretch it leaves is said to be chosen, not forced by a lack of cycles.
+      expect(kept.report.warnings.join(' ')).toMatch(
+        /stride stretched ×1\.\d+: the cycle count nearest the path length squeezed/,
+      );
       // The walk reaches the end of the edited path again.
       const Fo = kept.report.framesOut;
       const F = analysis.motion.frameCount;
