@@ -249,7 +249,8 @@ export function applyEdit(
   // lands outside the speed band, the counts either side are edited too, and one is kept
   // that misses fewer of issue 4's targets (none the first met) or the same ones with its
   // worst cycle nearer its λ, with at most ALT_COUNT_MISSES more IK misses and no stand
-  // gliding more than STAND_GLIDE_MAX (a stretched stand is the other way to fill a path).
+  // gliding more than STAND_GLIDE_MAX, or STAND_GLIDE_SLACK times the first's (a stretched
+  // stand is the other way to fill a path).
   // Only failing edits pay; a preview chooses as the full edit does.
   if (cyclesInBand(analysis, first.rootPath, first.report.frameMap)) return first;
   const withMetrics = options.outputMetrics !== false;
@@ -269,7 +270,7 @@ export function applyEdit(
     if (
       alt.report.metrics.output.reach.frames <=
         misses + ALT_COUNT_MISSES * 2 * alt.report.framesOut &&
-      standGlide(analysis, alt) <= Math.max(glide, STAND_GLIDE_MAX) &&
+      standGlide(analysis, alt) <= Math.max(STAND_GLIDE_SLACK * glide, STAND_GLIDE_MAX) &&
       (altScore.missed & ~bestScore.missed) === 0 &&
       (altScore.missed !== bestScore.missed || altScore.worst < bestScore.worst - 1e-9)
     ) {
@@ -740,6 +741,11 @@ function groundPath(rootWorld: Float64Array, shift: Float64Array | undefined, Fo
 
 /** The most a stand before the first or after the last cycle may travel, × its source's. */
 const STAND_GLIDE_MAX = 2.5;
+/**
+ * Where the first edit's stand already glides more, how much more another cycle count may
+ * make it (cmu_131_01, 6 handles: 2.34× → 2.63× for every cycle at 1.01–1.02 from 0.68–0.75).
+ */
+const STAND_GLIDE_SLACK = 1.25;
 
 /**
  * The root's ground travel over the frames before the clip's first cycle, and over those
