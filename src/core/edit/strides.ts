@@ -212,7 +212,7 @@ const KNOT_TRANSITION = 3;
  * between them take the rest. applyEdit tries the bands in order (pipeline.ts): 7 %, then,
  * where a cycle lands off the speed band as placed, 5 % (= LOCAL_STRIDE_BAND, as a kept
  * landing's), then the cycles' own λ. The wider band brings the first and last steps nearer
- * their source's (random edits: ends beyond ±10 % 93 → 52 of 717).
+ * their source's (random edits: ends beyond ±10 % 93 → 58 of 717).
  */
 export const SHARED_STRIDE_BANDS: readonly number[] = [Math.log(1.07), Math.log(1.05)];
 /** The first band tried, the default of layStrides and equaliseStrides. */
