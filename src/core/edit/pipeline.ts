@@ -30,6 +30,7 @@ import type { CycleSpeed, LazyRotations, MotionMetrics } from '../metrics/types'
 import { nodePositions } from '../motion/fk';
 import type { NodeRef, Pose } from '../motion/types';
 import { len2 } from '../math/vec';
+import { smoothstep } from '../math/smoothstep';
 import { angleBetween, fromYaw, multiply, conjugate, rotateVec3, slerp } from '../math/quat';
 import type { FootJoints } from '../gait/types';
 import { bridgeCusps, editBase, type EditBase, type SpliceCandidate } from './base';
@@ -2426,6 +2427,7 @@ function placeFootpath(
       flags.rootChanged[o] = 1;
     }
   }
+  if (smoothPops && _turnChords) keepTurnChords(base, tl, xf, rootWorld, flags);
   if (smoothPops) {
     const limit = ROOT_POP_LIMIT * sourceRootStep(base);
     const half = Math.max(2, Math.round(ROOT_POP_HALF_WIDTH * base.blendHalf));
@@ -2436,6 +2438,95 @@ function placeFootpath(
       setRootLocal(base, pose, o, tl.nearest[o], rootWorld, o * 3, rootRotW, o * 4);
   }
   return { tl, pose, lazy, xf, rootWorld, flags };
+}
+
+let _turnChords = true;
+/** Test hook: off leaves a turn on the spot path-relative (keepTurnChords), as before. */
+export function setTurnChords(on: boolean): void {
+  _turnChords = on;
+}
+
+/** A special cycle whose chord is under this many leg lengths turns on the spot. */
+export const ON_THE_SPOT_LEGS = 0.5;
+
+const _srcRoot = new Float64Array(3);
+const _srcRoot0 = new Float64Array(3);
+
+/** The source root position output frame o shows (between its two source frames). */
+function sourceRootAt(base: EditBase, tl: Timeline, o: number, out: Float64Array): void {
+  const a = tl.fa[o];
+  const b = tl.fb[o] === a + 1 ? a + 1 : a;
+  const w = b === a ? 0 : tl.w[o];
+  const p = base.rootPos;
+  for (let c = 0; c < 3; c++) out[c] = p[a * 3 + c] + w * (p[b * 3 + c] - p[a * 3 + c]);
+}
+
+/**
+ * A special cycle that turns on the spot (its chord under ON_THE_SPOT_LEGS leg lengths) keeps
+ * its source chord: the least root translation that restores the chord's length, half taken
+ * before the cycle and half after, eased across it and ramped out over half a cycle either
+ * side. Path-relative placement turns the root's offset from the spline with the edit's turn
+ * across the cycle, and a chord of a few centimetres cannot absorb that: cmu_01_01's 163°
+ * turn (24 cm, its root up to 1 m off a 4-handle spline) strode ×0.67–0.83 in 7 of its 50
+ * random edits. Walking cycles keep their strides by the splices and the landing instead.
+ */
+function keepTurnChords(
+  base: EditBase,
+  tl: Timeline,
+  xf: Float64Array,
+  rootWorld: Float64Array,
+  flags: OutputFlags,
+): void {
+  const { analysis } = base;
+  const Fo = tl.count;
+  for (const cycle of analysis.cycles) {
+    if (cycle.general || !(cycle.lambda < ON_THE_SPOT_LEGS * analysis.legLength)) continue;
+    let o0 = -1,
+      o1 = -1;
+    for (let o = 0; o < Fo; o++) {
+      const at = tl.fb[o] === tl.fa[o] + 1 ? tl.fa[o] + tl.w[o] : tl.nearest[o];
+      if (at < cycle.start || at > cycle.end) continue;
+      if (o0 < 0) o0 = o;
+      else if (tl.jump[o] === 1 || o !== o1 + 1) {
+        o0 = -1; // broken by a seam: left path-relative
+        break;
+      }
+      o1 = o;
+    }
+    if (o0 < 0 || o1 <= o0) continue;
+    // δ: what the chord lacks of the source's between the same source instants.
+    sourceRootAt(base, tl, o0, _srcRoot0);
+    sourceRootAt(base, tl, o1, _srcRoot);
+    const want = Math.hypot(_srcRoot[0] - _srcRoot0[0], _srcRoot[2] - _srcRoot0[2]);
+    const cx = rootWorld[o1 * 3] - rootWorld[o0 * 3],
+      cz = rootWorld[o1 * 3 + 2] - rootWorld[o0 * 3 + 2];
+    const have = Math.hypot(cx, cz);
+    if (!(have > 1e-9)) continue;
+    const dx = (want / have - 1) * cx,
+      dz = (want / have - 1) * cz;
+    const ramp = Math.max(base.blendHalf, (o1 - o0) >> 1);
+    const from = Math.max(0, o0 - ramp),
+      to = Math.min(Fo - 1, o1 + ramp);
+    let rigid = true; // one transform over the span already (an untouched part of the clip)
+    for (let o = from; o <= to && rigid; o++)
+      for (let c = 0; c < 3; c++) if (xf[o * 3 + c] !== xf[o0 * 3 + c]) rigid = false;
+    if (rigid) continue;
+    for (let o = from; o <= to; o++) {
+      // −δ/2 before the cycle, +δ/2 after, each ramped in over `ramp` frames, eased between.
+      const k =
+        o < o0
+          ? -0.5 * smoothstep((o - (o0 - ramp)) / ramp)
+          : o > o1
+            ? 0.5 * smoothstep((o1 + ramp - o) / ramp)
+            : smoothstep((o - o0) / (o1 - o0)) - 0.5;
+      if (k === 0) continue;
+      rootWorld[o * 3] += k * dx;
+      rootWorld[o * 3 + 2] += k * dz;
+      xf[o * 3 + 1] += k * dx;
+      xf[o * 3 + 2] += k * dz;
+      flags.rootChanged[o] = 1;
+    }
+  }
 }
 
 /** True when flags[⌊x⌋] or flags[⌈x⌉] (of n) is set. */

@@ -11,6 +11,7 @@
  * paper: in each landing run, the foot position of its first frame is held for all its frames
  * by per-frame IK (§3.6), nothing else.
  */
+import { smoothstep } from '../math/smoothstep';
 import { len3 } from '../math/vec';
 import { fromYaw, multiply, transformPoint } from '../math/quat';
 import type { FootJoints } from '../gait/types';
@@ -61,10 +62,6 @@ const _D = new Float64Array(3);
 const _a = new Float64Array(3);
 const _b = new Float64Array(3);
 const _lengths = new Float64Array(2);
-
-function smoothstep(t: number): number {
-  return t <= 0 ? 0 : t >= 1 ? 1 : t * t * (3 - 2 * t);
-}
 
 /** Source ankle of side s at output frame o (interpolated between fa and fb when adjacent). */
 function sourceAnkle(base: EditBase, tl: Timeline, o: number, s: number, out: Float64Array): void {

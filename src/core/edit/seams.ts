@@ -8,14 +8,11 @@
  * seam and easing to 0: the two sides meet half-way and the jump is spread over 2·half frames.
  */
 import { identity, multiply, conjugate, slerp } from '../math/quat';
+import { smoothstep } from '../math/smoothstep';
 
 const _delta = new Float64Array(4);
 const _part = new Float64Array(4);
 const _id = identity(new Float64Array(4), 0);
-
-function smoothstep(t: number): number {
-  return t <= 0 ? 0 : t >= 1 ? 1 : t * t * (3 - 2 * t);
-}
 
 /** Share of the seam offset at distance d (0 = next to the seam) of a half-width `half`. */
 export function seamWeight(d: number, half: number): number {

@@ -3,7 +3,7 @@
  * heading `start` whose heading turns smoothly (smoothstep of the arc fraction) by `turn`
  * radians over [0, length]; straight beyond both ends. Heading h turns +Z towards +X (left = +X when facing +Z), so + is a left turn.
  */
-import { smoothstep } from './track';
+import { smoothstep } from '../math/smoothstep';
 
 const STEP = 0.5; // cm between table points
 

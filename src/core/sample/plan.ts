@@ -11,7 +11,8 @@
  * Times are frames (continuous), 0-based. Pitch θ: + = toes up.
  */
 import { ANKLE_HEIGHT, HEEL_POINT, TOE_OFFSET } from './skeleton';
-import { Track, hermite, smoothstep } from './track';
+import { smoothstep } from '../math/smoothstep';
+import { Track, hermite } from './track';
 
 export type SideIndex = 0 | 1; // 0 left, 1 right
 

@@ -92,10 +92,3 @@ export function hermite(
     (u3 - u2) * h * m1
   );
 }
-
-/** 3u² − 2u³ on [0, 1], clamped outside. */
-export function smoothstep(u: number): number {
-  if (u <= 0) return 0;
-  if (u >= 1) return 1;
-  return u * u * (3 - 2 * u);
-}

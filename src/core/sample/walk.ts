@@ -53,7 +53,8 @@ import {
   sampleFeet,
   sampleSkeleton,
 } from './skeleton';
-import { Track, smoothstep } from './track';
+import { smoothstep } from '../math/smoothstep';
+import { Track } from './track';
 import {
   SampleError,
   type SampleOptions,

@@ -9,6 +9,7 @@ import {
   applyEdit,
   setAlternativeCounts,
   setSharedFallback,
+  setTurnChords,
   setUntouchedEnds,
 } from '../../../../src/core/edit/pipeline';
 import { DEFAULT_ANALYSIS_PARAMS } from '../../../../src/core/gait/types';
@@ -515,6 +516,54 @@ describe.skipIf(!existsSync(MOCAP))('a path that doubles back (../shared/mocap)'
       const m = applyEdit(analysis, editDoc(analysis, 'footpath', moves)).report.metrics;
       expect(m.output.poseMaxDeltaDeg).toBeLessThanOrEqual(m.input.poseMaxDeltaDeg + 1e-6);
       expect(m.output.skate.meanCm).toBeLessThanOrEqual(m.input.skate.meanCm);
+    }
+  });
+});
+
+describe.skipIf(!existsSync(MOCAP))('a turn on the spot (../shared/mocap)', () => {
+  it('cmu_01_01: its 163° turn keeps its chord where the edit turns the path round it', () => {
+    // Its one cycle is special (λ unknown: nothing to splice) and 24 cm long, with the root up
+    // to 1 m off the spline: path-relative placement swings that offset with the edit's turn
+    // across the cycle. Two random edits that shrank its chord to ×0.71 and ×0.67.
+    const motion = parseBvh(readFileSync(path.join(MOCAP, 'cmu_01_01.bvh'), 'utf8')).motion;
+    const cases: [number, { index: number; dx: number; dz: number }[]][] = [
+      [4, [{ index: 1, dx: -14.5, dz: -11.8 }]],
+      [
+        6,
+        [
+          { index: 2, dx: -7.1, dz: -0.8 },
+          { index: 5, dx: 9.6, dz: 11.6 },
+          { index: 4, dx: -9.1, dz: 4.3 },
+          { index: 3, dx: -1.4, dz: 1.9 },
+        ],
+      ],
+    ];
+    for (const [controls, moves] of cases) {
+      const analysis = analyzeMotion(motion, { ...DEFAULT_ANALYSIS_PARAMS, controls });
+      expect(analysis.cycles.filter((c) => !c.general)).toHaveLength(1);
+      const doc = editDoc(analysis, 'footpath', moves);
+      setTurnChords(false);
+      let swung: ReturnType<typeof applyEdit>;
+      try {
+        swung = applyEdit(analysis, doc);
+      } finally {
+        setTurnChords(true);
+      }
+      const kept = applyEdit(analysis, doc);
+      const ratio = (r: ReturnType<typeof applyEdit>) =>
+        r.report.metrics.output!.cycleSpeeds![0].ratio;
+      expect(ratio(swung)).toBeLessThan(0.75);
+      expect(inSpeedBand(ratio(kept))).toBe(true);
+      expect(kept.report.warnings.some((w) => w.includes('beyond ±10 %'))).toBe(false);
+      // The least translation that restores it: a few centimetres, the rest as it was.
+      let moved = 0;
+      for (let i = 0; i < kept.rootPath.length; i++)
+        moved = Math.max(moved, Math.abs(kept.rootPath[i] - swung.rootPath[i]));
+      expect(moved * analysis.cmPerUnit).toBeLessThan(5);
+      const m = kept.report.metrics;
+      expect(m.output!.skate.meanCm).toBeLessThanOrEqual(m.input.skate.meanCm);
+      expect(m.output!.poseMaxDeltaDeg).toBeLessThanOrEqual(m.input.poseMaxDeltaDeg + 1e-6);
+      expect(m.output!.reach.frames).toBe(0);
     }
   });
 });
