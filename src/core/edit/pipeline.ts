@@ -2427,12 +2427,12 @@ function placeFootpath(
       flags.rootChanged[o] = 1;
     }
   }
-  if (smoothPops && _turnChords) keepTurnChords(base, tl, xf, rootWorld, flags);
   if (smoothPops) {
     const limit = ROOT_POP_LIMIT * sourceRootStep(base);
     const half = Math.max(2, Math.round(ROOT_POP_HALF_WIDTH * base.blendHalf));
     smoothVelocitySteps(rootWorld, Fo, limit, half, ROOT_POP_SWEEPS, flags.rootChanged);
   }
+  if (smoothPops && _turnChords) keepTurnChords(base, tl, xf, rootWorld, flags);
   for (let o = 0; o < Fo; o++) {
     if (flags.rootChanged[o])
       setRootLocal(base, pose, o, tl.nearest[o], rootWorld, o * 3, rootRotW, o * 4);
@@ -2452,6 +2452,14 @@ export const ON_THE_SPOT_LEGS = 0.5;
 const _srcRoot = new Float64Array(3);
 const _srcRoot0 = new Float64Array(3);
 
+/** The ground distance the root covers from frame o0 to o1. */
+function travelled(rootWorld: Float64Array, o0: number, o1: number): number {
+  let d = 0;
+  for (let o = o0 + 1; o <= o1; o++)
+    d += len2(rootWorld[o * 3] - rootWorld[o * 3 - 3], rootWorld[o * 3 + 2] - rootWorld[o * 3 - 1]);
+  return d;
+}
+
 /** The source root position output frame o shows (between its two source frames). */
 function sourceRootAt(base: EditBase, tl: Timeline, o: number, out: Float64Array): void {
   const a = tl.fa[o];
@@ -2462,12 +2470,13 @@ function sourceRootAt(base: EditBase, tl: Timeline, o: number, out: Float64Array
 }
 
 /**
- * A special cycle that turns on the spot (its chord under ON_THE_SPOT_LEGS leg lengths) keeps
- * its source chord: the least root translation that restores the chord's length, half taken
- * before the cycle and half after, eased across it and ramped out over half a cycle either
- * side. Path-relative placement turns the root's offset from the spline with the edit's turn
+ * A special cycle that turns on the spot (its chord under ON_THE_SPOT_LEGS leg lengths),
+ * shown whole, keeps its source chord: the least root translation that restores the chord's
+ * length, taken before and after the cycle as the root travels there, eased across it and
+ * ramped out over half a cycle either side; after the pop smoothing, which would undo part
+ * of it. Path-relative placement turns the root's offset from the spline with the edit's turn
  * across the cycle, and a chord of a few centimetres cannot absorb that: cmu_01_01's 163°
- * turn (24 cm, its root up to 1 m off a 4-handle spline) strode ×0.67–0.83 in 7 of its 50
+ * turn (24 cm, its root up to 1 m off a 4-handle spline) strode ×0.67–0.83 in 8 of its 50
  * random edits. Walking cycles keep their strides by the splices and the landing instead.
  */
 function keepTurnChords(
@@ -2511,14 +2520,20 @@ function keepTurnChords(
     for (let o = from; o <= to && rigid; o++)
       for (let c = 0; c < 3; c++) if (xf[o * 3 + c] !== xf[o0 * 3 + c]) rigid = false;
     if (rigid) continue;
+    // The ramps share δ by how far the root travels in each, so a stand beside the cycle
+    // takes little of it and does not glide.
+    const before = travelled(rootWorld, from, o0),
+      after = travelled(rootWorld, o1, to);
+    const share = before + after > 0 ? before / (before + after) : 0.5;
     for (let o = from; o <= to; o++) {
-      // −δ/2 before the cycle, +δ/2 after, each ramped in over `ramp` frames, eased between.
+      // −share·δ before the cycle, (1 − share)·δ after, each ramped in over `ramp` frames,
+      // eased between.
       const k =
         o < o0
-          ? -0.5 * smoothstep((o - (o0 - ramp)) / ramp)
+          ? -share * smoothstep((o - (o0 - ramp)) / ramp)
           : o > o1
-            ? 0.5 * smoothstep((o1 + ramp - o) / ramp)
-            : smoothstep((o - o0) / (o1 - o0)) - 0.5;
+            ? (1 - share) * smoothstep((o1 + ramp - o) / ramp)
+            : smoothstep((o - o0) / (o1 - o0)) - share;
       if (k === 0) continue;
       rootWorld[o * 3] += k * dx;
       rootWorld[o * 3 + 2] += k * dz;
