@@ -2,14 +2,14 @@
  * Where the footpath method's output frames land on the carried path (issue 4, design §2):
  * the uniform landing (`landFrames`) and the stride equalisation that corrects it
  * (`equaliseStrides`: the direct layout `layStrides`, the reweighting passes). Used by
- * pipeline.mapGlobally; pure, with grow-only module scratch that never leaves applyEdit.
+ * plan.mapGlobally; pure, with grow-only module scratch that never leaves applyEdit.
  */
 import { MIN_LAMBDA_LEG_FRACTION, cycleRuns, type CycleRun } from '../metrics/metrics';
 import { len2 } from '../math/vec';
 import type { EditBase } from './base';
 import type { Timeline } from './timeline';
 
-/** Grow-only scratch of pipeline.mapGlobally (never leaves applyEdit). */
+/** Grow-only scratch of plan.mapGlobally (never leaves applyEdit). */
 export interface MapScratch {
   /** F': kept source travel of each output frame. */
   kept: Float64Array;
@@ -49,7 +49,7 @@ export interface Anchor {
 }
 
 /**
- * The untouched ends of the walk (pipeline's untouchedPrefix / untouchedSuffix: before the
+ * The untouched ends of the walk (plan.ts untouchedPrefix / untouchedSuffix: before the
  * first or after the last moved segment, no splice between them and the clip's end): output
  * frames 0 … head.output and tail.output … F′−1 land on their own source positions, and the
  * landings map the kept travel between them onto the path between them.

@@ -378,3 +378,24 @@ export function buildTimeline(
     keptTravel,
   };
 }
+
+/** Every frame its own source frame: the timeline of a clip with no segments (one point). */
+export function identityTimeline(F: number): Timeline {
+  const fa = new Int32Array(F);
+  for (let f = 0; f < F; f++) fa[f] = f;
+  return {
+    count: F,
+    fa,
+    fb: fa.slice(),
+    w: new Float64Array(F),
+    nearest: fa.slice(),
+    seg: new Int32Array(F),
+    phi: new Float64Array(F),
+    jump: new Uint8Array(F),
+    seams: [],
+    segOut: new Int32Array(0),
+    segCount: new Int32Array(0),
+    keptFrames: new Int32Array(0),
+    keptTravel: new Float64Array(0),
+  };
+}

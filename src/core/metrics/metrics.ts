@@ -574,7 +574,7 @@ let _firstCycle = new Int32Array(0);
 /**
  * The runs of cycleSpeedRatios (which output frames start and end each measured cycle),
  * sorted by output start: they depend on frameMap and the cycles alone, so an edit can
- * measure its cycles' strides on any root path (edit/pipeline.ts equaliseStrides).
+ * measure its cycles' strides on any root path (edit/strides.ts equaliseStrides).
  */
 export function cycleRuns(
   frameMap: ArrayLike<number>,

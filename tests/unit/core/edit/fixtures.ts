@@ -1,6 +1,7 @@
 /** Shared fixtures for the edit tests: the generated sample walk, analysed once. */
 import { analyzeMotion } from '../../../../src/core/analysis/analyze';
-import { applyEdit, setLazyAssembly } from '../../../../src/core/edit/pipeline';
+import { setLazyAssembly } from '../../../../src/core/edit/assemble';
+import { applyEdit } from '../../../../src/core/edit/pipeline';
 import type { EditResult } from '../../../../src/core/edit/types';
 import type { Analysis } from '../../../../src/core/analysis/types';
 import type { EditDocument, HandleMove, Method } from '../../../../src/core/doc/types';

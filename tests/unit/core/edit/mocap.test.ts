@@ -5,13 +5,12 @@ import { analyzeMotion } from '../../../../src/core/analysis/analyze';
 import { parseBvh } from '../../../../src/core/bvh/parse';
 import { writeBvh } from '../../../../src/core/bvh/write';
 import {
-  TRIM_BAND,
   applyEdit,
   setAlternativeCounts,
   setSharedFallback,
-  setTurnChords,
-  setUntouchedEnds,
 } from '../../../../src/core/edit/pipeline';
+import { setTurnChords } from '../../../../src/core/edit/placeFrames';
+import { TRIM_BAND, setUntouchedEnds } from '../../../../src/core/edit/plan';
 import { DEFAULT_ANALYSIS_PARAMS } from '../../../../src/core/gait/types';
 import {
   SHARED_STRIDE_BAND,

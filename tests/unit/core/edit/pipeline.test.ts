@@ -4,8 +4,8 @@ import {
   editedControlPoints,
   offStrideWarning,
   rigidMove,
-  setUntouchedEnds,
 } from '../../../../src/core/edit/pipeline';
+import { setUntouchedEnds } from '../../../../src/core/edit/plan';
 import { EditError } from '../../../../src/core/edit/errors';
 import { buildCurve, sampleCurve } from '../../../../src/core/edit/curve';
 import { editBase } from '../../../../src/core/edit/base';

@@ -1,0 +1,611 @@
+/**
+ * Each output frame's root on the edited path (design §2.1–2.2, 2.5): footpath and naive
+ * placement (path-relative, with the edit's turn, the turn limit, the landing's shift, seam
+ * blends, pop smoothing and a turn on the spot's chord), and the paper's §3.3 placement.
+ */
+
+import type { Pose } from '../motion/types';
+import { len2 } from '../math/vec';
+import { smoothstep } from '../math/smoothstep';
+import { fromYaw, multiply, conjugate, rotateVec3, slerp } from '../math/quat';
+import type { EditBase } from './base';
+import { pointAtFraction, type EditCurve } from './curve';
+import type { OutputFlags } from './output';
+import { paperFrames, paperParameter, paperStep, type PaperDeletion } from './paper';
+import { angleDiff, placeDelta, referenceTransform } from './placement';
+import { blendSeamJoints, seamWeight, smoothVelocitySteps } from './seams';
+import { identityTimeline, type Timeline } from './timeline';
+import { assemblePose, type LazyPose } from './assemble';
+import { TANGENT_SNAP, lastEditTurns, turnedHeading } from './carried';
+
+const _p2 = new Float64Array(2);
+const _q = new Float64Array(4);
+const _ref = new Float64Array(3);
+const _v = new Float64Array(3);
+
+export interface Placed {
+  readonly tl: Timeline;
+  readonly pose: Pose;
+  /** The lazy joints assemblePose left out. */
+  readonly lazy: LazyPose;
+  readonly xf: Float64Array;
+  readonly rootWorld: Float64Array; // F'×3
+  readonly flags: OutputFlags;
+}
+
+/** Joints blended at seams: every joint except the motion root and its ancestors. */
+export function seamJoints(base: EditBase): Int32Array {
+  const skip = new Uint8Array(base.joints);
+  for (let j = base.motionRoot; j >= 0; j = base.skeleton.joints[j].parent) skip[j] = 1;
+  const list: number[] = [];
+  for (let j = 0; j < base.joints; j++) if (!skip[j]) list.push(j);
+  return Int32Array.from(list);
+}
+
+/** Writes the motion root's local transform at output frame o from its world transform. */
+function setRootLocal(
+  base: EditBase,
+  pose: Pose,
+  o: number,
+  src: number,
+  wp: Float64Array,
+  wpo: number,
+  wq: Float64Array,
+  wqo: number,
+): void {
+  const J = base.joints;
+  const m = base.motionRoot;
+  const r = (o * J + m) * 4;
+  const p = (o * J + m) * 3;
+  if (base.rootParent < 0) {
+    pose.lpos[p] = wp[wpo];
+    pose.lpos[p + 1] = wp[wpo + 1];
+    pose.lpos[p + 2] = wp[wpo + 2];
+    pose.lrot[r] = wq[wqo];
+    pose.lrot[r + 1] = wq[wqo + 1];
+    pose.lrot[r + 2] = wq[wqo + 2];
+    pose.lrot[r + 3] = wq[wqo + 3];
+    return;
+  }
+  conjugate(_q, 0, base.parentRot, src * 4);
+  multiply(pose.lrot, r, _q, 0, wq, wqo);
+  _v[0] = wp[wpo] - base.parentPos[src * 3];
+  _v[1] = wp[wpo + 1] - base.parentPos[src * 3 + 1];
+  _v[2] = wp[wpo + 2] - base.parentPos[src * 3 + 2];
+  rotateVec3(pose.lpos, p, _q, 0, _v, 0);
+}
+
+interface PlaceScratch {
+  readonly xf: Float64Array;
+  readonly refNew: Float64Array;
+  readonly rootWorld: Float64Array;
+  readonly rootRotW: Float64Array;
+  readonly rel: Float64Array;
+  readonly relRot: Float64Array;
+  /** F'×2: cos, sin of the edited-curve heading refNew[o*3 + 2] (set with the slow shift). */
+  readonly headCS: Float64Array;
+  readonly composite: Uint8Array;
+  readonly blended: Uint8Array;
+  readonly rootChanged: Uint8Array;
+  readonly legChanged: Uint8Array;
+}
+
+// Grow-only buffers of placeFootpath (capacity in output frames).
+let _placeCap = 0;
+let _place: PlaceScratch | null = null;
+
+/** placeFootpath's per-frame buffers for Fo frames: views of module scratch, flags zeroed. */
+function placeScratch(Fo: number): PlaceScratch {
+  if (_place === null || _placeCap < Fo) {
+    const n = Math.max(Fo, 1) + (Fo >> 2);
+    _placeCap = n;
+    _place = {
+      xf: new Float64Array(n * 3),
+      refNew: new Float64Array(n * 3),
+      rootWorld: new Float64Array(n * 3),
+      rootRotW: new Float64Array(n * 4),
+      rel: new Float64Array(n * 3),
+      relRot: new Float64Array(n * 4),
+      headCS: new Float64Array(n * 2),
+      composite: new Uint8Array(n),
+      blended: new Uint8Array(n),
+      rootChanged: new Uint8Array(n),
+      legChanged: new Uint8Array(n * 2),
+    };
+  }
+  const p = _place;
+  const view = {
+    xf: p.xf.subarray(0, Fo * 3),
+    refNew: p.refNew.subarray(0, Fo * 3),
+    rootWorld: p.rootWorld.subarray(0, Fo * 3),
+    rootRotW: p.rootRotW.subarray(0, Fo * 4),
+    rel: p.rel.subarray(0, Fo * 3),
+    relRot: p.relRot.subarray(0, Fo * 4),
+    headCS: p.headCS.subarray(0, Fo * 2),
+    composite: p.composite.subarray(0, Fo),
+    blended: p.blended.subarray(0, Fo),
+    rootChanged: p.rootChanged.subarray(0, Fo),
+    legChanged: p.legChanged.subarray(0, Fo * 2),
+  };
+  view.composite.fill(0);
+  view.blended.fill(0);
+  view.rootChanged.fill(0);
+  view.legChanged.fill(0);
+  return view;
+}
+
+/**
+ * Footpath / naive placement (design §2.1–2.2, 2.5): each output frame's root from its source
+ * frame's path-relative coordinates on the edited spline (delta form when the output frame is
+ * exactly a source frame), then slerp blending across every seam (footpath only).
+ */
+export function placeFootpath(
+  base: EditBase,
+  edited: EditCurve,
+  tl: Timeline,
+  moved: Float64Array,
+  blend: boolean,
+  shift: Float64Array | null = null,
+  smoothPops = false,
+  turn: Float64Array | null = null,
+  land: Float64Array | null = null,
+): Placed {
+  const Fo = tl.count;
+  const J = base.joints;
+  const { pose, raw, lazy } = assemblePose(base, tl);
+  // Module scratch: none of these leaves applyEdit (rootPath is copied out of rootWorld).
+  const sc = placeScratch(Fo);
+  const xf = sc.xf; // F'×3: angle, tx, tz
+  const refNew = sc.refNew; // F'×3: x, z, heading on the edited curve
+  const rootWorld = sc.rootWorld; // F'×3
+  const rootRotW = sc.rootRotW; // F'×4, xyzw
+  const composite = sc.composite; // F'
+  const rel = sc.rel; // F'×3
+  const relRot = sc.relRot; // F'×4
+  const headCS = sc.headCS; // F'×2: cos, sin of refNew's heading
+  const flags: OutputFlags = {
+    raw,
+    blended: sc.blended,
+    rootChanged: sc.rootChanged,
+    legChanged: sc.legChanged,
+  };
+  const S = base.segStart.length;
+  const { ref } = base;
+  const slide = base.slideHeading;
+  // Single-frame clips or no segments: the path is one point; handle 0 translates everything.
+  const shiftX = S === 0 && moved.length >= 2 ? moved[0] - base.curve.points[0] : 0;
+  const shiftZ = S === 0 && moved.length >= 2 ? moved[1] - base.curve.points[1] : 0;
+  const limitTurn = blend && S > 0;
+  const maxTurn = base.maxTurnStep;
+  let prevTurn = 0;
+  let lag = 0; // how far the limited heading trails the tangent's
+  for (let o = 0; o < Fo; o++) {
+    const a = tl.fa[o],
+      b = tl.fb[o],
+      w = tl.w[o];
+    let cx: number, cz: number, h: number;
+    if (w === 0) {
+      cx = ref[a * 3];
+      cz = ref[a * 3 + 1];
+      h = ref[a * 3 + 2];
+    } else if (b === a + 1) {
+      cx = ref[a * 3] + w * (ref[b * 3] - ref[a * 3]);
+      cz = ref[a * 3 + 1] + w * (ref[b * 3 + 1] - ref[a * 3 + 1]);
+      h = ref[a * 3 + 2] + w * angleDiff(ref[b * 3 + 2], ref[a * 3 + 2]);
+    } else {
+      const n = tl.nearest[o];
+      cx = ref[n * 3];
+      cz = ref[n * 3 + 1];
+      h = ref[n * 3 + 2];
+    }
+    if (S > 0) {
+      pointAtFraction(refNew, o * 3, edited, tl.seg[o], tl.phi[o], headCS, o * 2);
+      if (turn !== null && base.frames > 1) {
+        // The frame's own reference heading h turned by the edit where it lands (editTurns,
+        // cusps bridged) and, landing away from its own place, by the original path's turn
+        // between the two (base.slideHeading); the edited tangent's exact value where that
+        // lies on the tangent's line.
+        const own = w === 0 ? a : b === a + 1 ? a + w : tl.nearest[o];
+        const L = land !== null ? land[o] : own;
+        const F = base.frames;
+        const sliding = L !== own;
+        const e =
+          lerpAngle(turn, F, L) + (sliding ? lerpAngle(slide, F, L) - lerpAngle(slide, F, own) : 0);
+        // Off any bridge the turned heading is the edited tangent's line to the error of the
+        // interpolation (large where the spline turns fast between frames): take the tangent's
+        // exact value on the side of it the interpolation gives.
+        const bridged =
+          near(lastEditTurns().bridged, F, L) ||
+          (sliding && (near(base.slideBridged, F, L) || near(base.slideBridged, F, own)));
+        const c = headCS[o * 2],
+          sn = headCS[o * 2 + 1];
+        refNew[o * 3 + 2] = turnedHeading(
+          h,
+          e,
+          refNew[o * 3 + 2],
+          c,
+          sn,
+          headCS,
+          o * 2,
+          bridged ? TANGENT_SNAP : Math.PI / 2,
+        );
+      }
+      let turned = false; // the heading is no longer the tangent's: headCS is stale
+      if (limitTurn) {
+        // Where the edited curve turns faster than the clip ever did (a cusp where a handle
+        // was pulled back past its neighbour) the heading lags the tangent instead of
+        // snapping the whole body round in one frame. At a seam the pose's own reference
+        // jumps, so the step is not measured there: the lag behind the tangent carries over.
+        const wanted = refNew[o * 3 + 2];
+        const d = angleDiff(wanted, h);
+        if (o > 0 && tl.jump[o] === 0) {
+          const step = angleDiff(d, prevTurn);
+          if (step > maxTurn || step < -maxTurn) {
+            refNew[o * 3 + 2] = h + prevTurn + (step > 0 ? maxTurn : -maxTurn);
+            turned = true;
+          }
+        } else if (o > 0 && lag !== 0) {
+          refNew[o * 3 + 2] = wanted - lag;
+          turned = true;
+        }
+        prevTurn = angleDiff(refNew[o * 3 + 2], h);
+        lag = angleDiff(wanted, refNew[o * 3 + 2]);
+      }
+      if (shift !== null) {
+        // The slow part of the root's offset from the carried path's frame (see mapGlobally).
+        if (turned) {
+          headCS[o * 2] = Math.cos(refNew[o * 3 + 2]);
+          headCS[o * 2 + 1] = Math.sin(refNew[o * 3 + 2]);
+        }
+        const c = headCS[o * 2],
+          sn = headCS[o * 2 + 1];
+        const lat = shift[o * 2],
+          along = shift[o * 2 + 1];
+        refNew[o * 3] += lat * c + along * sn;
+        refNew[o * 3 + 1] += -lat * sn + along * c;
+      }
+    } else {
+      refNew[o * 3] = ref[a * 3] + shiftX;
+      refNew[o * 3 + 1] = ref[a * 3 + 1] + shiftZ;
+      refNew[o * 3 + 2] = ref[a * 3 + 2];
+    }
+    const nx = refNew[o * 3],
+      nz = refNew[o * 3 + 1],
+      nh = refNew[o * 3 + 2];
+    referenceTransform(xf, o * 3, cx, cz, h, nx, nz, nh);
+    if (w === 0) {
+      if (xf[o * 3] === 0 && nx === cx && nz === cz) {
+        rootWorld[o * 3] = base.rootPos[a * 3];
+        rootWorld[o * 3 + 1] = base.rootPos[a * 3 + 1];
+        rootWorld[o * 3 + 2] = base.rootPos[a * 3 + 2];
+        rootRotW[o * 4] = base.rootRot[a * 4];
+        rootRotW[o * 4 + 1] = base.rootRot[a * 4 + 1];
+        rootRotW[o * 4 + 2] = base.rootRot[a * 4 + 2];
+        rootRotW[o * 4 + 3] = base.rootRot[a * 4 + 3];
+        continue;
+      }
+      placeDelta(
+        _p2,
+        0,
+        base.rootPos[a * 3],
+        base.rootPos[a * 3 + 2],
+        cx,
+        cz,
+        h,
+        nx,
+        nz,
+        h + xf[o * 3],
+      );
+      rootWorld[o * 3] = _p2[0];
+      rootWorld[o * 3 + 1] = base.rootPos[a * 3 + 1];
+      rootWorld[o * 3 + 2] = _p2[1];
+      fromYaw(_q, 0, xf[o * 3]);
+      multiply(rootRotW, o * 4, _q, 0, base.rootRot, a * 4);
+      flags.rootChanged[o] = 1;
+      continue;
+    }
+    composite[o] = 1;
+    interpolateRel(base, rel, relRot, o, a, b, w);
+  }
+  if (blend) {
+    const joints = seamJoints(base);
+    const half = base.blendHalf;
+    const srcRot = base.analysis.pose.lrot;
+    const F = base.frames;
+    for (const seam of tl.seams) {
+      blendSeamJoints(pose.lrot, Fo, srcRot, F, J, joints, seam.output, seam.x, seam.y, half);
+      const x1 = Math.min(F - 1, seam.x + 1),
+        y0 = Math.max(0, seam.y - 1);
+      for (let d = 0; d < half; d++) {
+        const wgt = seamWeight(d, half);
+        for (const [o, ao, bo] of [
+          [seam.output + d, x1, seam.y],
+          [seam.output - 1 - d, y0, seam.x],
+        ]) {
+          if (o < 0 || o >= Fo) continue;
+          if (!composite[o]) {
+            composite[o] = 1;
+            interpolateRel(base, rel, relRot, o, tl.fa[o], tl.fb[o], tl.w[o]);
+          }
+          raw[o] = 0;
+          flags.blended[o] = 1;
+          for (let c = 0; c < 3; c++)
+            rel[o * 3 + c] += wgt * (base.rel[ao * 3 + c] - base.rel[bo * 3 + c]);
+          if (shift !== null) {
+            // The slow part of the offset is continuous across the seam already (mapGlobally
+            // swaps it for the landing point's): blend only the sway.
+            const sl = base.relSlow;
+            rel[o * 3] -= wgt * (sl[ao * 2] - sl[bo * 2]);
+            rel[o * 3 + 2] -= wgt * (sl[ao * 2 + 1] - sl[bo * 2 + 1]);
+          }
+          conjugate(_q, 0, base.relRot, bo * 4);
+          multiply(_q, 0, base.relRot, ao * 4, _q, 0);
+          slerp(_q, 0, IDENTITY, 0, _q, 0, wgt);
+          multiply(relRot, o * 4, _q, 0, relRot, o * 4);
+        }
+      }
+    }
+  }
+  for (let o = 0; o < Fo; o++) {
+    if (composite[o]) {
+      const nh = refNew[o * 3 + 2];
+      // The heading is unchanged since the shift was applied: reuse its cos / sin.
+      const known = S > 0 && shift !== null;
+      const c = known ? headCS[o * 2] : Math.cos(nh),
+        s = known ? headCS[o * 2 + 1] : Math.sin(nh);
+      const lat = rel[o * 3],
+        along = rel[o * 3 + 2];
+      rootWorld[o * 3] = refNew[o * 3] + lat * c + along * s;
+      rootWorld[o * 3 + 1] = rel[o * 3 + 1];
+      rootWorld[o * 3 + 2] = refNew[o * 3 + 1] - lat * s + along * c;
+      fromYaw(_q, 0, nh);
+      multiply(rootRotW, o * 4, _q, 0, relRot, o * 4);
+      flags.rootChanged[o] = 1;
+    }
+  }
+  if (smoothPops) {
+    const limit = ROOT_POP_LIMIT * sourceRootStep(base);
+    const half = Math.max(2, Math.round(ROOT_POP_HALF_WIDTH * base.blendHalf));
+    smoothVelocitySteps(rootWorld, Fo, limit, half, ROOT_POP_SWEEPS, flags.rootChanged);
+  }
+  if (smoothPops && _turnChords) keepTurnChords(base, tl, xf, rootWorld, flags);
+  for (let o = 0; o < Fo; o++) {
+    if (flags.rootChanged[o])
+      setRootLocal(base, pose, o, tl.nearest[o], rootWorld, o * 3, rootRotW, o * 4);
+  }
+  return { tl, pose, lazy, xf, rootWorld, flags };
+}
+
+let _turnChords = true;
+/** Test hook: off leaves a turn on the spot path-relative (keepTurnChords), as before. */
+export function setTurnChords(on: boolean): void {
+  _turnChords = on;
+}
+
+/** A special cycle whose chord is under this many leg lengths turns on the spot. */
+export const ON_THE_SPOT_LEGS = 0.5;
+
+const _srcRoot = new Float64Array(3);
+const _srcRoot0 = new Float64Array(3);
+
+/** The ground distance the root covers from frame o0 to o1. */
+function travelled(rootWorld: Float64Array, o0: number, o1: number): number {
+  let d = 0;
+  for (let o = o0 + 1; o <= o1; o++)
+    d += len2(rootWorld[o * 3] - rootWorld[o * 3 - 3], rootWorld[o * 3 + 2] - rootWorld[o * 3 - 1]);
+  return d;
+}
+
+/** The source root position output frame o shows (between its two source frames). */
+function sourceRootAt(base: EditBase, tl: Timeline, o: number, out: Float64Array): void {
+  const a = tl.fa[o];
+  const b = tl.fb[o] === a + 1 ? a + 1 : a;
+  const w = b === a ? 0 : tl.w[o];
+  const p = base.rootPos;
+  for (let c = 0; c < 3; c++) out[c] = p[a * 3 + c] + w * (p[b * 3 + c] - p[a * 3 + c]);
+}
+
+/**
+ * A special cycle that turns on the spot (its chord under ON_THE_SPOT_LEGS leg lengths),
+ * shown whole, keeps its source chord: the least root translation that restores the chord's
+ * length, taken before and after the cycle as the root travels there, eased across it and
+ * ramped out over half a cycle either side; after the pop smoothing, which would undo part
+ * of it. Path-relative placement turns the root's offset from the spline with the edit's turn
+ * across the cycle, and a chord of a few centimetres cannot absorb that: cmu_01_01's 163°
+ * turn (24 cm, its root up to 1 m off a 4-handle spline) strode ×0.67–0.83 in 8 of its 50
+ * random edits. Walking cycles keep their strides by the splices and the landing instead.
+ */
+function keepTurnChords(
+  base: EditBase,
+  tl: Timeline,
+  xf: Float64Array,
+  rootWorld: Float64Array,
+  flags: OutputFlags,
+): void {
+  const { analysis } = base;
+  const Fo = tl.count;
+  for (const cycle of analysis.cycles) {
+    if (cycle.general || !(cycle.lambda < ON_THE_SPOT_LEGS * analysis.legLength)) continue;
+    let o0 = -1,
+      o1 = -1;
+    for (let o = 0; o < Fo; o++) {
+      const at = tl.fb[o] === tl.fa[o] + 1 ? tl.fa[o] + tl.w[o] : tl.nearest[o];
+      if (at < cycle.start || at > cycle.end) continue;
+      if (o0 < 0) o0 = o;
+      else if (tl.jump[o] === 1 || o !== o1 + 1) {
+        o0 = -1; // broken by a seam: left path-relative
+        break;
+      }
+      o1 = o;
+    }
+    if (o0 < 0 || o1 <= o0) continue;
+    // δ: what the chord lacks of the source's between the same source instants.
+    sourceRootAt(base, tl, o0, _srcRoot0);
+    sourceRootAt(base, tl, o1, _srcRoot);
+    const want = Math.hypot(_srcRoot[0] - _srcRoot0[0], _srcRoot[2] - _srcRoot0[2]);
+    const cx = rootWorld[o1 * 3] - rootWorld[o0 * 3],
+      cz = rootWorld[o1 * 3 + 2] - rootWorld[o0 * 3 + 2];
+    const have = Math.hypot(cx, cz);
+    if (!(have > 1e-9)) continue;
+    const dx = (want / have - 1) * cx,
+      dz = (want / have - 1) * cz;
+    const ramp = Math.max(base.blendHalf, (o1 - o0) >> 1);
+    const from = Math.max(0, o0 - ramp),
+      to = Math.min(Fo - 1, o1 + ramp);
+    let rigid = true; // one transform over the span already (an untouched part of the clip)
+    for (let o = from; o <= to && rigid; o++)
+      for (let c = 0; c < 3; c++) if (xf[o * 3 + c] !== xf[o0 * 3 + c]) rigid = false;
+    if (rigid) continue;
+    // The ramps share δ by how far the root travels in each, so a stand beside the cycle
+    // takes little of it and does not glide.
+    const before = travelled(rootWorld, from, o0),
+      after = travelled(rootWorld, o1, to);
+    const share = before + after > 0 ? before / (before + after) : 0.5;
+    for (let o = from; o <= to; o++) {
+      // −share·δ before the cycle, (1 − share)·δ after, each ramped in over `ramp` frames,
+      // eased between.
+      const k =
+        o < o0
+          ? -share * smoothstep((o - (o0 - ramp)) / ramp)
+          : o > o1
+            ? (1 - share) * smoothstep((o1 + ramp - o) / ramp)
+            : smoothstep((o - o0) / (o1 - o0)) - share;
+      if (k === 0) continue;
+      rootWorld[o * 3] += k * dx;
+      rootWorld[o * 3 + 2] += k * dz;
+      xf[o * 3 + 1] += k * dx;
+      xf[o * 3 + 2] += k * dz;
+      flags.rootChanged[o] = 1;
+    }
+  }
+}
+
+/** True when flags[⌊x⌋] or flags[⌈x⌉] (of n) is set. */
+function near(flags: Uint8Array, n: number, x: number): boolean {
+  const i = Math.max(0, Math.min(n - 1, Math.floor(x)));
+  return flags[i] === 1 || (i + 1 < n && x > i && flags[i + 1] === 1);
+}
+
+/** values[0..n) (angles, one per source frame) at fractional frame x: linear, the shorter way. */
+function lerpAngle(values: Float64Array, n: number, x: number): number {
+  const i = Math.max(0, Math.min(n - 2, Math.floor(x)));
+  const t = x - i;
+  return t === 0 ? values[i] : values[i] + t * angleDiff(values[i + 1], values[i]);
+}
+
+/** Root pops: a velocity step above this × the source's largest one is smoothed. */
+const ROOT_POP_LIMIT = 1.2;
+/** …over ± this × the seam blend's half-width of frames, in up to this many sweeps. */
+const ROOT_POP_HALF_WIDTH = 3;
+const ROOT_POP_SWEEPS = 3;
+
+const _rootStep = new WeakMap<EditBase, number>();
+
+/** Largest change of the source root's ground velocity between consecutive frames (cached). */
+function sourceRootStep(base: EditBase): number {
+  let worst = _rootStep.get(base);
+  if (worst === undefined) {
+    const p = base.rootPos;
+    worst = 0;
+    for (let f = 1; f + 1 < base.frames; f++) {
+      const ax = p[f * 3 + 3] - 2 * p[f * 3] + p[f * 3 - 3],
+        az = p[f * 3 + 5] - 2 * p[f * 3 + 2] + p[f * 3 - 1];
+      worst = Math.max(worst, Math.sqrt(ax * ax + az * az));
+    }
+    _rootStep.set(base, worst);
+  }
+  return worst;
+}
+
+const IDENTITY = Float64Array.of(0, 0, 0, 1);
+
+function interpolateRel(
+  base: EditBase,
+  rel: Float64Array,
+  relRot: Float64Array,
+  o: number,
+  a: number,
+  b: number,
+  w: number,
+): void {
+  for (let c = 0; c < 3; c++)
+    rel[o * 3 + c] = base.rel[a * 3 + c] + w * (base.rel[b * 3 + c] - base.rel[a * 3 + c]);
+  slerp(relRot, o * 4, base.relRot, a * 4, base.relRot, b * 4, w);
+}
+
+/**
+ * Paper placement (§3.3) with its deletion and retiming (§3.5): output frame o shows source
+ * pose[o]; its root goes ON the edited spline at u of new-path frame root[o] (u = frame·step),
+ * keeping the source root's height, turned by the change of slope there.
+ */
+export function placePaper(
+  base: EditBase,
+  edited: EditCurve,
+  deletions: readonly PaperDeletion[],
+): Placed {
+  const { pose: poseIdx, root: rootIdx } = paperFrames(base, deletions);
+  const Fo = poseIdx.length;
+  const tl: Timeline = {
+    ...identityTimeline(Fo),
+    fa: poseIdx,
+    fb: poseIdx,
+    nearest: poseIdx,
+  };
+  const jump = tl.jump;
+  for (let o = 1; o < Fo; o++) if (poseIdx[o] !== poseIdx[o - 1] + 1) jump[o] = 1;
+  const { pose, raw, lazy } = assemblePose(base, tl);
+  const xf = new Float64Array(Fo * 3);
+  const rootWorld = new Float64Array(Fo * 3);
+  const rootRotW = new Float64Array(Fo * 4);
+  const flags: OutputFlags = {
+    raw,
+    blended: new Uint8Array(Fo),
+    rootChanged: new Uint8Array(Fo),
+    legChanged: new Uint8Array(Fo * 2),
+  };
+  const N = base.curve.count;
+  const step = paperStep(base.frames, N);
+  for (let o = 0; o < Fo; o++) {
+    const f = poseIdx[o];
+    const px = base.rootPos[f * 3],
+      pz = base.rootPos[f * 3 + 2];
+    let nx = px,
+      nz = pz,
+      d = 0;
+    if (N >= 2) {
+      const uNew = paperParameter(rootIdx[o], step, N);
+      const uOld = paperParameter(f, step, N);
+      curveAt(_ref, edited, uNew);
+      nx = _ref[0];
+      nz = _ref[1];
+      const hNew = _ref[2];
+      curveAt(_ref, base.curve, uOld);
+      d = angleDiff(hNew, _ref[2]);
+    } else if (N === 1) {
+      nx = px + edited.points[0] - base.curve.points[0];
+      nz = pz + edited.points[1] - base.curve.points[1];
+    }
+    const c = Math.cos(d),
+      s = Math.sin(d);
+    xf[o * 3] = d;
+    xf[o * 3 + 1] = nx - (c * px + s * pz);
+    xf[o * 3 + 2] = nz - (-s * px + c * pz);
+    rootWorld[o * 3] = nx;
+    rootWorld[o * 3 + 1] = base.rootPos[f * 3 + 1];
+    rootWorld[o * 3 + 2] = nz;
+    fromYaw(_q, 0, d);
+    multiply(rootRotW, o * 4, _q, 0, base.rootRot, f * 4);
+    flags.rootChanged[o] = 1;
+    setRootLocal(base, pose, o, f, rootWorld, o * 3, rootRotW, o * 4);
+  }
+  return { tl, pose, lazy, xf, rootWorld, flags };
+}
+
+/** Point (x, z) and tangent heading of a curve at global u. */
+function curveAt(out: Float64Array, curve: EditCurve, u: number): void {
+  curve.spline.evaluate(_p2, u);
+  out[0] = _p2[0];
+  out[1] = _p2[1];
+  curve.spline.derivative(_p2, u);
+  out[2] = _p2[0] === 0 && _p2[1] === 0 ? 0 : Math.atan2(_p2[0], _p2[1]);
+}
