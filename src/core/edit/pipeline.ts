@@ -56,7 +56,7 @@ import type {
 } from './types';
 import { lazyRotationsIfLazy, translationSlots } from './assemble';
 import { carriedFinePath, carriedHeadingScratch, lastEditTurns } from './carried';
-import { placeFootpath, placePaper, seamJoints, type Placed } from './placeFrames';
+import { placeFootpath, placePaper, rootTurnRoom, seamJoints, type Placed } from './placeFrames';
 import {
   LOCAL_STRIDE_BAND,
   TRIM_BAND,
@@ -489,6 +489,9 @@ function editOnce(
         method === 'footpath' && reshaped && S > 0,
         carried !== null ? lastEditTurns().turn : null,
         land,
+        method === 'footpath'
+          ? rootTurnRoom(base, (inputMetrics(analysis).poseMaxDeltaDeg * Math.PI) / 180)
+          : null,
       );
       stage('place');
       let plantsNow: PlantResult = { unreachable: 0, maxMiss: 0, maxDrop: 0 };

@@ -7,7 +7,7 @@
 import type { Pose } from '../motion/types';
 import { len2 } from '../math/vec';
 import { smoothstep } from '../math/smoothstep';
-import { fromYaw, multiply, conjugate, rotateVec3, slerp } from '../math/quat';
+import { angleBetween, fromYaw, multiply, conjugate, rotateVec3, slerp } from '../math/quat';
 import type { EditBase } from './base';
 import { pointAtFraction, type EditCurve } from './curve';
 import type { OutputFlags } from './output';
@@ -149,6 +149,7 @@ export function placeFootpath(
   smoothPops = false,
   turn: Float64Array | null = null,
   land: Float64Array | null = null,
+  turnRoom: Float64Array | null = null,
 ): Placed {
   const Fo = tl.count;
   const J = base.joints;
@@ -240,13 +241,26 @@ export function placeFootpath(
         const d = angleDiff(wanted, h);
         if (o > 0 && tl.jump[o] === 0) {
           const step = angleDiff(d, prevTurn);
-          if (step > maxTurn || step < -maxTurn) {
-            refNew[o * 3 + 2] = h + prevTurn + (step > 0 ? maxTurn : -maxTurn);
+          // Within what the root's own turning leaves of the input's largest joint step.
+          const limit = turnRoom === null ? maxTurn : Math.min(maxTurn, turnRoom[a], turnRoom[b]);
+          if (step > limit || step < -limit) {
+            refNew[o * 3 + 2] = h + prevTurn + (step > 0 ? limit : -limit);
             turned = true;
           }
-        } else if (o > 0 && lag !== 0) {
-          refNew[o * 3 + 2] = wanted - lag;
-          turned = true;
+        } else if (o > 0) {
+          // Across a seam the heading itself turns at most as far as a step may, from the
+          // frame before: the edited tangent can turn sharply there (16 handles on bandai2's
+          // turn: 34° from one frame to the next at an inserted cycle's seam).
+          const limit =
+            turnRoom === null ? maxTurn : Math.min(maxTurn, turnRoom[a], turnRoom[b]);
+          const target = wanted - lag;
+          const prev = refNew[(o - 1) * 3 + 2];
+          const jump = angleDiff(target, prev);
+          const heading = jump > limit ? prev + limit : jump < -limit ? prev - limit : target;
+          if (heading !== wanted) {
+            refNew[o * 3 + 2] = heading;
+            turned = true;
+          }
         }
         prevTurn = angleDiff(refNew[o * 3 + 2], h);
         lag = angleDiff(wanted, refNew[o * 3 + 2]);
@@ -478,6 +492,41 @@ function keepTurnChords(
       flags.rootChanged[o] = 1;
     }
   }
+}
+
+const turnRoomCache = new WeakMap<EditBase, { cap: number; room: Float64Array }>();
+
+/**
+ * F (radians): how much the edit's turn may change between output frames showing source
+ * frame f and its neighbours so that the motion root's local rotation step stays within
+ * `cap` (the input's largest per-frame joint change): cap minus the larger of its own source
+ * steps either side, at least 0. Its local rotation is P⁻¹·yaw(e)·P·L (parent P, source
+ * local L), whose step is at most |Δe| + step(L) + 2·step(P) (rotation distance is
+ * invariant under left multiplication). Handles closer than a step let the spline's tangent,
+ * and so the edit's turn, swing fast: 16 handles on bandai2's 102-frame turn turned the hips
+ * 18.6–32.6° a frame against the input's 17.2°.
+ */
+export function rootTurnRoom(base: EditBase, cap: number): Float64Array {
+  const cached = turnRoomCache.get(base);
+  if (cached && cached.cap === cap) return cached.room;
+  const F = base.frames;
+  const J = base.joints;
+  const lrot = base.analysis.pose.lrot;
+  const m = base.motionRoot;
+  const room = new Float64Array(F);
+  let before = 0;
+  for (let f = 0; f < F; f++) {
+    let after = 0;
+    if (f + 1 < F) {
+      after = angleBetween(lrot, (f * J + m) * 4, lrot, ((f + 1) * J + m) * 4);
+      if (base.rootParent >= 0)
+        after += 2 * angleBetween(base.parentRot, f * 4, base.parentRot, (f + 1) * 4);
+    }
+    room[f] = Math.max(0, cap - Math.max(before, after));
+    before = after;
+  }
+  turnRoomCache.set(base, { cap, room });
+  return room;
 }
 
 /** True when flags[⌊x⌋] or flags[⌈x⌉] (of n) is set. */

@@ -519,6 +519,32 @@ describe.skipIf(!existsSync(MOCAP))('a path that doubles back (../shared/mocap)'
   });
 });
 
+describe.skipIf(!existsSync(MOCAP))('handles closer than a step (../shared/mocap)', () => {
+  it('bandai2 walk-turn-left, 16 handles: the hips turn no faster than the input’s largest joint step', () => {
+    // A handle every 6 frames: the spline follows the sway, and a moved handle swings the
+    // edited tangent by up to 34° a frame. The turn limit allowed twice the source spline's
+    // fastest turn: the hips turned 20.3° a frame between frames, 32.6° across an inserted
+    // cycle's seam, against the input's 17.2° (the lower leg's).
+    const motion = parseBvh(
+      readFileSync(path.join(MOCAP, 'bandai2_walk-turn-left_normal_001.bvh'), 'utf8'),
+    ).motion;
+    const analysis = analyzeMotion(motion, { ...DEFAULT_ANALYSIS_PARAMS, controls: 16 });
+    const edits = [
+      [{ index: 11, dx: -29.25, dz: 7.33 }],
+      [
+        { index: 10, dx: -30.91, dz: 7.07 },
+        { index: 7, dx: -21.65, dz: -25.92 },
+      ],
+    ];
+    for (const moves of edits) {
+      const r = applyEdit(analysis, editDoc(analysis, 'footpath', moves));
+      const m = r.report.metrics;
+      expect(m.output.poseMaxDeltaDeg).toBeLessThanOrEqual(m.input.poseMaxDeltaDeg + 1e-6);
+      expect(m.output.skate.meanCm).toBeLessThanOrEqual(m.input.skate.meanCm);
+    }
+  });
+});
+
 describe.skipIf(!existsSync(MOCAP))('a turn on the spot (../shared/mocap)', () => {
   it('cmu_01_01: its 163° turn keeps its chord where the edit turns the path round it', () => {
     // Its one cycle is special (λ unknown: nothing to splice) and 24 cm long, with the root up
