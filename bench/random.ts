@@ -1,5 +1,5 @@
 /**
- * `npm run random [-- --json] [--amp A] [--controls 4,6] [--seed S] [--edits N] [--clip NAME]`:
+ * `npm run random [-- --json] [--list] [--amp A] [--controls 4,6] [--seed S] [--edits N] [--clip NAME]`:
  * seeded random edits of the footpath method on the generated sample and every clip of
  * ../shared/mocap — what the fixed edits of `npm run quality` do not try: up to 4 handles moved
  * at once, by up to ±A of the path length each (default 0.1), N edits (default 25) per clip and
@@ -9,7 +9,8 @@
  * engine refuses with a typed error (a handle moved on in-place motion), and the ends of the
  * walk (the root's travel before the first cycle and after the last, as `npm run quality`'s
  * "ends ×src") that travel more than 10 % more or less than their source; it also checks that
- * every output is finite and re-parses. Not targets: a report of the edge cases.
+ * every output is finite and re-parses. Not targets: a report of the edge cases. `--list`
+ * prints every edit that misses one of those counts (clip, handles, moves, figures), to trace.
  */
 import { readFileSync, readdirSync } from 'node:fs';
 import { resolve } from 'node:path';
@@ -103,6 +104,8 @@ function clips(): { name: string; motion: Motion }[] {
 
 const tallies: ClipTally[] = [];
 const failures: string[] = [];
+const listed: string[] = [];
+const list = process.argv.includes('--list');
 for (const { name, motion } of clips()) {
   const t = emptyTally(name);
   for (const controls of counts) {
@@ -150,6 +153,27 @@ for (const { name, motion } of clips()) {
           if (output.poseMaxDeltaDeg > 90) t.stepAbove90++;
         }
         if (output.reach.frames > 0) t.unreachable++;
+        const missed: string[] = [];
+        if (
+          output.speedRatio &&
+          !(inSpeedBand(output.speedRatio.min) && inSpeedBand(output.speedRatio.max))
+        )
+          missed.push(
+            `cycles ${round(output.speedRatio.min, 3)}–${round(output.speedRatio.max, 3)}`,
+          );
+        if (output.skate.meanCm > input.skate.meanCm + 0.01)
+          missed.push(
+            `skate ${round(output.skate.meanCm, 3)} cm (input ${round(input.skate.meanCm, 3)})`,
+          );
+        if (output.poseMaxDeltaDeg > input.poseMaxDeltaDeg + 1e-6)
+          missed.push(
+            `joint step ${round(output.poseMaxDeltaDeg, 2)}° at ${output.poseMaxDeltaFrame} (input ${round(input.poseMaxDeltaDeg, 2)}°)`,
+          );
+        if (output.reach.frames > 0) missed.push(`IK unreached ${output.reach.frames}`);
+        if (list && missed.length > 0) {
+          const shown = moves.map((m) => [m.index, round(m.dx, 2), round(m.dz, 2)]);
+          listed.push(`${name} N=${controls} #${e} ${JSON.stringify(shown)}: ${missed.join('; ')}`);
+        }
         for (const r of endTravelRatios(analysis, result.rootPath, result.report.frameMap)) {
           if (r === null) continue;
           t.ends++;
@@ -185,6 +209,7 @@ if (process.argv.includes('--json')) {
       clips: tallies,
       total,
       failures,
+      ...(list ? { listed } : {}),
     }) + '\n',
   );
 } else {
@@ -217,5 +242,6 @@ if (process.argv.includes('--json')) {
   );
   process.stdout.write(table([header, ...tallies.map(line), line(total)]) + '\n');
   for (const f of failures) process.stdout.write(`FAILED ${f}\n`);
+  if (list) process.stdout.write(listed.map((l) => `\n${l}`).join('') + '\n');
 }
 if (total.failed > 0) process.exitCode = 1;
