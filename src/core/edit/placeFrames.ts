@@ -251,8 +251,7 @@ export function placeFootpath(
           // Across a seam the heading itself turns at most as far as a step may, from the
           // frame before: the edited tangent can turn sharply there (16 handles on bandai2's
           // turn: 34° from one frame to the next at an inserted cycle's seam).
-          const limit =
-            turnRoom === null ? maxTurn : Math.min(maxTurn, turnRoom[a], turnRoom[b]);
+          const limit = turnRoom === null ? maxTurn : Math.min(maxTurn, turnRoom[a], turnRoom[b]);
           const target = wanted - lag;
           const prev = refNew[(o - 1) * 3 + 2];
           const jump = angleDiff(target, prev);
