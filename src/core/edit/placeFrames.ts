@@ -178,6 +178,8 @@ export function placeFootpath(
   const shiftZ = S === 0 && moved.length >= 2 ? moved[1] - base.curve.points[1] : 0;
   const limitTurn = blend && S > 0;
   const maxTurn = base.maxTurnStep;
+  // Seam windows share the turn room with the root's seam blend: half each.
+  const seamShare = seamWindows(base, tl, turnRoom);
   let prevTurn = 0;
   let lag = 0; // how far the limited heading trails the tangent's
   for (let o = 0; o < Fo; o++) {
@@ -239,10 +241,14 @@ export function placeFootpath(
         // jumps, so the step is not measured there: the lag behind the tangent carries over.
         const wanted = refNew[o * 3 + 2];
         const d = angleDiff(wanted, h);
+        // Within what the root's own turning leaves of the input's largest joint step (half
+        // of it in a seam window, where the root's seam blend takes the other half).
+        const limit =
+          turnRoom === null
+            ? maxTurn
+            : Math.min(maxTurn, seamShare[o] * Math.min(turnRoom[a], turnRoom[b]));
         if (o > 0 && tl.jump[o] === 0) {
           const step = angleDiff(d, prevTurn);
-          // Within what the root's own turning leaves of the input's largest joint step.
-          const limit = turnRoom === null ? maxTurn : Math.min(maxTurn, turnRoom[a], turnRoom[b]);
           if (step > limit || step < -limit) {
             refNew[o * 3 + 2] = h + prevTurn + (step > 0 ? limit : -limit);
             turned = true;
@@ -251,7 +257,6 @@ export function placeFootpath(
           // Across a seam the heading itself turns at most as far as a step may, from the
           // frame before: the edited tangent can turn sharply there (16 handles on bandai2's
           // turn: 34° from one frame to the next at an inserted cycle's seam).
-          const limit = turnRoom === null ? maxTurn : Math.min(maxTurn, turnRoom[a], turnRoom[b]);
           const target = wanted - lag;
           const prev = refNew[(o - 1) * 3 + 2];
           const jump = angleDiff(target, prev);
@@ -329,8 +334,10 @@ export function placeFootpath(
       blendSeamJoints(pose.lrot, Fo, srcRot, F, J, joints, seam.output, seam.x, seam.y, half);
       const x1 = Math.min(F - 1, seam.x + 1),
         y0 = Math.max(0, seam.y - 1);
-      for (let d = 0; d < half; d++) {
+      const halfRoot = rootSeamHalf(base, seam.x, seam.y, half, turnRoom);
+      for (let d = 0; d < halfRoot; d++) {
         const wgt = seamWeight(d, half);
+        const wgtRoot = seamWeight(d, halfRoot);
         for (const [o, ao, bo] of [
           [seam.output + d, x1, seam.y],
           [seam.output - 1 - d, y0, seam.x],
@@ -340,11 +347,14 @@ export function placeFootpath(
             composite[o] = 1;
             interpolateRel(base, rel, relRot, o, tl.fa[o], tl.fb[o], tl.w[o]);
           }
-          raw[o] = 0;
-          flags.blended[o] = 1;
-          for (let c = 0; c < 3; c++)
-            rel[o * 3 + c] += wgt * (base.rel[ao * 3 + c] - base.rel[bo * 3 + c]);
-          if (shift !== null) {
+          if (d < half) {
+            raw[o] = 0;
+            flags.blended[o] = 1;
+          }
+          if (d < half)
+            for (let c = 0; c < 3; c++)
+              rel[o * 3 + c] += wgt * (base.rel[ao * 3 + c] - base.rel[bo * 3 + c]);
+          if (shift !== null && d < half) {
             // The slow part of the offset is continuous across the seam already (mapGlobally
             // swaps it for the landing point's): blend only the sway.
             const sl = base.relSlow;
@@ -353,7 +363,7 @@ export function placeFootpath(
           }
           conjugate(_q, 0, base.relRot, bo * 4);
           multiply(_q, 0, base.relRot, ao * 4, _q, 0);
-          slerp(_q, 0, IDENTITY, 0, _q, 0, wgt);
+          slerp(_q, 0, IDENTITY, 0, _q, 0, wgtRoot);
           multiply(relRot, o * 4, _q, 0, relRot, o * 4);
         }
       }
@@ -491,6 +501,55 @@ function keepTurnChords(
       flags.rootChanged[o] = 1;
     }
   }
+}
+
+let _seamShare = new Float64Array(0);
+
+/** F': the share of the turn room the heading may take at each output frame (½ in seam windows). */
+function seamWindows(base: EditBase, tl: Timeline, turnRoom: Float64Array | null): Float64Array {
+  const Fo = tl.count;
+  if (_seamShare.length < Fo) _seamShare = new Float64Array(Fo + (Fo >> 2));
+  const share = _seamShare.subarray(0, Fo);
+  share.fill(1);
+  if (turnRoom === null) return share;
+  for (const seam of tl.seams) {
+    const h = rootSeamHalf(base, seam.x, seam.y, base.blendHalf, turnRoom);
+    for (let o = Math.max(0, seam.output - h); o < Math.min(Fo, seam.output + h); o++)
+      share[o] = 0.5;
+  }
+  return share;
+}
+
+/** Widest a root's seam blend grows, in seam half-widths (rootSeamHalf). */
+const ROOT_SEAM_HALF_MAX = 4;
+
+/**
+ * Half-width of the motion root's rotation blend at a seam from source frame x to y: the
+ * seam half-width, widened so that spreading the root's mismatch there (its rotation
+ * relative to the reference heading) steps by at most half the turn room either side (the
+ * blend's steepest step is ¾ of the mismatch over the half-width), up to ROOT_SEAM_HALF_MAX
+ * times. With handles every few frames the spline's heading follows the sway and the
+ * mismatch grows: 17° over 3 frames turned bandai2's hips 20° a frame against the input's 17.2°.
+ */
+function rootSeamHalf(
+  base: EditBase,
+  x: number,
+  y: number,
+  half: number,
+  turnRoom: Float64Array | null,
+): number {
+  if (turnRoom === null) return half;
+  const F = base.frames;
+  const x1 = Math.min(F - 1, x + 1),
+    y0 = Math.max(0, y - 1);
+  const mismatch = Math.max(
+    angleBetween(base.relRot, x1 * 4, base.relRot, y * 4),
+    angleBetween(base.relRot, y0 * 4, base.relRot, x * 4),
+  );
+  const room = 0.5 * Math.min(turnRoom[x], turnRoom[y]);
+  if (!(room > 0)) return ROOT_SEAM_HALF_MAX * half;
+  const wanted = Math.ceil((0.75 * mismatch) / room);
+  return Math.min(ROOT_SEAM_HALF_MAX * half, Math.max(half, wanted));
 }
 
 const turnRoomCache = new WeakMap<EditBase, { cap: number; room: Float64Array }>();

@@ -524,7 +524,7 @@ describe.skipIf(!existsSync(MOCAP))('handles closer than a step (../shared/mocap
     // A handle every 6 frames: the spline follows the sway, and a moved handle swings the
     // edited tangent by up to 34° a frame. The turn limit allowed twice the source spline's
     // fastest turn: the hips turned 20.3° a frame between frames, 32.6° across an inserted
-    // cycle's seam, against the input's 17.2° (the lower leg's).
+    // cycle's seam and 20° just before one, against the input's 17.2° (the lower leg's).
     const motion = parseBvh(
       readFileSync(path.join(MOCAP, 'bandai2_walk-turn-left_normal_001.bvh'), 'utf8'),
     ).motion;
@@ -534,6 +534,13 @@ describe.skipIf(!existsSync(MOCAP))('handles closer than a step (../shared/mocap
       [
         { index: 10, dx: -30.91, dz: 7.07 },
         { index: 7, dx: -21.65, dz: -25.92 },
+      ],
+      // The hips' sway blended over the 3 frames before a seam, on top of their own turning.
+      [
+        { index: 0, dx: -32.12, dz: -9.84 },
+        { index: 11, dx: 21.75, dz: -26.24 },
+        { index: 9, dx: 7.42, dz: 3.4 },
+        { index: 2, dx: -0.38, dz: -8.96 },
       ],
     ];
     for (const moves of edits) {
