@@ -215,10 +215,12 @@ export function applyEdit(
   // and squeezing the gaps to fit an inserted cycle moves the cycles into it (cmu_131_01,
   // 6 handles: every cycle at 0.64, the walk 1.5 m short of the path's end). Where a cycle
   // lands outside the speed band, the counts either side are edited too, and one is kept
-  // that misses fewer of issue 4's targets (none the first met) or the same ones with its
-  // worst cycle nearer its λ, with at most ALT_COUNT_MISSES more IK misses and no stand
-  // gliding more than STAND_GLIDE_MAX, or STAND_GLIDE_SLACK times the first's (a stretched
-  // stand is the other way to fill a path).
+  // whose worst cycle lies nearer its λ and that misses none of issue 4's targets the first
+  // met, with at most ALT_COUNT_MISSES more IK misses and no stand gliding more than
+  // STAND_GLIDE_MAX, or STAND_GLIDE_SLACK times the first's (a stretched stand is the other
+  // way to fill a path). Missing fewer targets is not enough: two inserted cycles on
+  // cmu_131_01 (4 handles, one moved 35 cm) fitted the path to 4.28 cm instead of 5.19 and
+  // strode 0.57 instead of 0.78.
   // Only failing edits pay; a preview chooses as the full edit does.
   if (cyclesInBand(analysis, first.rootPath, first.report.frameMap)) return first;
   const withMetrics = options.outputMetrics !== false;
@@ -240,7 +242,7 @@ export function applyEdit(
         misses + ALT_COUNT_MISSES * 2 * alt.report.framesOut &&
       standGlide(analysis, alt) <= Math.max(STAND_GLIDE_SLACK * glide, STAND_GLIDE_MAX) &&
       (altScore.missed & ~bestScore.missed) === 0 &&
-      (altScore.missed !== bestScore.missed || altScore.worst < bestScore.worst - 1e-9)
+      altScore.worst < bestScore.worst - 1e-9
     ) {
       best = alt;
       bestScore = altScore;

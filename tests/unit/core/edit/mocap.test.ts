@@ -651,6 +651,28 @@ describe.skipIf(!existsSync(MOCAP))(
       expect(gap).toBeLessThan(0.1 * analysis.legLength);
     });
 
+    it('cmu_131_01, 4 handles: another count that strides worse is not kept for a path fit it gains', () => {
+      // One handle moved 35 cm: the residual's count (one inserted cycle) strides 0.78–0.88
+      // with the path fit at 5.19 cm, just past its 5 cm target. Two inserted cycles fit the
+      // path (4.28 cm) but stride 0.57–0.84; that count used to be kept, as missing fewer targets.
+      const analysis = analyzeMotion(motion(), { ...DEFAULT_ANALYSIS_PARAMS, controls: 4 });
+      const doc = editDoc(analysis, 'footpath', [{ index: 1, dx: -4.71, dz: -3.81 }]);
+      const worst = (r: ReturnType<typeof applyEdit>) => {
+        const { min, max } = r.report.metrics.output!.speedRatio!;
+        return Math.max(-Math.log(min), Math.log(max));
+      };
+      setAlternativeCounts(false);
+      let residual: ReturnType<typeof applyEdit>;
+      try {
+        residual = applyEdit(analysis, doc);
+      } finally {
+        setAlternativeCounts(true);
+      }
+      const kept = applyEdit(analysis, doc);
+      expect(worst(kept)).toBeLessThanOrEqual(worst(residual) + 1e-12);
+      expect(kept.report.metrics.output.speedRatio!.min).toBeGreaterThan(0.75);
+    });
+
     it('an edit whose cycles land within the band keeps the residual’s count, bit for bit', () => {
       const analysis = analyzeMotion(motion(), { ...DEFAULT_ANALYSIS_PARAMS, controls: 4 });
       for (const edit of QUALITY_EDITS) {
