@@ -348,12 +348,12 @@ export function placeFootpath(
             interpolateRel(base, rel, relRot, o, tl.fa[o], tl.fb[o], tl.w[o]);
           }
           if (d < half) {
+            // Beyond the seam half-width only the root's rotation is blended (rootSeamHalf).
             raw[o] = 0;
             flags.blended[o] = 1;
-          }
-          if (d < half)
             for (let c = 0; c < 3; c++)
               rel[o * 3 + c] += wgt * (base.rel[ao * 3 + c] - base.rel[bo * 3 + c]);
+          }
           if (shift !== null && d < half) {
             // The slow part of the offset is continuous across the seam already (mapGlobally
             // swaps it for the landing point's): blend only the sway.
