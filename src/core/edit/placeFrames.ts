@@ -179,7 +179,7 @@ export function placeFootpath(
   const limitTurn = blend && S > 0;
   const maxTurn = base.maxTurnStep;
   // Seam windows share the turn room with the root's seam blend: half each.
-  const seamShare = seamWindows(base, tl, turnRoom);
+  const { share: seamShare, rootHalf } = seamWindows(base, tl, turnRoom);
   let prevTurn = 0;
   let lag = 0; // how far the limited heading trails the tangent's
   for (let o = 0; o < Fo; o++) {
@@ -330,11 +330,12 @@ export function placeFootpath(
     const half = base.blendHalf;
     const srcRot = base.analysis.pose.lrot;
     const F = base.frames;
-    for (const seam of tl.seams) {
+    for (let k = 0; k < tl.seams.length; k++) {
+      const seam = tl.seams[k];
       blendSeamJoints(pose.lrot, Fo, srcRot, F, J, joints, seam.output, seam.x, seam.y, half);
       const x1 = Math.min(F - 1, seam.x + 1),
         y0 = Math.max(0, seam.y - 1);
-      const halfRoot = rootSeamHalf(base, seam.x, seam.y, half, turnRoom);
+      const halfRoot = rootHalf[k];
       for (let d = 0; d < halfRoot; d++) {
         const wgt = seamWeight(d, half);
         const wgtRoot = seamWeight(d, halfRoot);
@@ -505,19 +506,29 @@ function keepTurnChords(
 
 let _seamShare = new Float64Array(0);
 
-/** F': the share of the turn room the heading may take at each output frame (½ in seam windows). */
-function seamWindows(base: EditBase, tl: Timeline, turnRoom: Float64Array | null): Float64Array {
+/**
+ * Per seam, the half-width of the root's rotation blend (rootSeamHalf); per output frame
+ * (F'), the share of the turn room the heading may take: ½ in those windows, else 1.
+ */
+function seamWindows(
+  base: EditBase,
+  tl: Timeline,
+  turnRoom: Float64Array | null,
+): { share: Float64Array; rootHalf: Int32Array } {
   const Fo = tl.count;
   if (_seamShare.length < Fo) _seamShare = new Float64Array(Fo + (Fo >> 2));
   const share = _seamShare.subarray(0, Fo);
   share.fill(1);
-  if (turnRoom === null) return share;
-  for (const seam of tl.seams) {
+  const rootHalf = new Int32Array(tl.seams.length);
+  for (let k = 0; k < tl.seams.length; k++) {
+    const seam = tl.seams[k];
     const h = rootSeamHalf(base, seam.x, seam.y, base.blendHalf, turnRoom);
+    rootHalf[k] = h;
+    if (turnRoom === null) continue;
     for (let o = Math.max(0, seam.output - h); o < Math.min(Fo, seam.output + h); o++)
       share[o] = 0.5;
   }
-  return share;
+  return { share, rootHalf };
 }
 
 /** Widest a root's seam blend grows, in seam half-widths (rootSeamHalf). */
