@@ -559,8 +559,12 @@ function moveRootForReach(
     targets = _targets.subarray(0, Fo * 6);
   rootLoweringForReach(drop, hips, targets, reach, { active: need, smoothFrames });
   const shift = _shift.subarray(0, Fo * 2);
+  // A lowered frame IK's both legs, so one whose leg was not in the lowering's need may
+  // still be short of it: the shift looks at both legs wherever the root moves.
+  let lowered = false;
+  for (let o = 0; o < Fo && !lowered; o++) lowered = drop[o] > 0;
   const shifted =
-    loweringLeftShort() &&
+    (loweringLeftShort() || lowered) &&
     rootShiftForReach(shift, hips, targets, reach, drop, { active: need, smoothFrames });
   let maxDrop = 0;
   const J = pose.jointCount;

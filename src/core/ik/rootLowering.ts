@@ -164,8 +164,12 @@ function boxAverage(out: Float64Array, src: Float64Array, F: number, r: number):
   }
 }
 
-/** Misses below this × the reach are rounding, not a reason to move the root. */
-const SHIFT_TOLERANCE = 1e-6;
+/**
+ * Misses below this × the reach are what the IK counts as reached (twoBone's
+ * REACH_TOLERANCE): not a reason to move the root. (1e-6 until 2026-12-21: a lowering at its
+ * cap that left a miss of 1e-7–4e-6 × the reach then moved nothing, and the IK missed.)
+ */
+const SHIFT_TOLERANCE = 1e-9;
 let _shift = new Float64Array(0); // F×2 raw shifts
 let _shiftB = new Float64Array(0); // F×2: the longest shift in each frame's window
 let _len = new Float64Array(0); // F: length of each raw shift
@@ -173,12 +177,13 @@ let _len = new Float64Array(0); // F: length of each raw shift
 /**
  * Per-frame horizontal root shift (x, z) where the lowering alone leaves a leg out of reach
  * (Kovar, Schreiner & Gleicher 2002 move the root towards where the constraints can be met,
- * not only down): each active leg whose target lies farther than its reach from the lowered
- * hip moves the hip horizontally towards the target until the distance is the reach (when
- * the height difference alone is within it; else as far as the height allows); the two
- * legs' shifts add. Smoothed like the lowering: the longest shift within ±2w, then two box
- * averages of half-width w per component (a turn of the shift's direction inside the window
- * averages it a little short). Returns false, out all zeros, when no frame needs a shift.
+ * not only down): each active leg (both legs where the root is lowered: the IK solves both
+ * there) whose target lies farther than its reach from the lowered hip moves the hip
+ * horizontally towards the target until the distance is the reach (when the height
+ * difference alone is within it; else as far as the height allows); the two legs' shifts
+ * add. Smoothed like the lowering: the longest shift within ±2w, then two box averages of
+ * half-width w per component; then what is still missed, the move applied, is added the same
+ * way (SHIFT_PASSES). Returns false, out all zeros, when no frame needs a shift.
  *
  * out: F×2 (x, z). hipPositions, ankleTargets: F×2×3 as for rootLoweringForReach (hips
  * before lowering); drop: the lowering, F.
@@ -204,33 +209,7 @@ export function rootShiftForReach(
     _b = new Float64Array(F);
   }
   if (_arg.length < F) _arg = new Int32Array(F);
-  let any = false;
-  for (let f = 0; f < F; f++) {
-    let sx = 0,
-      sz = 0;
-    for (let s = 0; s < 2; s++) {
-      if (active && !active[f * 2 + s]) continue;
-      const i = (f * 2 + s) * 3;
-      const dx = ankleTargets[i] - hipPositions[i],
-        dz = ankleTargets[i + 2] - hipPositions[i + 2];
-      const v = hipPositions[i + 1] - drop[f] - ankleTargets[i + 1];
-      const h2 = dx * dx + dz * dz;
-      const room = reach[s] * reach[s] - v * v; // the horizontal reach, squared
-      if (!(h2 > room) || !(h2 > 0)) continue; // within reach (the usual case: no sqrt)
-      const h = Math.sqrt(h2);
-      const hMax = room > 0 ? Math.sqrt(room) : 0;
-      // A lowering that just reaches leaves rounding-level misses: not a move.
-      if (h - hMax <= SHIFT_TOLERANCE * reach[s]) continue;
-      sx += ((h - hMax) * dx) / h;
-      sz += ((h - hMax) * dz) / h;
-    }
-    if (!Number.isFinite(sx) || !Number.isFinite(sz)) sx = sz = 0;
-    _shift[f * 2] = sx;
-    _shift[f * 2 + 1] = sz;
-    _len[f] = Math.sqrt(sx * sx + sz * sz);
-    if (_len[f] > 0) any = true;
-  }
-  if (!any) {
+  if (!rawShifts(hipPositions, ankleTargets, reach, drop, null, active, F)) {
     out.fill(0, 0, F * 2);
     return false;
   }
@@ -238,6 +217,75 @@ export function rootShiftForReach(
     out.set(_shift.subarray(0, F * 2));
     return true;
   }
+  smoothShift(out, F, w, false);
+  // The averages fall short where the move turns or peaks inside a window, and a move may
+  // take the other leg (planted, so it is IK'd with the moved root) out of reach: what is
+  // still missed with the move applied is smoothed and added, a few times. The window halves
+  // every second pass: a residual whose direction turns within the window averages short
+  // again, and a small residual can take a shorter ramp.
+  for (let pass = 0; pass < SHIFT_PASSES; pass++) {
+    if (!rawShifts(hipPositions, ankleTargets, reach, drop, out, active, F)) break;
+    smoothShift(out, F, w >> (pass >> 1), true);
+  }
+  return true;
+}
+
+/** Passes of rootShiftForReach over what its smoothed move still leaves out of reach. */
+const SHIFT_PASSES = 10;
+
+/**
+ * The raw per-frame move (_shift, its length in _len) that brings each leg's target within
+ * reach from the hip lowered by drop and moved by `moved` (null: not moved). A leg counts
+ * where it is active, or at any frame the root moves (both legs are IK'd there). False when
+ * no frame needs one.
+ */
+function rawShifts(
+  hipPositions: ArrayLike<number>,
+  ankleTargets: ArrayLike<number>,
+  reach: ArrayLike<number>,
+  drop: ArrayLike<number>,
+  moved: Float64Array | null,
+  active: ArrayLike<number> | undefined,
+  F: number,
+): boolean {
+  let any = false;
+  const margin = moved === null ? 0 : SHIFT_TOLERANCE;
+  for (let f = 0; f < F; f++) {
+    const mx = moved !== null ? moved[f * 2] : 0,
+      mz = moved !== null ? moved[f * 2 + 1] : 0;
+    const rootMoves = drop[f] > 0 || mx !== 0 || mz !== 0;
+    let sx = 0,
+      sz = 0;
+    for (let s = 0; s < 2; s++) {
+      if (active && !active[f * 2 + s] && !rootMoves) continue;
+      const i = (f * 2 + s) * 3;
+      const dx = ankleTargets[i] - hipPositions[i] - mx,
+        dz = ankleTargets[i + 2] - hipPositions[i + 2] - mz;
+      const v = hipPositions[i + 1] - drop[f] - ankleTargets[i + 1];
+      const h2 = dx * dx + dz * dz;
+      const room = reach[s] * reach[s] - v * v; // the horizontal reach, squared
+      if (!(h2 > room) || !(h2 > 0)) continue; // within reach (the usual case: no sqrt)
+      const h = Math.sqrt(h2);
+      const hMax = room > 0 ? Math.sqrt(room) : 0;
+      // A residual of a move is closed aiming that much inside the reach.
+      if (h - hMax <= SHIFT_TOLERANCE * reach[s]) continue;
+      const by = h - hMax + margin * reach[s];
+      sx += (by * dx) / h;
+      sz += (by * dz) / h;
+    }
+    if (!Number.isFinite(sx) || !Number.isFinite(sz)) sx = sz = 0;
+    _shift[f * 2] = sx;
+    _shift[f * 2 + 1] = sz;
+    _len[f] = Math.sqrt(sx * sx + sz * sz);
+    if (_len[f] > 0) any = true;
+  }
+  return any;
+}
+
+/**
+ * out (F×2) = (add ? out + : ) box_w(box_w(the longest raw move within ±2w)), per component.
+ */
+function smoothShift(out: Float64Array, F: number, w: number, add: boolean): void {
   argDilate(_arg, _len, F, 2 * w);
   for (let f = 0; f < F; f++) {
     const g = _arg[f];
@@ -248,9 +296,8 @@ export function rootShiftForReach(
     for (let f = 0; f < F; f++) _a[f] = _shiftB[f * 2 + c];
     boxAverage(_b, _a, F, w);
     boxAverage(_a, _b, F, w);
-    for (let f = 0; f < F; f++) out[f * 2 + c] = _a[f];
+    for (let f = 0; f < F; f++) out[f * 2 + c] = add ? out[f * 2 + c] + _a[f] : _a[f];
   }
-  return true;
 }
 
 /**

@@ -195,6 +195,58 @@ describe('rootShiftForReach', () => {
     expect(rootShiftForReach(shift, hips, targets, [9.5, 9.5], drop, { active })).toBe(false);
   });
 
+  it('closes what the smoothing leaves short where the move turns inside its window', () => {
+    // The left target 1 beyond the horizontal reach, its direction turning 25° a frame over
+    // frames 15–25: the box averages of a turning move fall short (1e-2 of the reach, once).
+    const F = 40,
+      w = 3,
+      reach = 9.5;
+    const { hips, targets } = scene(F);
+    for (let f = 15; f <= 25; f++) {
+      const a = ((f - 15) * 25 * Math.PI) / 180;
+      const i = f * 2 * 3;
+      targets[i] = hips[i] + (Math.sqrt(reach ** 2 - 81) + 1) * Math.cos(a);
+      targets[i + 2] = hips[i + 2] + (Math.sqrt(reach ** 2 - 81) + 1) * Math.sin(a);
+    }
+    const drop = new Float64Array(F);
+    const shift = new Float64Array(F * 2);
+    expect(rootShiftForReach(shift, hips, targets, [reach, reach], drop, { smoothFrames: w })).toBe(
+      true,
+    );
+    for (let f = 0; f < F; f++) {
+      for (let s = 0; s < 2; s++) {
+        expect(distance(hips, targets, drop, shift, f, s)).toBeLessThanOrEqual(reach * (1 + 1e-9));
+      }
+    }
+  });
+
+  it('counts a leg outside the need where the root is lowered (the IK moves both legs there)', () => {
+    // The left leg is not in the need, but the root is lowered at the frame, so both legs
+    // are solved with it: its target 12 away horizontally must come within reach too.
+    const hips = Float64Array.of(0, 10, 0, 0, 10, 0);
+    const targets = Float64Array.of(12, 0, 0, 0, 1, 0);
+    const drop = Float64Array.of(2);
+    const shift = new Float64Array(2);
+    const active = Uint8Array.of(0, 1);
+    const options = { smoothFrames: 0, active };
+    expect(rootShiftForReach(shift, hips, targets, [11, 11], drop, options)).toBe(true);
+    expect(shift[0]).toBeCloseTo(12 - Math.sqrt(57), 12);
+    drop[0] = 0; // not lowered: the leg outside the need is left as it is
+    expect(rootShiftForReach(shift, hips, targets, [11, 11], drop, options)).toBe(false);
+  });
+
+  it('moves for a miss just past the reach, as small as the IK counts (1e-7 of the reach)', () => {
+    const reach = 11;
+    const hips = Float64Array.of(0, 10, 0, 0, 10, 0);
+    const h = Math.sqrt(21) * (1 + 1e-7); // just beyond the horizontal reach √(11² − 10²)
+    const targets = Float64Array.of(h, 0, 0, 0, 1, 0);
+    const drop = new Float64Array(1);
+    const shift = new Float64Array(2);
+    const options = { smoothFrames: 0 };
+    expect(rootShiftForReach(shift, hips, targets, [reach, reach], drop, options)).toBe(true);
+    expect(distance(hips, targets, drop, shift, 0, 0)).toBeLessThanOrEqual(reach * (1 + 1e-9));
+  });
+
   it('smooths the shift over time and still reaches at the frame that needs it', () => {
     const F = 60,
       at = 30,
