@@ -173,6 +173,7 @@ const SHIFT_TOLERANCE = 1e-9;
 let _shift = new Float64Array(0); // F×2 raw shifts
 let _shiftB = new Float64Array(0); // F×2: the longest shift in each frame's window
 let _len = new Float64Array(0); // F: length of each raw shift
+let _added = new Float64Array(0); // F×2: what the last residual pass added
 
 /**
  * Per-frame horizontal root shift (x, z) where the lowering alone leaves a leg out of reach
@@ -203,6 +204,7 @@ export function rootShiftForReach(
     _shift = new Float64Array(F * 2);
     _shiftB = new Float64Array(F * 2);
     _len = new Float64Array(F);
+    _added = new Float64Array(F * 2);
   }
   if (_a.length < F) {
     _a = new Float64Array(F);
@@ -213,11 +215,14 @@ export function rootShiftForReach(
     out.fill(0, 0, F * 2);
     return false;
   }
+  const cap = SHIFT_MAX_REACH * Math.max(reach[0], reach[1]);
   if (w === 0) {
     out.set(_shift.subarray(0, F * 2));
+    capShift(out, F, cap);
     return true;
   }
   smoothShift(out, F, w, false);
+  capShift(out, F, cap);
   // The averages fall short where the move turns or peaks inside a window, and a move may
   // take the other leg (planted, so it is IK'd with the moved root) out of reach: what is
   // still missed with the move applied is smoothed and added, a few times. The window halves
@@ -226,8 +231,33 @@ export function rootShiftForReach(
   for (let pass = 0; pass < SHIFT_PASSES; pass++) {
     if (!rawShifts(hipPositions, ankleTargets, reach, drop, out, active, F)) break;
     smoothShift(out, F, w >> (pass >> 1), true);
+    capShift(out, F, cap);
   }
   return true;
+}
+
+/**
+ * The longest move rootShiftForReach makes, × the reach: past it the plant gives way (the IK
+ * misses) rather than the body chasing a foot target the edit put far off. The bench's tiled
+ * 100k-frame clip, whose root teleports back at each lap, had its root moved 6.4 reaches by
+ * one pass and 29 by the residual passes, each chasing the other leg's target (path off the
+ * curve by 17 cm mean, then 94); capped, 0.11 cm. A random edit of cmu_131_01 that the
+ * passes bring within reach (6 handles, handle 2 moved 41 cm) needs 0.54 reach.
+ */
+const SHIFT_MAX_REACH = 0.75;
+
+/** Scales each frame's move (F×2) down to at most `cap` long. */
+function capShift(out: Float64Array, F: number, cap: number): void {
+  for (let f = 0; f < F; f++) {
+    const x = out[f * 2],
+      z = out[f * 2 + 1];
+    const l2 = x * x + z * z;
+    if (l2 > cap * cap) {
+      const k = cap / Math.sqrt(l2);
+      out[f * 2] = x * k;
+      out[f * 2 + 1] = z * k;
+    }
+  }
 }
 
 /** Passes of rootShiftForReach over what its smoothed move still leaves out of reach. */

@@ -247,6 +247,38 @@ describe('rootShiftForReach', () => {
     expect(distance(hips, targets, drop, shift, 0, 0)).toBeLessThanOrEqual(reach * (1 + 1e-9));
   });
 
+  it('moves at most 0.75 of the reach: a target far beyond it is missed, not chased', () => {
+    // Hip 10 above a target 50 away, reach 11: reaching would take a 45.4 move.
+    const hips = Float64Array.of(0, 10, 0, 0, 10, 0);
+    const targets = Float64Array.of(50, 0, 0, 0, 1, 0);
+    const drop = new Float64Array(1);
+    const shift = new Float64Array(2);
+    expect(rootShiftForReach(shift, hips, targets, [11, 11], drop, { smoothFrames: 0 })).toBe(true);
+    expect(shift[0]).toBeCloseTo(0.75 * 11, 12);
+    expect(shift[1]).toBe(0);
+  });
+
+  it('does not run away where the two legs pull apart (a root that teleports)', () => {
+    // From frame 20 on the hips are 40 away from both planted targets, the left target ahead
+    // and the right behind: no move reaches both, and every pass chases one away from the other.
+    const F = 40,
+      reach = 9.5;
+    const { hips, targets } = scene(F);
+    for (let f = 20; f < F; f++) {
+      for (let s = 0; s < 2; s++) {
+        const i = (f * 2 + s) * 3;
+        hips[i + 2] += 40;
+        targets[i + 2] = s === 0 ? hips[i + 2] + 20 : hips[i + 2] - 60;
+      }
+    }
+    const drop = new Float64Array(F);
+    const shift = new Float64Array(F * 2);
+    rootShiftForReach(shift, hips, targets, [reach, reach], drop, { smoothFrames: 3 });
+    for (let f = 0; f < F; f++) {
+      expect(Math.hypot(shift[f * 2], shift[f * 2 + 1])).toBeLessThanOrEqual(0.75 * reach + 1e-9);
+    }
+  });
+
   it('smooths the shift over time and still reaches at the frame that needs it', () => {
     const F = 60,
       at = 30,
