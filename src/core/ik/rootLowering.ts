@@ -173,7 +173,9 @@ const SHIFT_TOLERANCE = 1e-9;
 let _shift = new Float64Array(0); // F×2 raw shifts
 let _shiftB = new Float64Array(0); // F×2: the longest shift in each frame's window
 let _len = new Float64Array(0); // F: length of each raw shift
-let _added = new Float64Array(0); // F×2: what the last residual pass added
+let _ranges = new Int32Array(0); // [start, end) pairs of frames a residual pass works on
+let _next = new Int32Array(0); // the next pass's ranges
+let _stamp = new Int32Array(0); // F: the pass that last evaluated each frame's residual
 
 /**
  * Per-frame horizontal root shift (x, z) where the lowering alone leaves a leg out of reach
@@ -204,34 +206,82 @@ export function rootShiftForReach(
     _shift = new Float64Array(F * 2);
     _shiftB = new Float64Array(F * 2);
     _len = new Float64Array(F);
-    _added = new Float64Array(F * 2);
+    _ranges = new Int32Array(F * 2 + 2);
+    _next = new Int32Array(F * 2 + 2);
+    _stamp = new Int32Array(F);
   }
   if (_a.length < F) {
     _a = new Float64Array(F);
     _b = new Float64Array(F);
   }
   if (_arg.length < F) _arg = new Int32Array(F);
-  if (!rawShifts(hipPositions, ankleTargets, reach, drop, null, active, F)) {
+  if (!rawShifts(hipPositions, ankleTargets, reach, drop, null, active, 0, F)) {
     out.fill(0, 0, F * 2);
     return false;
   }
   const cap = SHIFT_MAX_REACH * Math.max(reach[0], reach[1]);
   if (w === 0) {
     out.set(_shift.subarray(0, F * 2));
-    capShift(out, F, cap);
+    capShift(out, 0, F, cap);
     return true;
   }
-  smoothShift(out, F, w, false);
-  capShift(out, F, cap);
+  smoothShift(out, 0, F, w, false);
+  capShift(out, 0, F, cap);
   // The averages fall short where the move turns or peaks inside a window, and a move may
   // take the other leg (planted, so it is IK'd with the moved root) out of reach: what is
   // still missed with the move applied is smoothed and added, a few times. The window halves
   // every second pass: a residual whose direction turns within the window averages short
-  // again, and a small residual can take a shorter ramp.
-  for (let pass = 0; pass < SHIFT_PASSES; pass++) {
-    if (!rawShifts(hipPositions, ankleTargets, reach, drop, out, active, F)) break;
-    smoothShift(out, F, w >> (pass >> 1), true);
-    capShift(out, F, cap);
+  // again, and a small residual can take a shorter ramp. A pass looks only at the frames the
+  // one before changed, and smooths only around the frames still missed (a residual moves
+  // frames up to 4 half-widths away): elsewhere nothing changed.
+  let ranges = _ranges,
+    next = _next;
+  ranges[0] = 0;
+  ranges[1] = F;
+  let nRanges = 1;
+  _stamp.fill(-1, 0, F);
+  for (let pass = 0; pass < SHIFT_PASSES && nRanges > 0; pass++) {
+    let any = false;
+    for (let r = 0; r < nRanges; r++) {
+      const a = ranges[r * 2],
+        b = ranges[r * 2 + 1];
+      if (rawShifts(hipPositions, ankleTargets, reach, drop, out, active, a, b)) any = true;
+      _stamp.fill(pass, a, b);
+    }
+    if (!any) break;
+    const wp = w >> (pass >> 1);
+    const pad = 4 * wp;
+    let n = 0;
+    for (let r = 0; r < nRanges; r++) {
+      for (let f = ranges[r * 2], b = ranges[r * 2 + 1]; f < b; f++) {
+        if (_len[f] === 0) continue;
+        const lo = f - pad > 0 ? f - pad : 0,
+          hi = f + pad + 1 < F ? f + pad + 1 : F;
+        if (n > 0 && lo <= next[n * 2 - 1]) next[n * 2 - 1] = hi;
+        else {
+          next[n * 2] = lo;
+          next[n * 2 + 1] = hi;
+          n++;
+        }
+      }
+    }
+    for (let r = 0; r < n; r++) {
+      const a = next[r * 2],
+        b = next[r * 2 + 1];
+      // Frames this pass did not evaluate are within reach (nothing moved them since).
+      for (let f = a; f < b; f++) {
+        if (_stamp[f] === pass) continue;
+        _len[f] = 0;
+        _shift[f * 2] = 0;
+        _shift[f * 2 + 1] = 0;
+      }
+      smoothShift(out, a, b, wp, true);
+      capShift(out, a, b, cap);
+    }
+    const t = ranges;
+    ranges = next;
+    next = t;
+    nRanges = n;
   }
   return true;
 }
@@ -246,9 +296,9 @@ export function rootShiftForReach(
  */
 const SHIFT_MAX_REACH = 0.75;
 
-/** Scales each frame's move (F×2) down to at most `cap` long. */
-function capShift(out: Float64Array, F: number, cap: number): void {
-  for (let f = 0; f < F; f++) {
+/** Scales each move of frames [a, b) (out F×2) down to at most `cap` long. */
+function capShift(out: Float64Array, a: number, b: number, cap: number): void {
+  for (let f = a; f < b; f++) {
     const x = out[f * 2],
       z = out[f * 2 + 1];
     const l2 = x * x + z * z;
@@ -264,10 +314,10 @@ function capShift(out: Float64Array, F: number, cap: number): void {
 const SHIFT_PASSES = 10;
 
 /**
- * The raw per-frame move (_shift, its length in _len) that brings each leg's target within
- * reach from the hip lowered by drop and moved by `moved` (null: not moved). A leg counts
- * where it is active, or at any frame the root moves (both legs are IK'd there). False when
- * no frame needs one.
+ * The raw move (_shift, its length in _len) of each frame of [from, to) that brings each
+ * leg's target within reach from the hip lowered by drop and moved by `moved` (null: not
+ * moved). A leg counts where it is active, or at any frame the root moves (both legs are
+ * IK'd there). False when no frame needs one.
  */
 function rawShifts(
   hipPositions: ArrayLike<number>,
@@ -276,11 +326,12 @@ function rawShifts(
   drop: ArrayLike<number>,
   moved: Float64Array | null,
   active: ArrayLike<number> | undefined,
-  F: number,
+  from: number,
+  to: number,
 ): boolean {
   let any = false;
   const margin = moved === null ? 0 : SHIFT_TOLERANCE;
-  for (let f = 0; f < F; f++) {
+  for (let f = from; f < to; f++) {
     const mx = moved !== null ? moved[f * 2] : 0,
       mz = moved !== null ? moved[f * 2 + 1] : 0;
     const rootMoves = drop[f] > 0 || mx !== 0 || mz !== 0;
@@ -313,20 +364,28 @@ function rawShifts(
 }
 
 /**
- * out (F×2) = (add ? out + : ) box_w(box_w(the longest raw move within ±2w)), per component.
+ * out (F×2) over frames [a, b) = (add ? out + : ) box_w(box_w(the longest raw move within
+ * ±2w)), per component, the window cut at a and b: whole when the raw moves are zero for 4w
+ * frames inside each cut that is not the clip's end.
  */
-function smoothShift(out: Float64Array, F: number, w: number, add: boolean): void {
-  argDilate(_arg, _len, F, 2 * w);
-  for (let f = 0; f < F; f++) {
-    const g = _arg[f];
-    _shiftB[f * 2] = _shift[g * 2];
-    _shiftB[f * 2 + 1] = _shift[g * 2 + 1];
+function smoothShift(out: Float64Array, a: number, b: number, w: number, add: boolean): void {
+  const n = b - a;
+  argDilate(_arg, _len.subarray(a, b), n, 2 * w);
+  for (let k = 0; k < n; k++) {
+    const g = a + _arg[k];
+    _shiftB[(a + k) * 2] = _shift[g * 2];
+    _shiftB[(a + k) * 2 + 1] = _shift[g * 2 + 1];
   }
+  const A = _a.subarray(0, n),
+    B = _b.subarray(0, n);
   for (let c = 0; c < 2; c++) {
-    for (let f = 0; f < F; f++) _a[f] = _shiftB[f * 2 + c];
-    boxAverage(_b, _a, F, w);
-    boxAverage(_a, _b, F, w);
-    for (let f = 0; f < F; f++) out[f * 2 + c] = add ? out[f * 2 + c] + _a[f] : _a[f];
+    for (let k = 0; k < n; k++) A[k] = _shiftB[(a + k) * 2 + c];
+    boxAverage(B, A, n, w);
+    boxAverage(A, B, n, w);
+    for (let k = 0; k < n; k++) {
+      const i = (a + k) * 2 + c;
+      out[i] = add ? out[i] + A[k] : A[k];
+    }
   }
 }
 
