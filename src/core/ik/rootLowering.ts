@@ -186,7 +186,8 @@ let _stamp = new Int32Array(0); // F: the pass that last evaluated each frame's 
  * difference alone is within it; else as far as the height allows); the two legs' shifts
  * add. Smoothed like the lowering: the longest shift within ±2w, then two box averages of
  * half-width w per component; then what is still missed, the move applied, is added the same
- * way (SHIFT_PASSES). Returns false, out all zeros, when no frame needs a shift.
+ * way (SHIFT_PASSES). No frame moves more than SHIFT_MAX_REACH × the larger reach. Returns
+ * false, out all zeros, when no frame needs a shift.
  *
  * out: F×2 (x, z). hipPositions, ankleTargets: F×2×3 as for rootLoweringForReach (hips
  * before lowering); drop: the lowering, F.
@@ -348,7 +349,8 @@ function rawShifts(
       if (!(h2 > room) || !(h2 > 0)) continue; // within reach (the usual case: no sqrt)
       const h = Math.sqrt(h2);
       const hMax = room > 0 ? Math.sqrt(room) : 0;
-      // A residual of a move is closed aiming that much inside the reach.
+      // A miss the IK counts as reached is no reason to move; a residual pass aims that much
+      // inside the reach, so its smoothing rounds to a reach.
       if (h - hMax <= SHIFT_TOLERANCE * reach[s]) continue;
       const by = h - hMax + margin * reach[s];
       sx += (by * dx) / h;
