@@ -698,7 +698,7 @@ describe.skipIf(!existsSync(MOCAP))('the root moved for reach (../shared/mocap)'
   it('cmu_131_01, 6 handles: every planted foot is reached, where the shift fell short', () => {
     // Until 2026-12-21 the first edit missed 27 leg-frames by up to 11.7 cm (the smoothed
     // shift turned inside its window, and took the other leg out of reach); the second
-    // missed one by 3e-4 mm (the lowering at its cap, a miss under the shift's tolerance).
+    // missed one by 0.3 mm (the smoothed move fell short where the lowering hit its cap).
     const motion = parseBvh(readFileSync(path.join(MOCAP, 'cmu_131_01.bvh'), 'utf8')).motion;
     const analysis = analyzeMotion(motion, { ...DEFAULT_ANALYSIS_PARAMS, controls: 6 });
     for (const moves of [[{ index: 2, dx: 3.41, dz: -6.47 }], [{ index: 3, dx: 0.58, dz: 5.04 }]]) {
