@@ -495,6 +495,8 @@ function editOnce(
           ? rootTurnRoom(base, (inputMetrics(analysis).poseMaxDeltaDeg * Math.PI) / 180)
           : null,
       );
+      if (method === 'footpath' && reshaped)
+        limitRootRate(base, placedNow, inputMetrics(analysis).poseMaxDeltaDeg);
       stage('place');
       let plantsNow: PlantResult = { unreachable: 0, maxMiss: 0, maxDrop: 0 };
       let stale: Uint8Array | null = null;
@@ -850,6 +852,30 @@ function limitRates(base: EditBase, placed: Placed, inputMaxDeg: number, stale: 
   if (limitRotationRate(pose.lrot, Fo, J, seamJoints(base), cap, flags.blended, touched) > 0) {
     for (let o = 0; o < Fo; o++) stale[o] |= touched[o];
   }
+}
+
+/**
+ * The motion root's rotation steps within the input's largest per-frame rotation change, on
+ * the frames placement rewrote, before the plants read it. The turn room (rootTurnRoom)
+ * bounds the heading's part, assuming the heading and the root's own rotation compose
+ * exactly; slerped against a reference that swings fast between source frames (16 handles on
+ * bandai2's turn) the hips still stepped 17.36° against the input's 17.2°.
+ */
+function limitRootRate(base: EditBase, placed: Placed, inputMaxDeg: number): void {
+  const { pose, flags } = placed;
+  const Fo = pose.frameCount;
+  const cap = (inputMaxDeg * Math.PI) / 180;
+  if (!(cap > 0) || Fo < 2) return;
+  const touched = staleScratch(Fo); // reused: limitRates zeroes it again after the plants
+  limitRotationRate(
+    pose.lrot,
+    Fo,
+    base.joints,
+    Int32Array.of(base.motionRoot),
+    cap,
+    flags.rootChanged,
+    touched,
+  );
 }
 
 let _stale = new Uint8Array(0);

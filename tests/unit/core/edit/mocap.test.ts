@@ -542,6 +542,18 @@ describe.skipIf(!existsSync(MOCAP))('handles closer than a step (../shared/mocap
         { index: 9, dx: 7.42, dz: 3.4 },
         { index: 2, dx: -0.38, dz: -8.96 },
       ],
+      // 3 frames after an inserted cycle's seam, past its window: the heading within its
+      // turn room, the root's own rotation slerped against a reference swinging fast between
+      // source frames — 17.36° until the root's own rate limit (2026-12-21).
+      [
+        { index: 1, dx: -4.43, dz: -28.59 },
+        { index: 8, dx: 32.75, dz: 14.3 },
+        { index: 14, dx: 12.43, dz: -13.62 },
+      ],
+      [
+        { index: 8, dx: -25.51, dz: -29.08 },
+        { index: 10, dx: 29.28, dz: 31.29 },
+      ],
     ];
     for (const moves of edits) {
       const r = applyEdit(analysis, editDoc(analysis, 'footpath', moves));
