@@ -62,6 +62,8 @@ export interface EditBase {
   readonly slideHeading: Float64Array;
   /** F: 1 where `slideHeading` is bridged (not the spline's own). */
   readonly slideBridged: Uint8Array;
+  /** [start, end) pairs: the stands, where both feet stay planted for over STAND_HOLD_S. */
+  readonly stands: Int32Array;
   /** F×3 / F×4: world position and rotation of the motion root. */
   readonly rootPos: Float64Array;
   readonly rootRot: Float64Array;
@@ -104,6 +106,14 @@ export interface EditBase {
   readonly trim: { readonly headTo: number; readonly tailFrom: number };
 }
 
+/**
+ * Both feet planted for longer than this (seconds), the root ending within STAND_CHORD leg
+ * lengths of where it started, is a stand: no path tangent to follow.
+ */
+export const STAND_HOLD_S = 0.3;
+/** cmu_131_01's stands move the root 0.06–0.09 leg; cmu_01_01's crouches between jumps 0.16–0.55. */
+export const STAND_CHORD = 0.1;
+
 /** A spline turn faster than this many times the root's own fastest yaw step is no turn the body took. */
 const BODY_TURN_FACTOR = 4;
 
@@ -134,6 +144,8 @@ function buildBase(analysis: Analysis): EditBase {
   const segStart = new Int32Array(S);
   const segEnd = new Int32Array(S);
   const segTravel = new Float64Array(S);
+  const fps = 1 / motion.frameTime;
+  const stands = standRuns(analysis, F, fps);
   const arc = path.arcLength;
   for (let k = 0; k < S; k++) {
     segStart[k] = cf[k];
@@ -162,7 +174,6 @@ function buildBase(analysis: Analysis): EditBase {
   const tangent = new Float64Array(F);
   for (let f = 0; f < F; f++) tangent[f] = ref[f * 3 + 2];
   if (S > 0) headingDirector(ref, 3, 2, F);
-  const fps = 1 / motion.frameTime;
   const blendHalf = Math.max(3, Math.round((5 * fps) / 60));
   const slideHeading = new Float64Array(F);
   for (let f = 0; f < F; f++) slideHeading[f] = ref[f * 3 + 2];
@@ -261,6 +272,7 @@ function buildBase(analysis: Analysis): EditBase {
     tangent,
     slideHeading,
     slideBridged,
+    stands,
     rootPos,
     rootRot,
     rel,
@@ -357,6 +369,63 @@ export function bridgeCusps(
       }
     }
     f = z1 + 2;
+  }
+}
+
+/**
+ * The stands of a clip, as [start, end) pairs: runs of frames where both feet are in contact
+ * for longer than STAND_HOLD_S and the root ends within STAND_CHORD leg lengths of where it
+ * began. There the root only sways, so the spline's tangent is no direction the body walks:
+ * cmu_131_01's closing stand sways 2 cm along a 26 cm segment whose spline turns 142° in 4
+ * frames, and an 18 cm move of its end handle put that turn 40 frames earlier, spinning the
+ * standing body 135° away and back while its feet stayed planted.
+ */
+function standRuns(analysis: Analysis, F: number, fps: number): Int32Array {
+  const contacts = analysis.contacts;
+  if (!contacts) return new Int32Array(0);
+  const planted = new Uint8Array(F);
+  const sides = [contacts.left.intervals, contacts.right.intervals];
+  for (let s = 0; s < 2; s++) {
+    for (const [a, b] of sides[s]) {
+      for (let f = Math.max(0, a); f < Math.min(F, b); f++) planted[f] |= 1 << s;
+    }
+  }
+  const runs: number[] = [];
+  const minFrames = STAND_HOLD_S * fps;
+  const p = analysis.path.points;
+  for (let f = 0; f < F;) {
+    if (planted[f] !== 3) {
+      f++;
+      continue;
+    }
+    let e = f;
+    while (e < F && planted[e] === 3) e++;
+    const chord = Math.hypot(p[(e - 1) * 2] - p[f * 2], p[(e - 1) * 2 + 1] - p[f * 2 + 1]);
+    if (e - f > minFrames && chord < STAND_CHORD * analysis.legLength) runs.push(f, e);
+    f = e;
+  }
+  return Int32Array.from(runs);
+}
+
+/**
+ * Over each stand [a, b) of `runs`, `values` (angles, F) runs linearly between the values
+ * either side, the shorter way round (held where the stand reaches an end of the clip); the
+ * frames get 1 in `bridged`. Zero stays zero exactly.
+ */
+export function holdOverStands(values: Float64Array, runs: Int32Array, bridged: Uint8Array): void {
+  const F = values.length;
+  for (let r = 0; r < runs.length; r += 2) {
+    const lo = runs[r] - 1,
+      hi = runs[r + 1];
+    if (lo < 0 && hi >= F) continue;
+    const va = lo >= 0 ? values[lo] : values[hi],
+      vb = hi < F ? values[hi] : values[lo];
+    const span = angleDiff(vb, va);
+    for (let g = lo + 1; g < hi; g++) {
+      const t = lo >= 0 && hi < F ? (g - lo) / (hi - lo) : 0;
+      values[g] = va + t * span;
+      bridged[g] = 1;
+    }
   }
 }
 

@@ -3,7 +3,7 @@
  * frame's reference (edited minus original tangent, bridged over cusps), the turned heading,
  * and the carried fine path every source frame's root would take with nothing spliced.
  */
-import { bridgeCusps, type EditBase } from './base';
+import { bridgeCusps, holdOverStands, type EditBase } from './base';
 import { pointAtFraction, type EditCurve } from './curve';
 import { angleDiff } from './placement';
 
@@ -26,10 +26,24 @@ let _editTangent = new Float64Array(0); // F: the edited spline's tangent headin
 let _editCS = new Float64Array(0); // F×2: its cos, sin
 let _editPoint = new Float64Array(0); // F×2: the edited reference point (x, z)
 let _editBridged = new Uint8Array(0); // F: 1 where the turn is bridged
+// base.slideHeading (how far a frame sliding along the original path turns with it) and its
+// bridged flags, held over the stands the last edit left standing (standsKept): base's own
+// arrays where it left none.
+let _slide: Float64Array = new Float64Array(0);
+let _slideBridged: Uint8Array = new Uint8Array(0);
 
-/** The last editTurns' turns (F) and its bridged flags (F): module scratch, never kept. */
-export function lastEditTurns(): { readonly turn: Float64Array; readonly bridged: Uint8Array } {
-  return { turn: _editTurn, bridged: _editBridged };
+/**
+ * The last editTurns' turns (F) and bridged flags (F), and the heading a frame sliding along
+ * the original path turns with and its flags, both held over the stands the edit leaves
+ * standing: module scratch, never kept.
+ */
+export function lastEditTurns(): {
+  readonly turn: Float64Array;
+  readonly bridged: Uint8Array;
+  readonly slide: Float64Array;
+  readonly slideBridged: Uint8Array;
+} {
+  return { turn: _editTurn, bridged: _editBridged, slide: _slide, slideBridged: _slideBridged };
 }
 
 /**
@@ -61,8 +75,49 @@ function editTurns(base: EditBase, edited: EditCurve): Float64Array {
     turn[f] = angleDiff(_ref[2], source[f]);
   }
   bridgeCusps(turn.subarray(0, F), tangent.subarray(0, F), source, base.blendHalf, _editBridged);
+  // In a stand the body keeps the turn it walked in with, whatever the splines do there, and
+  // a frame landing elsewhere in it does not turn with the original spline either.
+  const kept = standsKept(base);
+  holdOverStands(turn.subarray(0, F), kept, _editBridged);
+  if (kept.length === 0) {
+    _slide = base.slideHeading;
+    _slideBridged = base.slideBridged;
+  } else {
+    _slide = Float64Array.from(base.slideHeading);
+    _slideBridged = Uint8Array.from(base.slideBridged);
+    holdOverStands(_slide, kept, _slideBridged);
+  }
   return turn;
 }
+
+/**
+ * The stands (base.stands) whose edited spline is about as long as the original's over their
+ * frames: those the edit leaves standing, where the turn is held. A stand the edit stretches
+ * (a handle inside it pulled 60 cm aside) must travel, and its heading follows the tangent.
+ */
+function standsKept(base: EditBase): Int32Array {
+  const st = base.stands;
+  if (st.length === 0) return st;
+  const kept: number[] = [];
+  const slack = STAND_STRETCH_SLACK * base.analysis.legLength;
+  const { ref } = base;
+  for (let r = 0; r < st.length; r += 2) {
+    let before = 0,
+      after = 0;
+    for (let f = st[r] + 1; f < st[r + 1]; f++) {
+      before += Math.hypot(ref[f * 3] - ref[f * 3 - 3], ref[f * 3 + 1] - ref[f * 3 - 2]);
+      after += Math.hypot(
+        _editPoint[f * 2] - _editPoint[f * 2 - 2],
+        _editPoint[f * 2 + 1] - _editPoint[f * 2 - 1],
+      );
+    }
+    if (after - before < slack) kept.push(st[r], st[r + 1]);
+  }
+  return kept.length === st.length ? st : Int32Array.from(kept);
+}
+
+/** How much longer (leg lengths) the edited spline over a stand may be for it to stay a stand. */
+const STAND_STRETCH_SLACK = 0.25;
 
 /**
  * The heading of the edited reference where a frame's source reference heading `h` (the

@@ -172,7 +172,9 @@ export function placeFootpath(
   };
   const S = base.segStart.length;
   const { ref } = base;
-  const slide = base.slideHeading;
+  // The stands an edit leaves standing hold the slide heading (editTurns).
+  const slide = turn !== null ? lastEditTurns().slide : base.slideHeading;
+  const slideBridged = turn !== null ? lastEditTurns().slideBridged : base.slideBridged;
   // Single-frame clips or no segments: the path is one point; handle 0 translates everything.
   const shiftX = S === 0 && moved.length >= 2 ? moved[0] - base.curve.points[0] : 0;
   const shiftZ = S === 0 && moved.length >= 2 ? moved[1] - base.curve.points[1] : 0;
@@ -219,7 +221,7 @@ export function placeFootpath(
         // exact value on the side of it the interpolation gives.
         const bridged =
           near(lastEditTurns().bridged, F, L) ||
-          (sliding && (near(base.slideBridged, F, L) || near(base.slideBridged, F, own)));
+          (sliding && (near(slideBridged, F, L) || near(slideBridged, F, own)));
         const c = headCS[o * 2],
           sn = headCS[o * 2 + 1];
         refNew[o * 3 + 2] = turnedHeading(

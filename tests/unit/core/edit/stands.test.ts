@@ -1,0 +1,106 @@
+import { existsSync, readFileSync } from 'node:fs';
+import path from 'node:path';
+import { describe, expect, it } from 'vitest';
+import { analyzeMotion } from '../../../../src/core/analysis/analyze';
+import { parseBvh } from '../../../../src/core/bvh/parse';
+import { editBase, holdOverStands } from '../../../../src/core/edit/base';
+import { applyEdit } from '../../../../src/core/edit/pipeline';
+import { DEFAULT_ANALYSIS_PARAMS } from '../../../../src/core/gait/types';
+import { inSpeedBand } from '../../../../src/core/metrics/metrics';
+import { QUALITY_EDITS } from '../../../../bench/qualityEdits';
+import { yawOf } from '../../../../src/core/math/quat';
+import { jointChainPositions } from '../../../../src/core/motion/fk';
+import { poseFromMotion } from '../../../../src/core/motion/pose';
+import type { Motion } from '../../../../src/core/motion/types';
+import { editDoc } from './fixtures';
+
+const MOCAP = path.resolve(__dirname, '../../../../../shared/mocap');
+
+describe('holdOverStands (a turn held where both feet stay planted)', () => {
+  it('runs linearly between the values either side of a stand, the shorter way round', () => {
+    const v = Float64Array.from([0.1, 0.2, 3, -2.9, 1.5, 3.0, 0.4, 0.5]);
+    const bridged = new Uint8Array(v.length);
+    holdOverStands(v, Int32Array.of(2, 6), bridged);
+    // Between 0.2 (frame 1) and 0.4 (frame 6): five steps of 0.04.
+    for (let f = 2; f < 6; f++) expect(v[f]).toBeCloseTo(0.2 + (f - 1) * 0.04, 12);
+    expect([v[0], v[1], v[6], v[7]]).toEqual([0.1, 0.2, 0.4, 0.5]);
+    expect(Array.from(bridged)).toEqual([0, 0, 1, 1, 1, 1, 0, 0]);
+    // Across ±π: from 3.0 to −3.0 is 0.28 rad the short way, not 6 rad back round.
+    const w = Float64Array.from([3.0, 1, 1, -3.0]);
+    holdOverStands(w, Int32Array.of(1, 3), new Uint8Array(4));
+    expect(Math.abs(w[2] - w[1])).toBeLessThan(0.1);
+  });
+
+  it('holds the value inside where the stand reaches an end, and keeps zero exactly', () => {
+    const v = Float64Array.from([0.3, 0.6, 2, -1, 0]);
+    holdOverStands(v, Int32Array.of(2, 5), new Uint8Array(5));
+    expect(Array.from(v)).toEqual([0.3, 0.6, 0.6, 0.6, 0.6]);
+    const head = Float64Array.from([5, 5, 0.7, 0.8]);
+    holdOverStands(head, Int32Array.of(0, 2), new Uint8Array(4));
+    expect(Array.from(head)).toEqual([0.7, 0.7, 0.7, 0.8]);
+    const zero = new Float64Array(6);
+    holdOverStands(zero, Int32Array.of(1, 4), new Uint8Array(6));
+    expect(zero.every((x) => Object.is(x, 0))).toBe(true);
+  });
+});
+
+/** Yaw (radians) of the motion root's world rotation at every frame. */
+function rootYaw(motion: Motion, root: number): Float64Array {
+  const F = motion.frameCount;
+  const rot = new Float64Array(F * 4);
+  jointChainPositions(
+    motion.skeleton,
+    poseFromMotion(motion),
+    Int32Array.of(root),
+    0,
+    F,
+    undefined,
+    rot,
+  );
+  return Float64Array.from({ length: F }, (_, f) => yawOf(rot, f * 4));
+}
+
+describe.skipIf(!existsSync(MOCAP))('a stand keeps its heading (../shared/mocap)', () => {
+  it('cmu_131_01, 6 handles, the end handle moved 18 cm: the closing stand does not spin', () => {
+    // The closing stand sways 2 cm along a 26 cm segment whose spline turns 142° in 4
+    // frames; the move put that turn 40 frames earlier on the edited spline. Until
+    // 2026-12-21 the standing body turned 135° away and back (19° a frame, the turn limit)
+    // while both feet stayed planted.
+    const motion = parseBvh(readFileSync(path.join(MOCAP, 'cmu_131_01.bvh'), 'utf8')).motion;
+    const analysis = analyzeMotion(motion, { ...DEFAULT_ANALYSIS_PARAMS, controls: 6 });
+    const stands = editBase(analysis).stands;
+    const closing = stands[stands.length - 2];
+    expect(stands[stands.length - 1]).toBe(motion.frameCount);
+    expect(motion.frameCount - closing).toBeGreaterThan(100);
+    const r = applyEdit(
+      analysis,
+      editDoc(analysis, 'footpath', [{ index: 5, dx: -2.85, dz: -1.61 }]),
+    );
+    const yawIn = rootYaw(motion, analysis.motionRoot);
+    const yawOut = rootYaw(r.motion, analysis.motionRoot);
+    // The turn the edit adds to the body at each output frame of the stand.
+    const added: number[] = [];
+    r.report.frameMap.forEach((f, o) => {
+      if (f < closing) return;
+      const d = yawOut[o] - yawIn[f];
+      added.push(Math.atan2(Math.sin(d), Math.cos(d)));
+    });
+    expect(added.length).toBeGreaterThan(100);
+    const spread = Math.max(...added) - Math.min(...added);
+    expect(spread).toBeLessThan((5 * Math.PI) / 180);
+    expect(r.report.metrics.output.reach.frames).toBe(0);
+  });
+
+  it('cmu_131_01, 8 handles, the middle ones bent aside: a stand the edit stretches is not held', () => {
+    // Handles 6 and 7 lie in the closing stand, and the bend pulls handle 6 62 cm aside: that
+    // stand must travel. Held like a stand left standing, its body faced off the path and
+    // 26 leg-frames missed their foot target (every stand held, 2026-12-21).
+    const motion = parseBvh(readFileSync(path.join(MOCAP, 'cmu_131_01.bvh'), 'utf8')).motion;
+    const analysis = analyzeMotion(motion, { ...DEFAULT_ANALYSIS_PARAMS, controls: 8 });
+    const bend = QUALITY_EDITS.find((e) => e.name === 'bend 15%')!;
+    const r = applyEdit(analysis, editDoc(analysis, 'footpath', bend.moves(analysis)));
+    const out = r.report.metrics.output;
+    expect(out.reach.frames).toBe(0);
+    expect(out.cycleSpeeds!.every((c) => inSpeedBand(c.ratio))).toBe(true);
+  });
+});
