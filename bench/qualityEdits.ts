@@ -5,6 +5,11 @@
  */
 import type { Analysis } from '../src/core/analysis/types';
 import type { HandleMove } from '../src/core/doc/types';
+import { editBase } from '../src/core/edit/base';
+import { RAD2DEG } from '../src/core/math/euler';
+import { yawOf } from '../src/core/math/quat';
+import { rootTrack, type RootTrack } from '../src/core/metrics/direction';
+import type { Motion } from '../src/core/motion/types';
 
 export interface NamedEdit {
   readonly name: string;
@@ -113,4 +118,46 @@ export function endTravelRatios(
   }
   const ratio = (k: number) => (src[k] >= 0.2 * analysis.legLength ? out[k] / src[k] : null);
   return [ratio(0), ratio(1)];
+}
+
+const trackCache = new WeakMap<Motion, RootTrack>();
+
+/**
+ * How far the edit turns the body within a stand (edit/base's `stands`: both feet planted,
+ * the root swaying on the spot), degrees: over each run of output frames that plays a stand
+ * without a seam, the spread (largest minus smallest) of the yaw the edit adds to the motion
+ * root (output yaw minus its source frame's); the largest over the stands, or null for a
+ * clip without one. A stand the edit leaves standing should hardly turn; one it stretches
+ * into a walk turns with the path.
+ */
+export function standTurnSpread(
+  analysis: Analysis,
+  output: Motion,
+  frameMap: readonly number[],
+): number | null {
+  const stands = editBase(analysis).stands;
+  if (stands.length === 0) return null;
+  const source = trackCache.get(analysis.motion) ?? rootTrack(analysis.motion, analysis.motionRoot);
+  trackCache.set(analysis.motion, source);
+  const out = rootTrack(output, analysis.motionRoot);
+  const added = (o: number) => yawOf(out.rot, o * 4) - yawOf(source.rot, frameMap[o] * 4);
+  let worst = 0;
+  for (let r = 0; r < stands.length; r += 2) {
+    const inStand = (f: number) => f >= stands[r] && f < stands[r + 1];
+    let turned = 0,
+      lo = 0,
+      hi = 0;
+    for (let o = 0; o < frameMap.length; o++) {
+      if (!inStand(frameMap[o])) continue;
+      const d = frameMap[o] - (o > 0 ? frameMap[o - 1] : -2);
+      if (o > 0 && inStand(frameMap[o - 1]) && d >= 0 && d <= 1) {
+        const step = added(o) - added(o - 1);
+        turned += Math.atan2(Math.sin(step), Math.cos(step));
+        lo = Math.min(lo, turned);
+        hi = Math.max(hi, turned);
+      } else turned = lo = hi = 0; // a new run: at a seam or where the stand begins
+      worst = Math.max(worst, hi - lo);
+    }
+  }
+  return worst * RAD2DEG;
 }

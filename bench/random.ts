@@ -5,12 +5,14 @@
  * at once, by up to ±A of the path length each (default 0.1), N edits (default 25) per clip and
  * handle count. Per clip it counts the edits that keep every cycle's speed ratio in [0.9, 1.1],
  * that skate more than the input (+0.01 cm), that turn a joint faster between two frames than
- * the input ever does (and by more than 90°), that leave IK targets unreached, and that the
- * engine refuses with a typed error (a handle moved on in-place motion), and the ends of the
- * walk (the root's travel before the first cycle and after the last, as `npm run quality`'s
- * "ends ×src") that travel more than 10 % more or less than their source; it also checks that
- * every output is finite and re-parses. Not targets: a report of the edge cases. `--list`
- * prints every edit that misses one of those counts (clip, handles, moves, figures), to trace.
+ * the input ever does (and by more than 90°), that leave IK targets unreached, that turn the
+ * body more than 90° within a stand (qualityEdits.standTurnSpread, on clips with one), and
+ * that the engine refuses with a typed error (a handle moved on in-place motion), and the ends
+ * of the walk (the root's travel before the first cycle and after the last, as `npm run
+ * quality`'s "ends ×src") that travel more than 10 % more or less than their source; it also
+ * checks that every output is finite and re-parses. Not targets: a report of the edge cases.
+ * `--list` prints every edit that misses one of those counts (clip, handles, moves, figures),
+ * to trace.
  */
 import { readFileSync, readdirSync } from 'node:fs';
 import { resolve } from 'node:path';
@@ -25,7 +27,10 @@ import { inSpeedBand } from '../src/core/metrics/metrics';
 import type { Motion } from '../src/core/motion/types';
 import { generateSampleWalk } from '../src/core/sample/walk';
 import { MOCAP, hasMocap, round, table } from './lib';
-import { endTravelRatios } from './qualityEdits';
+import { endTravelRatios, standTurnSpread } from './qualityEdits';
+
+/** A body turned more than this (degrees) within a stand counts in the table. */
+const STAND_TURN_DEG = 90;
 
 function argValue(flag: string, fallback: string): string {
   const i = process.argv.indexOf(flag);
@@ -52,6 +57,9 @@ interface ClipTally {
   stepAboveInput: number;
   stepAbove90: number;
   unreachable: number;
+  /** Edits of a clip with stands, and those turning the body over STAND_TURN_DEG in one. */
+  withStands: number;
+  standTurned: number;
   /** Ends measured (endTravelRatios not null), and those beyond ±10 % of their source. */
   ends: number;
   endsOff: number;
@@ -71,6 +79,8 @@ function emptyTally(clip: string): ClipTally {
     stepAboveInput: 0,
     stepAbove90: 0,
     unreachable: 0,
+    withStands: 0,
+    standTurned: 0,
     ends: 0,
     endsOff: 0,
     refused: 0,
@@ -153,6 +163,11 @@ for (const { name, motion } of clips()) {
           if (output.poseMaxDeltaDeg > 90) t.stepAbove90++;
         }
         if (output.reach.frames > 0) t.unreachable++;
+        const standTurn = standTurnSpread(analysis, result.motion, result.report.frameMap);
+        if (standTurn !== null) {
+          t.withStands++;
+          if (standTurn > STAND_TURN_DEG) t.standTurned++;
+        }
         const missed: string[] = [];
         if (
           output.speedRatio &&
@@ -170,6 +185,8 @@ for (const { name, motion } of clips()) {
             `joint step ${round(output.poseMaxDeltaDeg, 2)}° at ${output.poseMaxDeltaFrame} (input ${round(input.poseMaxDeltaDeg, 2)}°)`,
           );
         if (output.reach.frames > 0) missed.push(`IK unreached ${output.reach.frames}`);
+        if (standTurn !== null && standTurn > STAND_TURN_DEG)
+          missed.push(`stand turned ${round(standTurn, 1)}°`);
         if (list && missed.length > 0) {
           const shown = moves.map((m) => [m.index, round(m.dx, 2), round(m.dz, 2)]);
           listed.push(`${name} N=${controls} #${e} ${JSON.stringify(shown)}: ${missed.join('; ')}`);
@@ -221,6 +238,7 @@ if (process.argv.includes('--json')) {
     'skate > input',
     'joint step > input (> 90°)',
     'IK unreached',
+    `stand turned > ${STAND_TURN_DEG}°`,
     'ends off > 10 %',
     'refused',
     'failed',
@@ -233,6 +251,7 @@ if (process.argv.includes('--json')) {
     t.skateAboveInput,
     `${t.stepAboveInput} (${t.stepAbove90})`,
     t.unreachable,
+    t.withStands > 0 ? `${t.standTurned}/${t.withStands}` : '-',
     `${t.endsOff}/${t.ends}`,
     t.refused,
     t.failed,

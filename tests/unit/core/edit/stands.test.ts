@@ -7,7 +7,8 @@ import { editBase, holdOverStands } from '../../../../src/core/edit/base';
 import { applyEdit } from '../../../../src/core/edit/pipeline';
 import { DEFAULT_ANALYSIS_PARAMS } from '../../../../src/core/gait/types';
 import { inSpeedBand } from '../../../../src/core/metrics/metrics';
-import { QUALITY_EDITS } from '../../../../bench/qualityEdits';
+import { QUALITY_EDITS, standTurnSpread } from '../../../../bench/qualityEdits';
+import { generateSampleWalk } from '../../../../src/core/sample/walk';
 import { yawOf } from '../../../../src/core/math/quat';
 import { jointChainPositions } from '../../../../src/core/motion/fk';
 import { poseFromMotion } from '../../../../src/core/motion/pose';
@@ -41,6 +42,21 @@ describe('holdOverStands (a turn held where both feet stay planted)', () => {
     const zero = new Float64Array(6);
     holdOverStands(zero, Int32Array.of(1, 4), new Uint8Array(6));
     expect(zero.every((x) => Object.is(x, 0))).toBe(true);
+  });
+});
+
+describe('standTurnSpread (npm run random: a body turned within a stand)', () => {
+  it('is null for a clip without stands (the sample walks from its first frame to its last)', () => {
+    const motion = generateSampleWalk().motion;
+    const analysis = analyzeMotion(motion);
+    expect(editBase(analysis).stands.length).toBe(0);
+    expect(
+      standTurnSpread(
+        analysis,
+        motion,
+        Array.from({ length: motion.frameCount }, (_, f) => f),
+      ),
+    ).toBeNull();
   });
 });
 
@@ -89,6 +105,11 @@ describe.skipIf(!existsSync(MOCAP))('a stand keeps its heading (../shared/mocap)
     const spread = Math.max(...added) - Math.min(...added);
     expect(spread).toBeLessThan((5 * Math.PI) / 180);
     expect(r.report.metrics.output.reach.frames).toBe(0);
+    // npm run random's measure of it (the largest spread over the four stands, degrees), and
+    // of the same edit with nothing moved.
+    expect(standTurnSpread(analysis, r.motion, r.report.frameMap)).toBeLessThan(5);
+    const none = applyEdit(analysis, editDoc(analysis, 'footpath', []));
+    expect(standTurnSpread(analysis, none.motion, none.report.frameMap)).toBeLessThan(1e-9);
   });
 
   it('cmu_131_01, 8 handles, the middle ones bent aside: a stand the edit stretches is not held', () => {
