@@ -108,7 +108,7 @@ export interface EditBase {
 
 /**
  * Both feet planted for longer than this (seconds), the root ending within STAND_CHORD leg
- * lengths of where it started, is a stand: no path tangent to follow.
+ * lengths of where it began, is a stand: no path tangent to follow.
  */
 export const STAND_HOLD_S = 0.3;
 /** cmu_131_01's stands move the root 0.06–0.09 leg; cmu_01_01's crouches between jumps 0.16–0.55. */
@@ -392,7 +392,7 @@ function standRuns(analysis: Analysis, F: number, fps: number): Int32Array {
   }
   const runs: number[] = [];
   const minFrames = STAND_HOLD_S * fps;
-  const p = analysis.path.points;
+  const points = analysis.path.points;
   for (let f = 0; f < F;) {
     if (planted[f] !== 3) {
       f++;
@@ -400,7 +400,10 @@ function standRuns(analysis: Analysis, F: number, fps: number): Int32Array {
     }
     let e = f;
     while (e < F && planted[e] === 3) e++;
-    const chord = Math.hypot(p[(e - 1) * 2] - p[f * 2], p[(e - 1) * 2 + 1] - p[f * 2 + 1]);
+    const chord = Math.hypot(
+      points[(e - 1) * 2] - points[f * 2],
+      points[(e - 1) * 2 + 1] - points[f * 2 + 1],
+    );
     if (e - f > minFrames && chord < STAND_CHORD * analysis.legLength) runs.push(f, e);
     f = e;
   }
