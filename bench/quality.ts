@@ -19,7 +19,12 @@ import { inSpeedBand } from '../src/core/metrics/metrics';
 import type { Motion } from '../src/core/motion/types';
 import { generateSampleWalk } from '../src/core/sample/walk';
 import { MOCAP, hasMocap, round, table } from './lib';
-import { QUALITY_EDITS as EDITS, endTravelRatios, largestVelocityStep } from './qualityEdits';
+import {
+  QUALITY_EDITS as EDITS,
+  endTravelRatios,
+  largestVelocityStep,
+  standTurnSpread,
+} from './qualityEdits';
 
 const WALKING_CLIPS = [
   'cmu_16_11.bvh',
@@ -56,6 +61,8 @@ interface Row {
    */
   movingFrames: number;
   offDirection: number;
+  /** Largest turn the edit adds to the body within a stand, degrees (standTurnSpread; null without stands). */
+  standTurnDeg: number | null;
   ms: number;
   /** Measured with the handle count fitControls picks (`--controls auto`), not 4. */
   auto: boolean;
@@ -215,6 +222,9 @@ function measureEdits(
         ) as [number | null, number | null],
         movingFrames: direction.moving,
         offDirection: direction.off,
+        standTurnDeg: ((x) => (x === null ? null : round(x, 1)))(
+          standTurnSpread(analysis, result.motion, report.frameMap),
+        ),
         ms: round(report.ms, 1),
       };
       byMethod.set(method, row);
@@ -252,6 +262,7 @@ if (process.argv.includes('--json')) {
     'root Δv ×in',
     'ends ×src',
     'off-dir',
+    'stand turn°',
     'ms',
     'targets',
   ];
@@ -271,6 +282,7 @@ if (process.argv.includes('--json')) {
     r.rootJerkVsInput,
     r.endTravel.map((x) => x ?? '-').join('/'),
     `${r.offDirection}/${r.movingFrames}`,
+    r.standTurnDeg ?? '-',
     r.ms,
     r.checks
       ? Object.values(r.checks).every(Boolean)
