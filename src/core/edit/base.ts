@@ -356,18 +356,7 @@ export function bridgeCusps(
     for (let g = f + 1; g <= Math.min(F - 1, z1 + 1); g++) {
       if (fast(g)) z1 = Math.min(F - 1, g + pad);
     }
-    const lo = z0 - 1,
-      hi = z1 + 1;
-    if (lo >= 0 || hi < F) {
-      const va = lo >= 0 ? values[lo] : values[hi],
-        vb = hi < F ? values[hi] : values[lo];
-      const span = angleDiff(vb, va);
-      for (let g = z0; g <= z1; g++) {
-        const t = lo >= 0 && hi < F ? (g - lo) / (hi - lo) : 0;
-        values[g] = va + t * span;
-        if (bridged !== null) bridged[g] = 1;
-      }
-    }
+    bridgeLinear(values, z0, z1, bridged);
     f = z1 + 2;
   }
 }
@@ -416,19 +405,31 @@ function standRuns(analysis: Analysis, F: number, fps: number): Int32Array {
  * frames get 1 in `bridged`. Zero stays zero exactly.
  */
 export function holdOverStands(values: Float64Array, runs: Int32Array, bridged: Uint8Array): void {
+  for (let r = 0; r < runs.length; r += 2) bridgeLinear(values, runs[r], runs[r + 1] - 1, bridged);
+}
+
+/**
+ * values[z0..z1] (angles) linear in frames between values[z0 − 1] and values[z1 + 1], the
+ * shorter way round, held at the one there is where the span reaches an end (left alone
+ * where it reaches both); each frame set gets 1 in `bridged`.
+ */
+function bridgeLinear(
+  values: Float64Array,
+  z0: number,
+  z1: number,
+  bridged: Uint8Array | null,
+): void {
   const F = values.length;
-  for (let r = 0; r < runs.length; r += 2) {
-    const lo = runs[r] - 1,
-      hi = runs[r + 1];
-    if (lo < 0 && hi >= F) continue;
-    const va = lo >= 0 ? values[lo] : values[hi],
-      vb = hi < F ? values[hi] : values[lo];
-    const span = angleDiff(vb, va);
-    for (let g = lo + 1; g < hi; g++) {
-      const t = lo >= 0 && hi < F ? (g - lo) / (hi - lo) : 0;
-      values[g] = va + t * span;
-      bridged[g] = 1;
-    }
+  const lo = z0 - 1,
+    hi = z1 + 1;
+  if (lo < 0 && hi >= F) return;
+  const va = lo >= 0 ? values[lo] : values[hi],
+    vb = hi < F ? values[hi] : values[lo];
+  const span = angleDiff(vb, va);
+  for (let g = z0; g <= z1; g++) {
+    const t = lo >= 0 && hi < F ? (g - lo) / (hi - lo) : 0;
+    values[g] = va + t * span;
+    if (bridged !== null) bridged[g] = 1;
   }
 }
 

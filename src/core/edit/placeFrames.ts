@@ -172,9 +172,10 @@ export function placeFootpath(
   };
   const S = base.segStart.length;
   const { ref } = base;
-  // The stands an edit leaves standing hold the slide heading (editTurns).
-  const slide = turn !== null ? lastEditTurns().slide : base.slideHeading;
-  const slideBridged = turn !== null ? lastEditTurns().slideBridged : base.slideBridged;
+  // The edit's turns, and the slide heading held over the stands it leaves standing (editTurns).
+  const turns = turn !== null ? lastEditTurns() : null;
+  const slide = turns !== null ? turns.slide : base.slideHeading;
+  const slideBridged = turns !== null ? turns.slideBridged : base.slideBridged;
   // Single-frame clips or no segments: the path is one point; handle 0 translates everything.
   const shiftX = S === 0 && moved.length >= 2 ? moved[0] - base.curve.points[0] : 0;
   const shiftZ = S === 0 && moved.length >= 2 ? moved[1] - base.curve.points[1] : 0;
@@ -220,7 +221,7 @@ export function placeFootpath(
         // interpolation (large where the spline turns fast between frames): take the tangent's
         // exact value on the side of it the interpolation gives.
         const bridged =
-          near(lastEditTurns().bridged, F, L) ||
+          (turns !== null && near(turns.bridged, F, L)) ||
           (sliding && (near(slideBridged, F, L) || near(slideBridged, F, own)));
         const c = headCS[o * 2],
           sn = headCS[o * 2 + 1];

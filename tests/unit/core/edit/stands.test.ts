@@ -10,8 +10,7 @@ import { inSpeedBand } from '../../../../src/core/metrics/metrics';
 import { QUALITY_EDITS, standTurnSpread } from '../../../../bench/qualityEdits';
 import { generateSampleWalk } from '../../../../src/core/sample/walk';
 import { yawOf } from '../../../../src/core/math/quat';
-import { jointChainPositions } from '../../../../src/core/motion/fk';
-import { poseFromMotion } from '../../../../src/core/motion/pose';
+import { rootTrack } from '../../../../src/core/metrics/direction';
 import type { Motion } from '../../../../src/core/motion/types';
 import { editDoc } from './fixtures';
 
@@ -62,18 +61,8 @@ describe('standTurnSpread (npm run random: a body turned within a stand)', () =>
 
 /** Yaw (radians) of the motion root's world rotation at every frame. */
 function rootYaw(motion: Motion, root: number): Float64Array {
-  const F = motion.frameCount;
-  const rot = new Float64Array(F * 4);
-  jointChainPositions(
-    motion.skeleton,
-    poseFromMotion(motion),
-    Int32Array.of(root),
-    0,
-    F,
-    undefined,
-    rot,
-  );
-  return Float64Array.from({ length: F }, (_, f) => yawOf(rot, f * 4));
+  const { rot } = rootTrack(motion, root);
+  return Float64Array.from({ length: motion.frameCount }, (_, f) => yawOf(rot, f * 4));
 }
 
 describe.skipIf(!existsSync(MOCAP))('a stand keeps its heading (../shared/mocap)', () => {
