@@ -42,7 +42,7 @@ import {
   slopeDetector,
   type PaperDeletion,
 } from './paper';
-import { footpathPlants, paperPlants, type PlantResult } from './plants';
+import { aimLimitedContacts, footpathPlants, paperPlants, type PlantResult } from './plants';
 import { limitRotationRate } from './seams';
 import { SHARED_STRIDE_BAND, SHARED_STRIDE_BANDS } from './strides';
 import { buildTimeline, identityTimeline, type SegmentPlan, type Timeline } from './timeline';
@@ -839,6 +839,7 @@ function limitRates(base: EditBase, placed: Placed, inputMaxDeg: number, stale: 
       touched.fill(0);
       const joints = Int32Array.of(leg.hip, leg.knee, leg.ankle);
       if (limitRotationRate(pose.lrot, Fo, J, joints, cap, active, touched) > 0) {
+        aimLimitedContacts(base, placed.tl, pose, s, touched, cap);
         for (let o = 0; o < Fo; o++) {
           if (touched[o]) {
             flags.legChanged[o * 2 + s] = 1;

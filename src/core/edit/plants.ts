@@ -477,6 +477,90 @@ export function footpathPlants(
   return { unreachable, maxMiss, maxDrop, feet, rootShift: shifted ? shift : undefined };
 }
 
+const _saved = new Float64Array(12); // hip, knee, ankle rotations of one leg-frame
+
+let _aimLimited = true;
+/** Test hook: false leaves the legs as the rate limit turned them (aimLimitedContacts off). */
+export function setLimitedContactAim(on: boolean): void {
+  _aimLimited = on;
+}
+
+/**
+ * After the rate limit (pipeline.limitRates) turned leg s's joints back at the frames
+ * `touched`, aims each such contact frame's leg at its plant again: the hip swings the ankle
+ * onto the line to the target the plants solved for, the knee keeping the bend the limit
+ * left (solveLegIK keepKnee), and the ankle takes its wanted rotation again. Kept only where
+ * no joint of the leg then steps by more than `cap` (radians) from the frame before or to
+ * the frame after. A running leg near straight at push-off bends its knee 44° in a frame
+ * for a target 1 cm further; limited to 34°, the unaimed shin swung the toe 7.6 cm
+ * (bandai2_run, 6 handles, handle 1 moved 2.2 m). Valid right after footpathPlants (its
+ * scratch holds the targets); returns the frames re-aimed.
+ */
+export function aimLimitedContacts(
+  base: EditBase,
+  tl: Timeline,
+  pose: Pose,
+  s: number,
+  touched: Uint8Array,
+  cap: number,
+): number {
+  const legs = base.legs;
+  const Fo = tl.count;
+  if (!_aimLimited || !legs || _need.length < Fo * 2) return 0;
+  const leg = legs[s];
+  const J = pose.jointCount;
+  const lrot = pose.lrot;
+  const joints = [leg.hip, leg.knee, leg.ankle]; // _saved's order
+  // The limit leaves steps at the cap to rounding: those count as within it.
+  const cosHalf = Math.cos((cap + 1e-12) / 2);
+  const stepWithin = (p: number, o: number, j: number): boolean => {
+    if (p < 0 || p >= Fo) return true;
+    const a = (p * J + j) * 4,
+      b = (o * J + j) * 4;
+    const d =
+      lrot[a] * lrot[b] +
+      lrot[a + 1] * lrot[b + 1] +
+      lrot[a + 2] * lrot[b + 2] +
+      lrot[a + 3] * lrot[b + 3];
+    return Math.abs(d) >= cosHalf;
+  };
+  const within = (o: number, j: number): boolean =>
+    stepWithin(o - 1, o, j) && stepWithin(o + 1, o, j);
+  let aimed = 0;
+  for (let o = 0; o < Fo; o++) {
+    if (touched[o] !== 1 || _need[o * 2 + s] !== 1) continue;
+    if (base.contactId[tl.nearest[o] * 2 + s] < 0) continue;
+    for (let n = 0; n < 3; n++) {
+      const i = (o * J + joints[n]) * 4;
+      for (let c = 0; c < 4; c++) _saved[n * 4 + c] = lrot[i + c];
+    }
+    const i = (o * 2 + s) * 4;
+    const t = (o * 2 + s) * 3;
+    _target[0] = _targets[t];
+    _target[1] = _targets[t + 1];
+    _target[2] = _targets[t + 2];
+    fromYaw(_yaw, 0, _corr[i + 3]);
+    multiply(_rot, 0, _yaw, 0, _fkRot, slotOf(o, s, SLOT_ANKLE) * 4);
+    solveLegIK(base.skeleton, pose, o, leg, _target, _rot, { keepKnee: true });
+    if (within(o, leg.hip) && within(o, leg.ankle)) {
+      aimed++;
+      continue;
+    }
+    // The ankle's wanted rotation steps too far: the ankle keeps the limit's local rotation.
+    const a = (o * J + leg.ankle) * 4;
+    for (let c = 0; c < 4; c++) lrot[a + c] = _saved[8 + c];
+    if (within(o, leg.hip) && within(o, leg.ankle)) {
+      aimed++;
+      continue;
+    }
+    for (let n = 0; n < 3; n++) {
+      const k = (o * J + joints[n]) * 4;
+      for (let c = 0; c < 4; c++) lrot[k + c] = _saved[n * 4 + c];
+    }
+  }
+  return aimed;
+}
+
 const _ankle = new Float64Array(3);
 
 /**

@@ -35,6 +35,12 @@ export class IkError extends Error {
 export interface LegIkOptions {
   /** Fraction of the full leg length (a + b) the hip→ankle distance may reach. Default 0.999. */
   readonly maxStretch?: number;
+  /**
+   * True: leave the knee's bend as it is and only swing the hip (and set the ankle's
+   * rotation), so the ankle lands on the hip→target line at its current distance — aiming a
+   * leg whose knee something else has set (the rate limit) back at its target.
+   */
+  readonly keepKnee?: boolean;
 }
 
 export interface LegIkResult {
@@ -649,7 +655,8 @@ function solveLoadedChain(
   } else {
     const minReach = Math.min(Math.abs(a - b) + (1 - maxStretch) * full, d0);
     const maxReach = Math.min(full, Math.max(maxStretch * full, d0));
-    reach = dT < minReach ? minReach : dT > maxReach ? maxReach : dT;
+    reach =
+      options?.keepKnee === true ? d0 : dT < minReach ? minReach : dT > maxReach ? maxReach : dT;
 
     // Bend-plane normal n ⊥ u = unit(hip − knee), oriented so that rotating u about n by the
     // interior knee angle gives the knee→ankle direction.

@@ -10,6 +10,7 @@ import {
   setSharedFallback,
 } from '../../../../src/core/edit/pipeline';
 import { setTurnChords } from '../../../../src/core/edit/placeFrames';
+import { setLimitedContactAim } from '../../../../src/core/edit/plants';
 import { TRIM_BAND, setUntouchedEnds } from '../../../../src/core/edit/plan';
 import { DEFAULT_ANALYSIS_PARAMS } from '../../../../src/core/gait/types';
 import {
@@ -723,3 +724,31 @@ describe.skipIf(!existsSync(MOCAP))('the root moved for reach (../shared/mocap)'
     }
   });
 });
+
+describe.skipIf(!existsSync(MOCAP))(
+  'a planted leg the rate limit turns back (../shared/mocap)',
+  () => {
+    it('bandai2_run, 6 handles, handle 1 moved 2.2 m: the leg is aimed at its plant again, within the joint-step limit', () => {
+      const motion = parseBvh(
+        readFileSync(path.join(MOCAP, 'bandai2_run_normal_001.bvh'), 'utf8'),
+      ).motion;
+      const analysis = analyzeMotion(motion, { ...DEFAULT_ANALYSIS_PARAMS, controls: 6 });
+      const doc = editDoc(analysis, 'footpath', [{ index: 1, dx: -8.43, dz: -222.51 }]);
+      let unaimed;
+      try {
+        setLimitedContactAim(false);
+        unaimed = applyEdit(analysis, doc).report.metrics;
+      } finally {
+        setLimitedContactAim(true);
+      }
+      const { input, output } = applyEdit(analysis, doc).report.metrics;
+      // The knee of the running leg, near straight at push-off, was held to the input's largest
+      // step and the shin swung the toe off its plant.
+      expect(unaimed.output.skate.meanCm).toBeGreaterThan(input.skate.meanCm);
+      expect(output.skate.meanCm).toBeLessThanOrEqual(input.skate.meanCm);
+      expect(output.skate.meanCm).toBeLessThan(unaimed.output.skate.meanCm / 3);
+      expect(output.poseMaxDeltaDeg).toBeLessThanOrEqual(input.poseMaxDeltaDeg + 1e-6);
+      expect(output.reach.frames).toBe(0);
+    });
+  },
+);

@@ -191,6 +191,31 @@ describe('solveLegIK', () => {
     expect(len(sub(toe0, toe1))).toBeLessThan(1e-9);
   });
 
+  it('keepKnee: leaves the knee as it is and swings the ankle onto the hip→target line', () => {
+    const pose = bentPose();
+    const J = pose.jointCount;
+    const fk0 = fkOracle(skeleton, pose, 1);
+    const h = pos(fk0, hip),
+      a = pos(fk0, ankle);
+    const kneeBefore = pose.lrot.slice((J + knee) * 4, (J + knee) * 4 + 4);
+    const want = fromAxisAngle(new Float64Array(4), 0, 0.6, 0, 0.8, 0.9);
+    // A target further than the ankle: the full solve would straighten the knee.
+    const target: Vec3 = [a[0] + 1.5, a[1] - 2, a[2] + 0.5];
+    const res = solveLegIK(skeleton, pose, 1, LEFT_LEG, target, want, { keepKnee: true });
+    expect(Array.from(pose.lrot.slice((J + knee) * 4, (J + knee) * 4 + 4))).toEqual(
+      Array.from(kneeBefore),
+    );
+    const fk1 = fkOracle(skeleton, pose, 1);
+    const a1 = pos(fk1, ankle);
+    // Same hip→ankle distance, now along hip→target; the miss is the distance's difference.
+    expect(Math.abs(len(sub(a1, h)) - len(sub(a, h)))).toBeLessThan(1e-9);
+    expect(len(cross(unit(sub(a1, h)), unit(sub(target, h))))).toBeLessThan(1e-9);
+    expect(dot(unit(sub(a1, h)), unit(sub(target, h)))).toBeGreaterThan(0);
+    expect(Math.abs(res.miss - Math.abs(len(sub(target, h)) - len(sub(a, h))))).toBeLessThan(1e-9);
+    expect(res.reached).toBe(false);
+    expect(angleBetween(fk1.grot, ankle * 4, want, 0)).toBeLessThan(1e-9);
+  });
+
   it('changes no bone length, no lpos, no other joint and no other frame', () => {
     const pose = bentPose();
     const lengths = boneLengths(pose, 1);
