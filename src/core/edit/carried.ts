@@ -31,6 +31,7 @@ let _editBridged = new Uint8Array(0); // F: 1 where the turn is bridged
 // arrays where it left none.
 let _slide: Float64Array = new Float64Array(0);
 let _slideBridged: Uint8Array = new Uint8Array(0);
+let _standsKept: Int32Array = new Int32Array(0); // the last edit's standsKept
 
 /**
  * The last editTurns' turns (F) and bridged flags (F), and the heading a frame sliding along
@@ -42,8 +43,16 @@ export function lastEditTurns(): {
   readonly bridged: Uint8Array;
   readonly slide: Float64Array;
   readonly slideBridged: Uint8Array;
+  /** [start, end) pairs: the stands the edit leaves standing (standsKept). */
+  readonly standsKept: Int32Array;
 } {
-  return { turn: _editTurn, bridged: _editBridged, slide: _slide, slideBridged: _slideBridged };
+  return {
+    turn: _editTurn,
+    bridged: _editBridged,
+    slide: _slide,
+    slideBridged: _slideBridged,
+    standsKept: _standsKept,
+  };
 }
 
 /**
@@ -78,6 +87,7 @@ function editTurns(base: EditBase, edited: EditCurve): Float64Array {
   // In a stand the body keeps the turn it walked in with, whatever the splines do there, and
   // a frame landing elsewhere in it does not turn with the original spline either.
   const kept = standsKept(base);
+  _standsKept = kept;
   holdOverStands(turn.subarray(0, F), kept, _editBridged);
   if (kept.length === 0) {
     _slide = base.slideHeading;

@@ -207,8 +207,43 @@ export function applyEdit(
   options: ApplyEditOptions = {},
 ): AnyEditResult {
   const t0 = performance.now();
+  const bodies = _standBodies && doc.method === 'footpath' && editBase(analysis).stands.length > 0;
+  const result = chooseCounts(analysis, doc, options, bodies);
+  if (!bodies) return result;
+  // A standing body faces as its own stand frames say (placeFrames.headingLanding). That
+  // turns the plants' contacts with it, so it is kept only where it misses no target and
+  // leaves no more feet unreached than the plain placement; else the plain one is kept
+  // (cmu_131_01, 8 handles, S-curve: a cycle at 1.106 beside 1.053). A preview judges alike.
+  const judged =
+    result.report.metrics.output !== null
+      ? (result as EditResult)
+      : (chooseCounts(analysis, doc, {}, true) as EditResult);
+  const on = targetScore(judged);
+  const onMisses = judged.report.metrics.output.reach.frames;
+  if (on.missed === 0 && onMisses === 0) return result;
+  const plain = chooseCounts(analysis, doc, {}, false) as EditResult;
+  const off = targetScore(plain);
+  const offMisses = plain.report.metrics.output.reach.frames;
+  const plainBetter =
+    (off.missed & ~on.missed) === 0 && (off.missed !== on.missed || offMisses < onMisses);
+  if (!plainBetter) return result;
+  const metrics =
+    options.outputMetrics === false
+      ? { input: plain.report.metrics.input, output: null }
+      : plain.report.metrics;
+  return { ...plain, report: { ...plain.report, metrics, ms: performance.now() - t0 } };
+}
+
+/** applyEdit with or without the stand bodies: the cycle counts beside the residual's. */
+function chooseCounts(
+  analysis: Analysis,
+  doc: EditDocument,
+  options: ApplyEditOptions,
+  bodies: boolean,
+): AnyEditResult {
+  const t0 = performance.now();
   const choosing = _altCounts && doc.method === 'footpath' && analysis.lambda !== null;
-  const first = editOnce(analysis, doc, options, null, choosing);
+  const first = editOnce(analysis, doc, options, null, choosing, bodies);
   if (!choosing) return first;
   // The count of whole cycles nearest the residual is not always one the carried path can
   // hold: where its length lies in an out-and-back excursion no cycle reaches its chord,
@@ -228,14 +263,14 @@ export function applyEdit(
   const full =
     first.report.metrics.output !== null
       ? (first as EditResult)
-      : (editOnce(analysis, doc, {}, null) as EditResult);
+      : (editOnce(analysis, doc, {}, null, false, bodies) as EditResult);
   const total = full.report.segments.reduce((n, s) => n + s.cyclesDeleted - s.cyclesInserted, 0);
   const glide = standGlide(analysis, full);
   const misses = full.report.metrics.output.reach.frames;
   let best = full;
   let bestScore = targetScore(full);
   for (const t of [total - 1, total + 1]) {
-    const alt = editOnce(analysis, doc, {}, t) as EditResult;
+    const alt = editOnce(analysis, doc, {}, t, false, bodies) as EditResult;
     const altScore = targetScore(alt);
     if (
       alt.report.metrics.output.reach.frames <=
@@ -308,6 +343,7 @@ function editOnce(
   options: ApplyEditOptions,
   forcedTotal: number | null,
   offBandMetrics = false,
+  standBodies = false,
 ): AnyEditResult {
   let withMetrics = options.outputMetrics !== false;
   const t0 = performance.now();
@@ -494,6 +530,7 @@ function editOnce(
         method === 'footpath'
           ? rootTurnRoom(base, (inputMetrics(analysis).poseMaxDeltaDeg * Math.PI) / 180)
           : null,
+        method === 'footpath' && standBodies,
       );
       if (method === 'footpath' && reshaped)
         limitRootRate(base, placedNow, inputMetrics(analysis).poseMaxDeltaDeg);
@@ -790,6 +827,12 @@ export function setSharedFallback(on: boolean): void {
 
 /** More leg-frames (a fraction of all) a cycle count beside the residual's may leave unreached. */
 const ALT_COUNT_MISSES = 0.01;
+
+let _standBodies = true;
+/** Test hook: false places standing bodies by the landing's slide heading (as before 2026-12-21). */
+export function setStandBodies(on: boolean): void {
+  _standBodies = on;
+}
 
 let _altCounts = true;
 /** Test hook: false keeps the residual's cycle count however its cycles land. */

@@ -134,6 +134,104 @@ function placeScratch(Fo: number): PlaceScratch {
   return view;
 }
 
+const NO_STANDS = new Int32Array(0);
+
+let _bodyTurn = new Float64Array(0);
+
+/** F' zeroed scratch: the yaw each frame's body turns by about its root (turnBodies). */
+function bodyTurnScratch(Fo: number): Float64Array {
+  if (_bodyTurn.length < Fo) _bodyTurn = new Float64Array(Fo + (Fo >> 2));
+  const v = _bodyTurn.subarray(0, Fo);
+  v.fill(0);
+  return v;
+}
+
+/** Seam half-widths over which a stand's body turn eases in before it and out after it. */
+const BODY_TURN_EASE = 2;
+
+/**
+ * Eases each run of body turns in over the `width` frames before it and out over those
+ * after it (smoothstep; not across a seam nor into another run), so the walk turns into the
+ * stand's heading instead of the body snapping round at its first frame.
+ */
+function easeBodyTurns(turn: Float64Array, Fo: number, jump: Uint8Array, width: number): void {
+  let o = 0;
+  while (o < Fo) {
+    if (turn[o] === 0) {
+      o++;
+      continue;
+    }
+    const start = o;
+    while (o + 1 < Fo && turn[o + 1] !== 0) o++;
+    const end = o;
+    for (let k = 1; k <= width; k++) {
+      const p = start - k;
+      if (p < 0 || turn[p] !== 0 || jump[p + 1] === 1) break;
+      turn[p] = turn[start] * smoothstep(1 - k / (width + 1));
+    }
+    let k = 1;
+    for (; k <= width; k++) {
+      const p = end + k;
+      if (p >= Fo || turn[p] !== 0 || jump[p] === 1) break;
+      turn[p] = turn[end] * smoothstep(1 - k / (width + 1));
+    }
+    o = end + k;
+  }
+}
+
+/**
+ * Turns each output frame's body by `turn[o]` (yaw) about its placed root: the root rotation
+ * turns, and the placement transform becomes that turn about the root after it, so the
+ * plants move the feet with the body.
+ */
+function turnBodies(
+  turn: Float64Array,
+  Fo: number,
+  xf: Float64Array,
+  rootWorld: Float64Array,
+  rootRotW: Float64Array,
+  rootChanged: Uint8Array,
+): void {
+  for (let o = 0; o < Fo; o++) {
+    const d = turn[o];
+    if (d === 0) continue;
+    const c = Math.cos(d),
+      s = Math.sin(d);
+    const px = rootWorld[o * 3],
+      pz = rootWorld[o * 3 + 2];
+    // x ↦ R(d)·(xf(x) − P) + P, with R(θ)·(x, z) = (c·x + s·z, −s·x + c·z) as in placement.
+    const tx = xf[o * 3 + 1] - px,
+      tz = xf[o * 3 + 2] - pz;
+    xf[o * 3] += d;
+    xf[o * 3 + 1] = c * tx + s * tz + px;
+    xf[o * 3 + 2] = -s * tx + c * tz + pz;
+    fromYaw(_q, 0, d);
+    multiply(rootRotW, o * 4, _q, 0, rootRotW, o * 4);
+    rootChanged[o] = 1;
+  }
+}
+
+/**
+ * Where a frame's body takes its heading from (a fractional source frame): its landing
+ * `land`, except at a stand the edit leaves standing (`kept`, [start, end) pairs). A frame
+ * of the stand keeps its own frame's, as if it stood where it lands: the body turns there by
+ * its own yaw, and the slide heading, held linearly over the stand (180° across a turn on
+ * the spot), says nothing of where a standing body faces. In cmu_131_01's turn on the spot
+ * frames landing 30 source frames off turned the standing body 58° early. A frame from
+ * outside whose landing falls in the stand takes the stand's edge on its own side.
+ */
+function headingLanding(kept: Int32Array, own: number, land: number): number {
+  for (let r = 0; r < kept.length; r += 2) {
+    if (own >= kept[r] && own <= kept[r + 1] - 1) return own;
+  }
+  for (let r = 0; r < kept.length; r += 2) {
+    const s0 = kept[r],
+      s1 = kept[r + 1] - 1;
+    if (land >= s0 && land <= s1) return own < s0 ? s0 : s1;
+  }
+  return land;
+}
+
 /**
  * Footpath / naive placement (design §2.1–2.2, 2.5): each output frame's root from its source
  * frame's path-relative coordinates on the edited spline (delta form when the output frame is
@@ -150,6 +248,7 @@ export function placeFootpath(
   turn: Float64Array | null = null,
   land: Float64Array | null = null,
   turnRoom: Float64Array | null = null,
+  standBodies = false,
 ): Placed {
   const Fo = tl.count;
   const J = base.joints;
@@ -176,6 +275,8 @@ export function placeFootpath(
   const turns = turn !== null ? lastEditTurns() : null;
   const slide = turns !== null ? turns.slide : base.slideHeading;
   const slideBridged = turns !== null ? turns.slideBridged : base.slideBridged;
+  const kept = turns !== null ? turns.standsKept : NO_STANDS;
+  const bodyTurn = standBodies && kept.length > 0 && land !== null ? bodyTurnScratch(Fo) : null;
   // Single-frame clips or no segments: the path is one point; handle 0 translates everything.
   const shiftX = S === 0 && moved.length >= 2 ? moved[0] - base.curve.points[0] : 0;
   const shiftZ = S === 0 && moved.length >= 2 ? moved[1] - base.curve.points[1] : 0;
@@ -217,6 +318,17 @@ export function placeFootpath(
         const sliding = L !== own;
         const e =
           lerpAngle(turn, F, L) + (sliding ? lerpAngle(slide, F, L) - lerpAngle(slide, F, own) : 0);
+        if (bodyTurn !== null) {
+          // Across a stand the body faces by the heading its stand frames give (headingLanding);
+          // the root stays where the landing puts it.
+          const Lb = headingLanding(kept, own, L);
+          const eb =
+            Lb === L
+              ? e
+              : lerpAngle(turn, F, Lb) +
+                (Lb !== own ? lerpAngle(slide, F, Lb) - lerpAngle(slide, F, own) : 0);
+          bodyTurn[o] = angleDiff(eb, e);
+        }
         // Off any bridge the turned heading is the edited tangent's line to the error of the
         // interpolation (large where the spline turns fast between frames): take the tangent's
         // exact value on the side of it the interpolation gives.
@@ -389,6 +501,10 @@ export function placeFootpath(
       multiply(rootRotW, o * 4, _q, 0, relRot, o * 4);
       flags.rootChanged[o] = 1;
     }
+  }
+  if (bodyTurn !== null) {
+    easeBodyTurns(bodyTurn, Fo, tl.jump, BODY_TURN_EASE * base.blendHalf);
+    turnBodies(bodyTurn, Fo, xf, rootWorld, rootRotW, flags.rootChanged);
   }
   if (smoothPops) {
     const limit = ROOT_POP_LIMIT * sourceRootStep(base);

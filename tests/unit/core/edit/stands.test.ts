@@ -4,7 +4,7 @@ import { describe, expect, it } from 'vitest';
 import { analyzeMotion } from '../../../../src/core/analysis/analyze';
 import { parseBvh } from '../../../../src/core/bvh/parse';
 import { editBase, holdOverStands } from '../../../../src/core/edit/base';
-import { applyEdit } from '../../../../src/core/edit/pipeline';
+import { applyEdit, setStandBodies } from '../../../../src/core/edit/pipeline';
 import { DEFAULT_ANALYSIS_PARAMS } from '../../../../src/core/gait/types';
 import { inSpeedBand } from '../../../../src/core/metrics/metrics';
 import { QUALITY_EDITS, standTurnSpread } from '../../../../bench/qualityEdits';
@@ -114,3 +114,53 @@ describe.skipIf(!existsSync(MOCAP))('a stand keeps its heading (../shared/mocap)
     expect(out.cycleSpeeds!.every((c) => inSpeedBand(c.ratio))).toBe(true);
   });
 });
+
+describe.skipIf(!existsSync(MOCAP))(
+  'a standing body faces as its own stand frames say (../shared/mocap)',
+  () => {
+    const load = (controls: number) => {
+      const motion = parseBvh(readFileSync(path.join(MOCAP, 'cmu_131_01.bvh'), 'utf8')).motion;
+      return analyzeMotion(motion, { ...DEFAULT_ANALYSIS_PARAMS, controls });
+    };
+    const plainAndTurned = (analysis: ReturnType<typeof load>, doc: ReturnType<typeof editDoc>) => {
+      try {
+        setStandBodies(false);
+        const plain = applyEdit(analysis, doc);
+        setStandBodies(true);
+        return { plain, turned: applyEdit(analysis, doc) };
+      } finally {
+        setStandBodies(true);
+      }
+    };
+
+    it('cmu_131_01, 6 handles, handle 2 moved 43 cm: the turn on the spot turns when the body does', () => {
+      // The landing raced 30–76 source frames ahead through the turn on the spot (352–445),
+      // and the slide heading, held over it from the walk out to the walk back, turned the
+      // standing body up to 100° ahead of its own turn.
+      const analysis = load(6);
+      const doc = editDoc(analysis, 'footpath', [{ index: 2, dx: 3.41, dz: -6.47 }]);
+      const { plain, turned } = plainAndTurned(analysis, doc);
+      const spread = (r: typeof plain) =>
+        standTurnSpread(analysis, r.motion, r.report.frameMap) ?? NaN;
+      expect(spread(plain)).toBeGreaterThan(90);
+      expect(spread(turned)).toBeLessThan(30);
+      const { input, output } = turned.report.metrics;
+      expect(inSpeedBand(output.speedRatio!.min) && inSpeedBand(output.speedRatio!.max)).toBe(true);
+      expect(output.skate.meanCm).toBeLessThanOrEqual(input.skate.meanCm);
+      expect(output.poseMaxDeltaDeg).toBeLessThanOrEqual(input.poseMaxDeltaDeg + 1e-6);
+      expect(output.pathFidelity!.meanCm).toBeLessThan(5);
+      expect(output.reach.frames).toBe(0);
+    });
+
+    it('cmu_131_01, 8 handles, S-curve: where turning the bodies misses a target, the plain placement stays', () => {
+      // Turning the body turns the plants' contacts with it: here a cycle strode 1.106.
+      const analysis = load(8);
+      const edit = QUALITY_EDITS.find((e) => e.name === 'S-curve')!;
+      const doc = editDoc(analysis, 'footpath', edit.moves(analysis));
+      const { plain, turned } = plainAndTurned(analysis, doc);
+      const { min, max } = turned.report.metrics.output.speedRatio!;
+      expect(inSpeedBand(min) && inSpeedBand(max)).toBe(true);
+      expect(Array.from(turned.motion.data)).toEqual(Array.from(plain.motion.data));
+    });
+  },
+);
