@@ -56,7 +56,14 @@ import type {
 } from './types';
 import { lazyRotationsIfLazy, translationSlots } from './assemble';
 import { carriedFinePath, carriedHeadingScratch, lastEditTurns } from './carried';
-import { placeFootpath, placePaper, rootTurnRoom, seamJoints, type Placed } from './placeFrames';
+import {
+  placeFootpath,
+  placePaper,
+  rootTurnRoom,
+  seamJoints,
+  type Placed,
+  type StandBodies,
+} from './placeFrames';
 import {
   LOCAL_STRIDE_BAND,
   TRIM_BAND,
@@ -208,38 +215,50 @@ export function applyEdit(
 ): AnyEditResult {
   const t0 = performance.now();
   const bodies = _standBodies && doc.method === 'footpath' && editBase(analysis).stands.length > 0;
-  const result = chooseCounts(analysis, doc, options, bodies);
+  const result = chooseCounts(analysis, doc, options, bodies ? 2 : 0);
   if (!bodies) return result;
-  // A standing body faces as its own stand frames say (placeFrames.headingLanding). That
-  // turns the plants' contacts with it, so it is kept only where it misses no target and
-  // leaves no more feet unreached than the plain placement; else the plain one is kept
-  // (cmu_131_01, 8 handles, S-curve: a cycle at 1.106 beside 1.053). A preview judges alike.
-  const judged =
-    result.report.metrics.output !== null
-      ? (result as EditResult)
-      : (chooseCounts(analysis, doc, {}, true) as EditResult);
-  const on = targetScore(judged);
-  const onMisses = judged.report.metrics.output.reach.frames;
-  if (on.missed === 0 && onMisses === 0) return result;
-  const plain = chooseCounts(analysis, doc, {}, false) as EditResult;
-  const off = targetScore(plain);
-  const offMisses = plain.report.metrics.output.reach.frames;
-  const plainBetter =
-    (off.missed & ~on.missed) === 0 && (off.missed !== on.missed || offMisses < onMisses);
-  if (!plainBetter) return result;
+  // A standing body faces as its own stand frames say (placeFrames.headingLanding), a stand
+  // the edit stretches holding the turn the walk brings into it. That turns the plants'
+  // contacts with it, so it is kept only where it misses no target and leaves no foot
+  // unreached; else every stand's, the kept stands' alone, and the plain placement are
+  // compared, and a later one is kept where it misses no target the earlier met and misses
+  // fewer, or leaves fewer feet unreached (cmu_131_01, 8 handles, S-curve: turning the kept
+  // stands' bodies strode a cycle at 1.106 beside 1.053; plain). A preview judges alike.
+  const full = (r: AnyEditResult, mode: StandBodies): EditResult =>
+    r.report.metrics.output !== null
+      ? (r as EditResult)
+      : (chooseCounts(analysis, doc, {}, mode) as EditResult);
+  let best = result;
+  let judged = full(result, 2);
+  for (const mode of [1, 0] as const) {
+    const score = targetScore(judged);
+    const misses = judged.report.metrics.output.reach.frames;
+    if (score.missed === 0 && misses === 0) break;
+    const other = chooseCounts(analysis, doc, {}, mode) as EditResult;
+    const otherScore = targetScore(other);
+    const otherMisses = other.report.metrics.output.reach.frames;
+    if (
+      (otherScore.missed & ~score.missed) === 0 &&
+      (otherScore.missed !== score.missed || otherMisses < misses)
+    ) {
+      best = other;
+      judged = other;
+    }
+  }
+  if (best === result) return result;
   const metrics =
     options.outputMetrics === false
-      ? { input: plain.report.metrics.input, output: null }
-      : plain.report.metrics;
-  return { ...plain, report: { ...plain.report, metrics, ms: performance.now() - t0 } };
+      ? { input: best.report.metrics.input, output: null }
+      : best.report.metrics;
+  return { ...best, report: { ...best.report, metrics, ms: performance.now() - t0 } };
 }
 
-/** applyEdit with or without the stand bodies: the cycle counts beside the residual's. */
+/** applyEdit with the given stand bodies: the cycle counts beside the residual's. */
 function chooseCounts(
   analysis: Analysis,
   doc: EditDocument,
   options: ApplyEditOptions,
-  bodies: boolean,
+  bodies: StandBodies,
 ): AnyEditResult {
   const t0 = performance.now();
   const choosing = _altCounts && doc.method === 'footpath' && analysis.lambda !== null;
@@ -343,7 +362,7 @@ function editOnce(
   options: ApplyEditOptions,
   forcedTotal: number | null,
   offBandMetrics = false,
-  standBodies = false,
+  standBodies: StandBodies = 0,
 ): AnyEditResult {
   let withMetrics = options.outputMetrics !== false;
   const t0 = performance.now();
@@ -530,7 +549,7 @@ function editOnce(
         method === 'footpath'
           ? rootTurnRoom(base, (inputMetrics(analysis).poseMaxDeltaDeg * Math.PI) / 180)
           : null,
-        method === 'footpath' && standBodies,
+        method === 'footpath' ? standBodies : 0,
       );
       if (method === 'footpath' && reshaped)
         limitRootRate(base, placedNow, inputMetrics(analysis).poseMaxDeltaDeg);

@@ -8,7 +8,7 @@ import type { Pose } from '../motion/types';
 import { len2 } from '../math/vec';
 import { smoothstep } from '../math/smoothstep';
 import { angleBetween, fromYaw, multiply, conjugate, rotateVec3, slerp } from '../math/quat';
-import type { EditBase } from './base';
+import { holdOverStands, type EditBase } from './base';
 import { pointAtFraction, type EditCurve } from './curve';
 import type { OutputFlags } from './output';
 import { paperFrames, paperParameter, paperStep, type PaperDeletion } from './paper';
@@ -136,6 +136,26 @@ function placeScratch(Fo: number): PlaceScratch {
 
 const NO_STANDS = new Int32Array(0);
 
+/**
+ * `kept` (stands, [start, end) pairs, ascending) with the stands of `all` that start or end
+ * the clip added: there the turn the walk brings in (or out) is held to the clip's end.
+ */
+function withEndStands(kept: Int32Array, all: Int32Array, F: number): Int32Array {
+  const out: number[] = [];
+  for (let r = 0; r < all.length; r += 2) {
+    let isKept = false;
+    for (let k = 0; k < kept.length; k += 2) if (kept[k] === all[r]) isKept = true;
+    if (isKept || all[r] === 0 || all[r + 1] >= F) out.push(all[r], all[r + 1]);
+  }
+  return out.length === kept.length ? kept : Int32Array.from(out);
+}
+
+/**
+ * Which standing bodies face as their own stand frames say (headingLanding): none (0), those
+ * of the stands the edit leaves standing (1), or of every stand (2).
+ */
+export type StandBodies = 0 | 1 | 2;
+
 let _bodyTurn = new Float64Array(0);
 
 /** F' zeroed scratch: the yaw each frame's body turns by about its root (turnBodies). */
@@ -248,7 +268,7 @@ export function placeFootpath(
   turn: Float64Array | null = null,
   land: Float64Array | null = null,
   turnRoom: Float64Array | null = null,
-  standBodies = false,
+  standBodies: StandBodies = 0,
 ): Placed {
   const Fo = tl.count;
   const J = base.joints;
@@ -276,7 +296,18 @@ export function placeFootpath(
   const slide = turns !== null ? turns.slide : base.slideHeading;
   const slideBridged = turns !== null ? turns.slideBridged : base.slideBridged;
   const kept = turns !== null ? turns.standsKept : NO_STANDS;
-  const bodyTurn = standBodies && kept.length > 0 && land !== null ? bodyTurnScratch(Fo) : null;
+  // The stands whose bodies face as their own frames say: those kept (1), or those and the
+  // stands that start or end the clip (2), a stretched one holding the turn the walk brings
+  // into it (or out of it) as a kept one does. A stretched stand between two walks joins
+  // two turns that can differ by half a turn, so it turns with the path.
+  const bodyStands = standBodies === 2 ? withEndStands(kept, base.stands, base.frames) : kept;
+  const bodyTurn =
+    standBodies > 0 && bodyStands.length > 0 && land !== null ? bodyTurnScratch(Fo) : null;
+  let bodyTurnOf = turn;
+  if (bodyTurn !== null && turn !== null && bodyStands.length !== kept.length) {
+    bodyTurnOf = turn.slice(0, base.frames);
+    holdOverStands(bodyTurnOf, bodyStands, new Uint8Array(base.frames));
+  }
   // Single-frame clips or no segments: the path is one point; handle 0 translates everything.
   const shiftX = S === 0 && moved.length >= 2 ? moved[0] - base.curve.points[0] : 0;
   const shiftZ = S === 0 && moved.length >= 2 ? moved[1] - base.curve.points[1] : 0;
@@ -291,6 +322,7 @@ export function placeFootpath(
       b = tl.fb[o],
       w = tl.w[o];
     let cx: number, cz: number, h: number;
+    let bodyHeading = NaN; // where the body faces instead of the placed heading (bodyTurn)
     if (w === 0) {
       cx = ref[a * 3];
       cz = ref[a * 3 + 1];
@@ -321,13 +353,13 @@ export function placeFootpath(
         if (bodyTurn !== null) {
           // Across a stand the body faces by the heading its stand frames give (headingLanding);
           // the root stays where the landing puts it.
-          const Lb = headingLanding(kept, own, L);
-          const eb =
-            Lb === L
-              ? e
-              : lerpAngle(turn, F, Lb) +
+          const Lb = headingLanding(bodyStands, own, L);
+          bodyHeading =
+            Lb === L && bodyTurnOf === turn
+              ? NaN
+              : h +
+                lerpAngle(bodyTurnOf!, F, Lb) +
                 (Lb !== own ? lerpAngle(slide, F, Lb) - lerpAngle(slide, F, own) : 0);
-          bodyTurn[o] = angleDiff(eb, e);
         }
         // Off any bridge the turned heading is the edited tangent's line to the error of the
         // interpolation (large where the spline turns fast between frames): take the tangent's
@@ -384,6 +416,10 @@ export function placeFootpath(
         prevTurn = angleDiff(refNew[o * 3 + 2], h);
         lag = angleDiff(wanted, refNew[o * 3 + 2]);
       }
+      // Measured from the heading as placed (turn limit included): the body faces exactly
+      // there, whatever the limit made of the landing's heading.
+      if (bodyTurn !== null && !Number.isNaN(bodyHeading))
+        bodyTurn[o] = angleDiff(bodyHeading, refNew[o * 3 + 2]);
       if (shift !== null) {
         // The slow part of the root's offset from the carried path's frame (see mapGlobally).
         if (turned) {

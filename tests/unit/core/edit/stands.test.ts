@@ -152,6 +152,26 @@ describe.skipIf(!existsSync(MOCAP))(
       expect(output.reach.frames).toBe(0);
     });
 
+    it('cmu_131_01, 6 handles, the end handle moved 43 cm: the stretched closing stand keeps the turn it walked in with', () => {
+      // The move stretches the closing stand's spline (it must travel), and its body turned
+      // with the stretched tangent: 186° within the stand, both feet planted.
+      const analysis = load(6);
+      const doc = editDoc(analysis, 'footpath', [
+        { index: 3, dx: 0.43, dz: -0.1 },
+        { index: 5, dx: -5.65, dz: -4.76 },
+      ]);
+      const { plain, turned } = plainAndTurned(analysis, doc);
+      const spread = (r: typeof plain) =>
+        standTurnSpread(analysis, r.motion, r.report.frameMap) ?? NaN;
+      expect(spread(plain)).toBeGreaterThan(150);
+      expect(spread(turned)).toBeLessThan(10);
+      const { input, output } = turned.report.metrics;
+      expect(inSpeedBand(output.speedRatio!.min) && inSpeedBand(output.speedRatio!.max)).toBe(true);
+      expect(output.skate.meanCm).toBeLessThanOrEqual(input.skate.meanCm);
+      expect(output.poseMaxDeltaDeg).toBeLessThanOrEqual(input.poseMaxDeltaDeg + 1e-6);
+      expect(output.reach.frames).toBe(0);
+    });
+
     it('cmu_131_01, 8 handles, S-curve: where turning the bodies misses a target, the plain placement stays', () => {
       // Turning the body turns the plants' contacts with it: here a cycle strode 1.106.
       const analysis = load(8);
