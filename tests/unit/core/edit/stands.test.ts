@@ -12,6 +12,7 @@ import { generateSampleWalk } from '../../../../src/core/sample/walk';
 import { yawOf } from '../../../../src/core/math/quat';
 import { rootTrack } from '../../../../src/core/metrics/direction';
 import type { Motion } from '../../../../src/core/motion/types';
+import type { EditResult } from '../../../../src/core/edit/types';
 import { editDoc } from './fixtures';
 
 const MOCAP = path.resolve(__dirname, '../../../../../shared/mocap');
@@ -122,6 +123,17 @@ describe.skipIf(!existsSync(MOCAP))(
       const motion = parseBvh(readFileSync(path.join(MOCAP, 'cmu_131_01.bvh'), 'utf8')).motion;
       return analyzeMotion(motion, { ...DEFAULT_ANALYSIS_PARAMS, controls });
     };
+    /** Issue 4's targets (cycles, skate, joint step) met and every foot reached. */
+    const expectTargetsMet = (r: EditResult) => {
+      const { input, output } = r.report.metrics;
+      expect(inSpeedBand(output.speedRatio!.min) && inSpeedBand(output.speedRatio!.max)).toBe(true);
+      expect(output.skate.meanCm).toBeLessThanOrEqual(input.skate.meanCm);
+      expect(output.poseMaxDeltaDeg).toBeLessThanOrEqual(input.poseMaxDeltaDeg + 1e-6);
+      expect(output.pathFidelity!.meanCm).toBeLessThan(5);
+      expect(output.reach.frames).toBe(0);
+    };
+    const spread = (analysis: ReturnType<typeof load>, r: EditResult) =>
+      standTurnSpread(analysis, r.motion, r.report.frameMap) ?? NaN;
     const plainAndTurned = (analysis: ReturnType<typeof load>, doc: ReturnType<typeof editDoc>) => {
       try {
         setStandBodies(false);
@@ -140,16 +152,9 @@ describe.skipIf(!existsSync(MOCAP))(
       const analysis = load(6);
       const doc = editDoc(analysis, 'footpath', [{ index: 2, dx: 3.41, dz: -6.47 }]);
       const { plain, turned } = plainAndTurned(analysis, doc);
-      const spread = (r: typeof plain) =>
-        standTurnSpread(analysis, r.motion, r.report.frameMap) ?? NaN;
-      expect(spread(plain)).toBeGreaterThan(90);
-      expect(spread(turned)).toBeLessThan(30);
-      const { input, output } = turned.report.metrics;
-      expect(inSpeedBand(output.speedRatio!.min) && inSpeedBand(output.speedRatio!.max)).toBe(true);
-      expect(output.skate.meanCm).toBeLessThanOrEqual(input.skate.meanCm);
-      expect(output.poseMaxDeltaDeg).toBeLessThanOrEqual(input.poseMaxDeltaDeg + 1e-6);
-      expect(output.pathFidelity!.meanCm).toBeLessThan(5);
-      expect(output.reach.frames).toBe(0);
+      expect(spread(analysis, plain)).toBeGreaterThan(90);
+      expect(spread(analysis, turned)).toBeLessThan(30);
+      expectTargetsMet(turned);
     });
 
     it('cmu_131_01, 6 handles, the end handle moved 43 cm: the stretched closing stand keeps the turn it walked in with', () => {
@@ -161,15 +166,9 @@ describe.skipIf(!existsSync(MOCAP))(
         { index: 5, dx: -5.65, dz: -4.76 },
       ]);
       const { plain, turned } = plainAndTurned(analysis, doc);
-      const spread = (r: typeof plain) =>
-        standTurnSpread(analysis, r.motion, r.report.frameMap) ?? NaN;
-      expect(spread(plain)).toBeGreaterThan(150);
-      expect(spread(turned)).toBeLessThan(10);
-      const { input, output } = turned.report.metrics;
-      expect(inSpeedBand(output.speedRatio!.min) && inSpeedBand(output.speedRatio!.max)).toBe(true);
-      expect(output.skate.meanCm).toBeLessThanOrEqual(input.skate.meanCm);
-      expect(output.poseMaxDeltaDeg).toBeLessThanOrEqual(input.poseMaxDeltaDeg + 1e-6);
-      expect(output.reach.frames).toBe(0);
+      expect(spread(analysis, plain)).toBeGreaterThan(150);
+      expect(spread(analysis, turned)).toBeLessThan(10);
+      expectTargetsMet(turned);
     });
 
     it('cmu_131_01, 8 handles, S-curve: where turning the bodies misses a target, the plain placement stays', () => {
