@@ -215,24 +215,20 @@ export function applyEdit(
 ): AnyEditResult {
   const t0 = performance.now();
   const bodies = _standBodies && doc.method === 'footpath' && editBase(analysis).stands.length > 0;
-  const result = chooseCounts(analysis, doc, options, bodies ? 2 : 0);
-  if (!bodies) return result;
+  if (!bodies) return chooseCounts(analysis, doc, options, 0);
   // A standing body faces as its own stand frames say (placeFrames.headingLanding), a stand
-  // the edit stretches holding the turn the walk brings into it. That turns the plants'
-  // contacts with it, so it is kept only where it misses no target and leaves no foot
-  // unreached; else every stand's, the kept stands' alone, and the plain placement are
-  // compared, and a later one is kept where it misses no target the earlier met and misses
-  // fewer, or leaves fewer feet unreached (cmu_131_01, 8 handles, S-curve: turning the kept
-  // stands' bodies strode a cycle at 1.106 beside 1.053; plain). A preview judges alike.
-  const full = (r: AnyEditResult, mode: StandBodies): EditResult =>
-    r.report.metrics.output !== null
-      ? (r as EditResult)
-      : (chooseCounts(analysis, doc, {}, mode) as EditResult);
-  let best = result;
-  let judged = full(result, 2);
+  // at the clip's start or end that the edit stretches holding the turn the walk brings in.
+  // That turns the plants' contacts with it, so it is kept only where it misses no target
+  // and leaves no foot unreached; else the kept stands' bodies alone, then the plain
+  // placement, are tried, and a later one is kept where it misses no target the earlier met
+  // and misses fewer, or leaves fewer feet unreached (cmu_131_01, 8 handles, S-curve: turning
+  // the kept stands' bodies strode a cycle at 1.106 beside 1.053; plain). The output metrics
+  // judge, so a preview computes them too (once: a preview's own run would be a second).
+  const first = chooseCounts(analysis, doc, { ...options, outputMetrics: true }, 2) as EditResult;
+  let best = first;
   for (const mode of [1, 0] as const) {
-    const score = targetScore(judged);
-    const misses = judged.report.metrics.output.reach.frames;
+    const score = targetScore(best);
+    const misses = best.report.metrics.output.reach.frames;
     if (score.missed === 0 && misses === 0) break;
     const other = chooseCounts(analysis, doc, {}, mode) as EditResult;
     const otherScore = targetScore(other);
@@ -240,12 +236,10 @@ export function applyEdit(
     if (
       (otherScore.missed & ~score.missed) === 0 &&
       (otherScore.missed !== score.missed || otherMisses < misses)
-    ) {
+    )
       best = other;
-      judged = other;
-    }
   }
-  if (best === result) return result;
+  if (best === first && options.outputMetrics !== false) return first;
   const metrics =
     options.outputMetrics === false
       ? { input: best.report.metrics.input, output: null }
