@@ -152,7 +152,8 @@ function withEndStands(kept: Int32Array, all: Int32Array, F: number): Int32Array
 
 /**
  * Which standing bodies face as their own stand frames say (headingLanding): none (0), those
- * of the stands the edit leaves standing (1), or of every stand (2).
+ * of the stands the edit leaves standing (1), or those and the stands that start or end the
+ * clip, stretched or not (2: withEndStands).
  */
 export type StandBodies = 0 | 1 | 2;
 
@@ -233,7 +234,8 @@ function turnBodies(
 
 /**
  * Where a frame's body takes its heading from (a fractional source frame): its landing
- * `land`, except at a stand the edit leaves standing (`kept`, [start, end) pairs). A frame
+ * `land`, except at one of the stands `kept` ([start, end) pairs: those the edit leaves
+ * standing, and with StandBodies 2 the clip's end stands; see placeFootpath). A frame
  * of the stand keeps its own frame's, as if it stood where it lands: the body turns there by
  * its own yaw, and the slide heading, held linearly over the stand (180° across a turn on
  * the spot), says nothing of where a standing body faces. In cmu_131_01's turn on the spot

@@ -140,6 +140,20 @@ let _toeFk = new Float64Array(0); // F'×2×3: placed toe point (joint or End Si
 let _toeOwnerRot = new Float64Array(0); // F'×2×4
 let _feetOut = new Float64Array(0); // F'×4×3: ankleL, toeL, ankleR, toeR
 
+/**
+ * The plant of leg s at output frame o from footpathPlants' scratch: its ankle target into
+ * _target and its wanted ankle world rotation (the placed one turned by the correction's
+ * yaw) into _rot.
+ */
+function loadPlant(o: number, s: number): void {
+  const t = (o * 2 + s) * 3;
+  _target[0] = _targets[t];
+  _target[1] = _targets[t + 1];
+  _target[2] = _targets[t + 2];
+  fromYaw(_yaw, 0, _corr[(o * 2 + s) * 4 + 3]);
+  multiply(_rot, 0, _yaw, 0, _fkRot, slotOf(o, s, SLOT_ANKLE) * 4);
+}
+
 /** FK slots per output frame: both legs' IK slots. */
 const CHAIN = 2 * LEG_IK_SLOTS;
 /** Slot of the hip and of the ankle within a leg's IK slots (legIkJoints order). */
@@ -442,13 +456,7 @@ export function footpathPlants(
         }
         continue;
       }
-      const i = (o * 2 + s) * 4;
-      const t = (o * 2 + s) * 3;
-      _target[0] = _targets[t];
-      _target[1] = _targets[t + 1];
-      _target[2] = _targets[t + 2];
-      fromYaw(_yaw, 0, _corr[i + 3]);
-      multiply(_rot, 0, _yaw, 0, fkRot, slotOf(o, s, SLOT_ANKLE) * 4);
+      loadPlant(o, s);
       const res =
         recompute[o] === 1
           ? solveLegIK(skeleton, pose, o, legs[s], _target, _rot)
@@ -534,13 +542,7 @@ export function aimLimitedContacts(
       const i = (o * J + joints[n]) * 4;
       for (let c = 0; c < 4; c++) _saved[n * 4 + c] = lrot[i + c];
     }
-    const i = (o * 2 + s) * 4;
-    const t = (o * 2 + s) * 3;
-    _target[0] = _targets[t];
-    _target[1] = _targets[t + 1];
-    _target[2] = _targets[t + 2];
-    fromYaw(_yaw, 0, _corr[i + 3]);
-    multiply(_rot, 0, _yaw, 0, _fkRot, slotOf(o, s, SLOT_ANKLE) * 4);
+    loadPlant(o, s);
     solveLegIK(base.skeleton, pose, o, leg, _target, _rot, { keepKnee: true });
     if (within(o, leg.hip) && within(o, leg.ankle)) {
       aimed++;
