@@ -544,6 +544,7 @@ function editOnce(
           ? rootTurnRoom(base, (inputMetrics(analysis).poseMaxDeltaDeg * Math.PI) / 180)
           : null,
         method === 'footpath' ? standBodies : 0,
+        method === 'footpath' ? carriedCS : null,
       );
       if (method === 'footpath' && reshaped)
         limitRootRate(base, placedNow, inputMetrics(analysis).poseMaxDeltaDeg);

@@ -258,6 +258,8 @@ function headingLanding(kept: Int32Array, own: number, land: number): number {
  * Footpath / naive placement (design §2.1–2.2, 2.5): each output frame's root from its source
  * frame's path-relative coordinates on the edited spline (delta form when the output frame is
  * exactly a source frame), then slerp blending across every seam (footpath only).
+ * `landingCS` is the carried path's heading (cos, sin per source frame, carriedFinePath),
+ * which a frame sliding across a bridge faces where it lands.
  */
 export function placeFootpath(
   base: EditBase,
@@ -271,6 +273,7 @@ export function placeFootpath(
   land: Float64Array | null = null,
   turnRoom: Float64Array | null = null,
   standBodies: StandBodies = 0,
+  landingCS: Float64Array | null = null,
 ): Placed {
   const Fo = tl.count;
   const J = base.joints;
@@ -371,16 +374,28 @@ export function placeFootpath(
           (sliding && (near(slideBridged, F, L) || near(slideBridged, F, own)));
         const c = headCS[o * 2],
           sn = headCS[o * 2 + 1];
-        refNew[o * 3 + 2] = turnedHeading(
-          h,
-          e,
-          refNew[o * 3 + 2],
-          c,
-          sn,
-          headCS,
-          o * 2,
-          bridged ? TANGENT_SNAP : Math.PI / 2,
-        );
+        if (bridged && sliding && landingCS !== null && _landingHeading) {
+          // Sliding across a bridge the frame faces as the carried path does where it lands:
+          // the heading equaliseStrides lays each cycle's chord by. Its own heading turned by
+          // the slide heading's change drifts off that by what the two bridges disagree, and
+          // the root's offset swings round with it (cmu_131_01, 4 handles, handle 1 moved
+          // 12 cm: 4° at 38 cm off the spline strode a shuffle at 0.79 of its λ, laid at 0.98).
+          const hl = lerpHeading(landingCS, F, L);
+          refNew[o * 3 + 2] = hl;
+          headCS[o * 2] = Math.cos(hl);
+          headCS[o * 2 + 1] = Math.sin(hl);
+        } else {
+          refNew[o * 3 + 2] = turnedHeading(
+            h,
+            e,
+            refNew[o * 3 + 2],
+            c,
+            sn,
+            headCS,
+            o * 2,
+            bridged ? TANGENT_SNAP : Math.PI / 2,
+          );
+        }
       }
       let turned = false; // the heading is no longer the tangent's: headCS is stale
       if (limitTurn) {
@@ -558,6 +573,11 @@ export function placeFootpath(
 }
 
 let _turnChords = true;
+let _landingHeading = true;
+/** Test hook: off turns a frame sliding across a bridge by the slide heading's change, as before. */
+export function setLandingHeading(on: boolean): void {
+  _landingHeading = on;
+}
 /** Test hook: off leaves a turn on the spot path-relative (keepTurnChords), as before. */
 export function setTurnChords(on: boolean): void {
   _turnChords = on;
@@ -762,6 +782,14 @@ function near(flags: Uint8Array, n: number, x: number): boolean {
 }
 
 /** values[0..n) (angles, one per source frame) at fractional frame x: linear, the shorter way. */
+/** The heading of cos, sin pairs (F×2) at fractional frame x, lerped along the shorter arc. */
+function lerpHeading(cs: Float64Array, n: number, x: number): number {
+  const i = Math.max(0, Math.min(n - 2, Math.floor(x)));
+  const t = x - i;
+  const h0 = Math.atan2(cs[i * 2 + 1], cs[i * 2]);
+  return t === 0 ? h0 : h0 + t * angleDiff(Math.atan2(cs[i * 2 + 3], cs[i * 2 + 2]), h0);
+}
+
 function lerpAngle(values: Float64Array, n: number, x: number): number {
   const i = Math.max(0, Math.min(n - 2, Math.floor(x)));
   const t = x - i;

@@ -9,7 +9,7 @@ import {
   setAlternativeCounts,
   setSharedFallback,
 } from '../../../../src/core/edit/pipeline';
-import { setTurnChords } from '../../../../src/core/edit/placeFrames';
+import { setLandingHeading, setTurnChords } from '../../../../src/core/edit/placeFrames';
 import { setLimitedContactAim } from '../../../../src/core/edit/plants';
 import { TRIM_BAND, setUntouchedEnds } from '../../../../src/core/edit/plan';
 import { DEFAULT_ANALYSIS_PARAMS } from '../../../../src/core/gait/types';
@@ -748,6 +748,35 @@ describe.skipIf(!existsSync(MOCAP))(
       expect(output.skate.meanCm).toBeLessThanOrEqual(input.skate.meanCm);
       expect(output.skate.meanCm).toBeLessThan(unaimed.output.skate.meanCm / 3);
       expect(output.poseMaxDeltaDeg).toBeLessThanOrEqual(input.poseMaxDeltaDeg + 1e-6);
+      expect(output.reach.frames).toBe(0);
+    });
+  },
+);
+
+describe.skipIf(!existsSync(MOCAP))(
+  'a frame sliding across a bridge faces as the carried path does where it lands (../shared/mocap)',
+  () => {
+    it('cmu_131_01, 4 handles, handle 1 moved 12 cm: the shuffle strides as laid, within the band', () => {
+      // The 4-handle spline passes up to 48 cm from this walk. Frames of the opening shuffle
+      // land up to 48 source frames ahead, where the slide heading is bridged: turned by its
+      // change they faced 4° off the carried path there, and the root's 38 cm offset swung
+      // round with them. The stride layout laid the shuffle at 0.98 of its λ; it strode 0.79.
+      const motion = parseBvh(readFileSync(path.join(MOCAP, 'cmu_131_01.bvh'), 'utf8')).motion;
+      const analysis = analyzeMotion(motion, { ...DEFAULT_ANALYSIS_PARAMS, controls: 4 });
+      const doc = editDoc(analysis, 'footpath', [{ index: 1, dx: 1.73, dz: 1.33 }]);
+      let before;
+      try {
+        setLandingHeading(false);
+        before = applyEdit(analysis, doc).report.metrics.output;
+      } finally {
+        setLandingHeading(true);
+      }
+      expect(before.speedRatio!.min).toBeLessThan(0.85);
+      const { input, output } = applyEdit(analysis, doc).report.metrics;
+      expect(output.cycleSpeeds!.every((c) => inSpeedBand(c.ratio))).toBe(true);
+      expect(output.skate.meanCm).toBeLessThanOrEqual(input.skate.meanCm);
+      expect(output.poseMaxDeltaDeg).toBeLessThanOrEqual(input.poseMaxDeltaDeg + 1e-6);
+      expect(output.pathFidelity!.meanCm).toBeLessThan(5);
       expect(output.reach.frames).toBe(0);
     });
   },
