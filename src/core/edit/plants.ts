@@ -13,7 +13,7 @@
  */
 import { smoothstep } from '../math/smoothstep';
 import { len3 } from '../math/vec';
-import { fromYaw, multiply, transformPoint } from '../math/quat';
+import { dot, fromYaw, multiply, transformPoint } from '../math/quat';
 import type { FootJoints } from '../gait/types';
 import { jointChainPositions } from '../motion/fk';
 import type { Pose } from '../motion/types';
@@ -523,14 +523,8 @@ export function aimLimitedContacts(
   const cosHalf = Math.cos((cap + 1e-12) / 2);
   const stepWithin = (p: number, o: number, j: number): boolean => {
     if (p < 0 || p >= Fo) return true;
-    const a = (p * J + j) * 4,
-      b = (o * J + j) * 4;
-    const d =
-      lrot[a] * lrot[b] +
-      lrot[a + 1] * lrot[b + 1] +
-      lrot[a + 2] * lrot[b + 2] +
-      lrot[a + 3] * lrot[b + 3];
-    return Math.abs(d) >= cosHalf;
+    // As limitRotationRate tests a step: |q_p · q_o| against cos(cap / 2).
+    return Math.abs(dot(lrot, (p * J + j) * 4, lrot, (o * J + j) * 4)) >= cosHalf;
   };
   const within = (o: number, j: number): boolean =>
     stepWithin(o - 1, o, j) && stepWithin(o + 1, o, j);

@@ -7,7 +7,7 @@
  * the frames before by a share of δ_pre = q(y−1)·q(x)⁻¹, each share starting at ½ next to the
  * seam and easing to 0: the two sides meet half-way and the jump is spread over 2·half frames.
  */
-import { identity, multiply, conjugate, slerp } from '../math/quat';
+import { identity, multiply, conjugate, dot, slerp } from '../math/quat';
 import { smoothstep } from '../math/smoothstep';
 
 const _delta = new Float64Array(4);
@@ -94,12 +94,7 @@ export function limitRotationRate(
     for (let n = 0; n < joints.length; n++) {
       const i0 = ((o - 1) * J + joints[n]) * 4,
         i1 = (o * J + joints[n]) * 4;
-      const d = Math.abs(
-        lrot[i0] * lrot[i1] +
-          lrot[i0 + 1] * lrot[i1 + 1] +
-          lrot[i0 + 2] * lrot[i1 + 2] +
-          lrot[i0 + 3] * lrot[i1 + 3],
-      );
+      const d = Math.abs(dot(lrot, i0, lrot, i1));
       if (d >= cosHalf) continue;
       const angle = 2 * Math.acos(Math.min(1, d));
       slerp(lrot, i1, lrot, i0, lrot, i1, cap / angle);
