@@ -44,7 +44,7 @@ import {
 } from './paper';
 import { aimLimitedContacts, footpathPlants, paperPlants, type PlantResult } from './plants';
 import { limitRotationRate } from './seams';
-import { SHARED_STRIDE_BAND, SHARED_STRIDE_BANDS } from './strides';
+import { SHARED_STRIDE_BAND, SHARED_STRIDE_BANDS, laidRatios, setRunAims } from './strides';
 import { buildTimeline, identityTimeline, type SegmentPlan, type Timeline } from './timeline';
 import type {
   AnyEditResult,
@@ -315,6 +315,13 @@ function outputCycleSpeeds(
   return cycleSpeedRatios(ground, frameMap, analysis.cycles, minLambda);
 }
 
+/** The largest |ln ratio| of the cycles (0 without one). */
+function worstStride(speeds: readonly CycleSpeed[]): number {
+  let worst = 0;
+  for (const c of speeds) worst = Math.max(worst, Math.abs(Math.log(c.ratio)));
+  return worst;
+}
+
 /** True when every cycle of an output ground path is within inSpeedBand. */
 function cyclesInBand(
   analysis: Analysis,
@@ -574,6 +581,7 @@ function editOnce(
         plants: plantsNow,
         stale,
         shared,
+        land,
       };
     };
     // The shared layout spreads what whole cycles leave within its band as laid; where
@@ -583,12 +591,54 @@ function editOnce(
     // beyond TRIM_BAND, 8 %: Walk-In-Circle "shorten 20 %" kept its last step at 0.68 for a
     // cycle at 0.91.)
     const bands = _sharedFallback ? [...SHARED_STRIDE_BANDS, 0] : [SHARED_STRIDE_BAND];
-    let run = planAndPlace(bands[0], forcedTotal);
+    let band = bands[0];
+    let run = planAndPlace(band, forcedTotal);
     let ground = groundPath(run.placed.rootWorld, run.plants.rootShift, run.tl.count);
     for (let b = 1; b < bands.length && run.shared; b++) {
       if (cyclesInBand(analysis, ground, run.tl.nearest)) break;
-      run = planAndPlace(bands[b], forcedTotal);
+      band = bands[b];
+      run = planAndPlace(band, forcedTotal);
       ground = groundPath(run.placed.rootWorld, run.plants.rootShift, run.tl.count);
+    }
+    // The layout lays each cycle's chord on the root as landed (strides.landedRoot), which
+    // leaves out the seam blends, the pop smoothing and the root moved for reach. Where those
+    // put a cycle off the speed band, the landing is laid once more with each cycle aiming at
+    // λ × laid / placed, and kept where its worst cycle lies nearer its λ with no more feet
+    // left unreached (random five sets: cycles in band 2092 → 2121 of 2205).
+    if (
+      _strideAims &&
+      run.land !== null &&
+      carried !== null &&
+      carriedCS !== null &&
+      !cyclesInBand(analysis, ground, run.tl.nearest)
+    ) {
+      const laid = laidRatios(base, run.tl, carried, carriedCS, run.land);
+      const speeds = outputCycleSpeeds(analysis, ground, run.tl.nearest);
+      const aims = new Map<number, number>();
+      for (const c of speeds) {
+        const p = laid.get(c.outputStart);
+        if (p !== undefined && c.ratio > 0 && Math.abs(Math.log(c.ratio / p)) > STRIDE_AIM_MIN)
+          aims.set(c.outputStart, p / c.ratio);
+      }
+      if (aims.size > 0) {
+        const first = run;
+        setRunAims(aims);
+        try {
+          run = planAndPlace(band, forcedTotal);
+        } finally {
+          setRunAims(null);
+        }
+        const aimed = groundPath(run.placed.rootWorld, run.plants.rootShift, run.tl.count);
+        const better =
+          worstStride(outputCycleSpeeds(analysis, aimed, run.tl.nearest)) <
+            worstStride(speeds) - 1e-9 && run.plants.unreachable <= first.plants.unreachable;
+        if (better) ground = aimed;
+        else {
+          // The placement scratch now holds the aimed run: place the first one again.
+          run = planAndPlace(band, forcedTotal);
+          ground = groundPath(run.placed.rootWorld, run.plants.rootShift, run.tl.count);
+        }
+      }
     }
     rootPath = ground;
     if (!withMetrics && offBandMetrics)
@@ -841,6 +891,14 @@ export function setSharedFallback(on: boolean): void {
 
 /** More leg-frames (a fraction of all) a cycle count beside the residual's may leave unreached. */
 const ALT_COUNT_MISSES = 0.01;
+
+let _strideAims = true;
+/** Test hook: false keeps the first landing however far placement put a cycle off its chord. */
+export function setStrideAims(on: boolean): void {
+  _strideAims = on;
+}
+/** A cycle placed this far (|ln|) from its laid chord gets its own aim in the second landing. */
+const STRIDE_AIM_MIN = 0.01;
 
 let _standBodies = true;
 /** Test hook: false places standing bodies by the landing's slide heading (as before 2026-12-21). */

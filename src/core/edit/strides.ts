@@ -360,7 +360,8 @@ export function equaliseStrides(
     if (head !== null && r.outputEnd <= head.output) continue;
     if (tail !== null && r.outputStart >= tail.output) continue;
     if (!(k1 > k0) || !(k1 > lastEnd)) continue;
-    runs.push(r);
+    const aim = _runAims?.get(r.outputStart);
+    runs.push(aim !== undefined ? { ...r, lambda: r.lambda * aim } : r);
     lastEnd = k1;
   }
   const R = runs.length;
@@ -903,6 +904,39 @@ export function landByKnots(
     sc.landF[o] = f;
     sc.landU[o] = span > 0 ? Math.min(1, Math.max(0, (t - carriedArc[f]) / span)) : 0;
   }
+}
+
+/**
+ * Per output run start, a factor on the run's λ the layout aims at instead (null: none): the
+ * pipeline's second landing, where placement and the plants put a cycle's chord off what the
+ * layout laid (seam blends, pop smoothing, the root moved for reach) — set only around it.
+ */
+let _runAims: Map<number, number> | null = null;
+export function setRunAims(aims: Map<number, number> | null): void {
+  _runAims = aims;
+}
+
+/** The ratio (chord / λ) each output cycle run of `tl` has where frames land at `land` (f + u). */
+export function laidRatios(
+  base: EditBase,
+  tl: Timeline,
+  carried: Float64Array,
+  carriedCS: Float64Array,
+  land: Float64Array,
+): Map<number, number> {
+  const F = base.frames;
+  const out = new Map<number, number>();
+  const minLambda = MIN_LAMBDA_LEG_FRACTION * base.analysis.legLength;
+  const at = (o: number, into: Float64Array) => {
+    const f = Math.min(F - 2, Math.floor(land[o]));
+    landedRoot(base, tl, carried, carriedCS, o, f, land[o] - f, into);
+  };
+  for (const r of cycleRuns(tl.nearest, base.analysis.cycles, minLambda)) {
+    at(r.outputStart, _rootA);
+    at(r.outputEnd, _rootB);
+    out.set(r.outputStart, len2(_rootB[0] - _rootA[0], _rootB[1] - _rootA[1]) / r.lambda);
+  }
+  return out;
 }
 
 /** Which landings equaliseStrides may keep (a test hook; 'best' in use). */

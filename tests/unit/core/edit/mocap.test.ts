@@ -8,6 +8,7 @@ import {
   applyEdit,
   setAlternativeCounts,
   setSharedFallback,
+  setStrideAims,
 } from '../../../../src/core/edit/pipeline';
 import { setLandingHeading, setTurnChords } from '../../../../src/core/edit/placeFrames';
 import { setLimitedContactAim } from '../../../../src/core/edit/plants';
@@ -764,15 +765,20 @@ describe.skipIf(!existsSync(MOCAP))(
       const motion = parseBvh(readFileSync(path.join(MOCAP, 'cmu_131_01.bvh'), 'utf8')).motion;
       const analysis = analyzeMotion(motion, { ...DEFAULT_ANALYSIS_PARAMS, controls: 4 });
       const doc = editDoc(analysis, 'footpath', [{ index: 1, dx: 1.73, dz: 1.33 }]);
-      let before;
+      // The second landing (setStrideAims) corrects the shuffle's stride too: left out here.
+      let before, after;
       try {
+        setStrideAims(false);
         setLandingHeading(false);
         before = applyEdit(analysis, doc).report.metrics.output;
+        setLandingHeading(true);
+        after = applyEdit(analysis, doc).report.metrics;
       } finally {
         setLandingHeading(true);
+        setStrideAims(true);
       }
       expect(before.speedRatio!.min).toBeLessThan(0.85);
-      const { input, output } = applyEdit(analysis, doc).report.metrics;
+      const { input, output } = after;
       expect(output.cycleSpeeds!.every((c) => inSpeedBand(c.ratio))).toBe(true);
       expect(output.skate.meanCm).toBeLessThanOrEqual(input.skate.meanCm);
       expect(output.poseMaxDeltaDeg).toBeLessThanOrEqual(input.poseMaxDeltaDeg + 1e-6);

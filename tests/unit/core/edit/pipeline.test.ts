@@ -4,6 +4,7 @@ import {
   editedControlPoints,
   offStrideWarning,
   rigidMove,
+  setStrideAims,
 } from '../../../../src/core/edit/pipeline';
 import { setUntouchedEnds } from '../../../../src/core/edit/plan';
 import { EditError } from '../../../../src/core/edit/errors';
@@ -788,11 +789,19 @@ describe('applyEdit — cycles striding beyond the band', () => {
         dz: k * (p[(N - 2) * 2 + 1] - p[(N - 1) * 2 + 1]),
       },
     ];
+    // The second landing (setStrideAims) now strides this hairpin's cycles within the band:
+    // it is left out here, so the edit squeezes its last steps as the warning is about.
     for (const [k, expectOff] of [
       [0.3, false],
       [1.5, true],
     ] as const) {
-      const { report } = applyEdit(analysis, editDoc(analysis, 'footpath', back(k)));
+      let report;
+      try {
+        setStrideAims(false);
+        report = applyEdit(analysis, editDoc(analysis, 'footpath', back(k))).report;
+      } finally {
+        setStrideAims(true);
+      }
       const cycles = report.metrics.output.cycleSpeeds ?? [];
       const off = cycles.filter((c) => !inSpeedBand(c.ratio));
       expect(off.length > 0).toBe(expectOff);
@@ -820,12 +829,30 @@ describe('applyEdit — cycles striding beyond the band', () => {
       },
     ];
     const doc = editDoc(analysis, 'footpath', moves);
+    // Without the second landing, which strides this hairpin within the band.
+    try {
+      setStrideAims(false);
+      const full = applyEdit(analysis, doc);
+      expect(full.report.metrics.output.cycleSpeeds!.some((c) => !inSpeedBand(c.ratio))).toBe(true);
+      const preview = applyEdit(analysis, doc, { outputMetrics: false });
+      expect(preview.report.metrics.output).toBeNull();
+      expect(Array.from(preview.motion.data)).toEqual(Array.from(full.motion.data));
+      expect(preview.report.warnings).toEqual(full.report.warnings);
+    } finally {
+      setStrideAims(true);
+    }
+  });
+
+  it('a preview of an edit the second landing brings into the band writes the full edit’s motion', () => {
+    const { analysis } = sample();
+    const doc = editDoc(analysis, 'footpath', [
+      { index: 2, dx: -155.44, dz: 152.16 },
+      { index: 3, dx: -211.26, dz: -461.35 },
+      { index: 1, dx: 318.53, dz: 233.73 },
+    ]);
     const full = applyEdit(analysis, doc);
-    expect(full.report.metrics.output.cycleSpeeds!.some((c) => !inSpeedBand(c.ratio))).toBe(true);
     const preview = applyEdit(analysis, doc, { outputMetrics: false });
-    expect(preview.report.metrics.output).toBeNull();
     expect(Array.from(preview.motion.data)).toEqual(Array.from(full.motion.data));
-    expect(preview.report.warnings).toEqual(full.report.warnings);
   });
 });
 
@@ -926,5 +953,47 @@ describe('applyEdit — the walk before and after the edit stays put (footpath)'
     expectUntouched(sideways(-0.05), cf[4], analysis.motion.frameCount);
     // With a cycle inserted before it, the suffix follows it unchanged, later by one cycle.
     expectUntouched(sideways(0.1), cf[4], analysis.motion.frameCount);
+  });
+});
+
+describe('the second landing, aimed where placement moved a cycle off its laid chord', () => {
+  it('sample, handles 1–3 pulled 3–5 m: the last cycle strides within the band', () => {
+    // The layout laid the last cycle at 0.96 of its λ on the root as landed; the root-pop
+    // smoothing near the clip's end took it to 0.88. Aimed at λ × laid / placed: 0.99.
+    const { analysis } = sample();
+    const doc = editDoc(analysis, 'footpath', [
+      { index: 2, dx: -155.44, dz: 152.16 },
+      { index: 3, dx: -211.26, dz: -461.35 },
+      { index: 1, dx: 318.53, dz: 233.73 },
+    ]);
+    let first;
+    try {
+      setStrideAims(false);
+      first = applyEdit(analysis, doc).report.metrics.output;
+    } finally {
+      setStrideAims(true);
+    }
+    expect(first.speedRatio!.min).toBeLessThan(0.9);
+    const { input, output } = applyEdit(analysis, doc).report.metrics;
+    expect(output.cycleSpeeds!.every((c) => inSpeedBand(c.ratio))).toBe(true);
+    expect(output.skate.meanCm).toBeLessThanOrEqual(input.skate.meanCm);
+    expect(output.poseMaxDeltaDeg).toBeLessThanOrEqual(input.poseMaxDeltaDeg + 1e-6);
+    expect(output.pathFidelity!.meanCm).toBeLessThan(5);
+    expect(output.reach.frames).toBe(0);
+  });
+
+  it('leaves an edit whose cycles are in band as placed bit for bit alone', () => {
+    const { analysis } = sample();
+    const doc = editDoc(analysis, 'footpath', bend(analysis, 0.1));
+    const aimed = applyEdit(analysis, doc);
+    expect(aimed.report.metrics.output.cycleSpeeds!.every((c) => inSpeedBand(c.ratio))).toBe(true);
+    let plain;
+    try {
+      setStrideAims(false);
+      plain = applyEdit(analysis, doc);
+    } finally {
+      setStrideAims(true);
+    }
+    expect(Array.from(aimed.motion.data)).toEqual(Array.from(plain.motion.data));
   });
 });

@@ -4,7 +4,7 @@ import { describe, expect, it } from 'vitest';
 import { analyzeMotion } from '../../../../src/core/analysis/analyze';
 import { parseBvh } from '../../../../src/core/bvh/parse';
 import { editBase, holdOverStands } from '../../../../src/core/edit/base';
-import { applyEdit, setStandBodies } from '../../../../src/core/edit/pipeline';
+import { applyEdit, setStandBodies, setStrideAims } from '../../../../src/core/edit/pipeline';
 import { DEFAULT_ANALYSIS_PARAMS } from '../../../../src/core/gait/types';
 import { inSpeedBand } from '../../../../src/core/metrics/metrics';
 import { QUALITY_EDITS, standTurnSpread } from '../../../../bench/qualityEdits';
@@ -173,13 +173,23 @@ describe.skipIf(!existsSync(MOCAP))(
 
     it('cmu_131_01, 8 handles, S-curve: where turning the bodies misses a target, the plain placement stays', () => {
       // Turning the body turns the plants' contacts with it: here a cycle strode 1.106.
+      // Without the second landing (setStrideAims), which strides that cycle within the band.
       const analysis = load(8);
       const edit = QUALITY_EDITS.find((e) => e.name === 'S-curve')!;
       const doc = editDoc(analysis, 'footpath', edit.moves(analysis));
+      try {
+        setStrideAims(false);
+        const { plain, turned } = plainAndTurned(analysis, doc);
+        const { min, max } = turned.report.metrics.output.speedRatio!;
+        expect(inSpeedBand(min) && inSpeedBand(max)).toBe(true);
+        expect(Array.from(turned.motion.data)).toEqual(Array.from(plain.motion.data));
+      } finally {
+        setStrideAims(true);
+      }
+      // With it the turned bodies meet every target, and turn less within the stands.
       const { plain, turned } = plainAndTurned(analysis, doc);
-      const { min, max } = turned.report.metrics.output.speedRatio!;
-      expect(inSpeedBand(min) && inSpeedBand(max)).toBe(true);
-      expect(Array.from(turned.motion.data)).toEqual(Array.from(plain.motion.data));
+      expectTargetsMet(turned);
+      expect(spread(analysis, turned)).toBeLessThan(spread(analysis, plain));
     });
   },
 );
