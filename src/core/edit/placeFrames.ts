@@ -781,7 +781,6 @@ function near(flags: Uint8Array, n: number, x: number): boolean {
   return flags[i] === 1 || (i + 1 < n && x > i && flags[i + 1] === 1);
 }
 
-/** values[0..n) (angles, one per source frame) at fractional frame x: linear, the shorter way. */
 /** The heading of cos, sin pairs (F×2) at fractional frame x, lerped along the shorter arc. */
 function lerpHeading(cs: Float64Array, n: number, x: number): number {
   const i = Math.max(0, Math.min(n - 2, Math.floor(x)));
@@ -790,6 +789,7 @@ function lerpHeading(cs: Float64Array, n: number, x: number): number {
   return t === 0 ? h0 : h0 + t * angleDiff(Math.atan2(cs[i * 2 + 3], cs[i * 2 + 2]), h0);
 }
 
+/** values[0..n) (angles, one per source frame) at fractional frame x: linear, the shorter way. */
 function lerpAngle(values: Float64Array, n: number, x: number): number {
   const i = Math.max(0, Math.min(n - 2, Math.floor(x)));
   const t = x - i;
