@@ -403,14 +403,15 @@ test.describe('editor: steps the edit squeezes', () => {
       }, OFF_STRIDE);
     expect(await underlined()).toBe(0);
     await expect(page.getByTestId('metrics')).not.toContainText('beyond ±10 %');
-    // The end handle pulled back 1.8 times the last segment, past its neighbour: the path
-    // doubles back and the last cycles have less room than their stride. Set through a
-    // share link in clip units (a screen drag's ground distance depends on the camera).
+    // The end handle pulled back 1.7 times the last segment, past its neighbour: the path
+    // doubles back and one cycle keeps 0.74 of its stride (at 1.8 the engine's second,
+    // aimed landing now strides every cycle within the band). Set through a share link in
+    // clip units (a screen drag's ground distance depends on the camera).
     const clean = await state(page);
     const [h2, h3] = [clean.handles[2], clean.handles[3]];
     const doc = {
       ...clean.doc,
-      moves: [{ index: 3, dx: 1.8 * (h2[0] - h3[0]), dz: 1.8 * (h2[1] - h3[1]) }],
+      moves: [{ index: 3, dx: 1.7 * (h2[0] - h3[0]), dz: 1.7 * (h2[1] - h3[1]) }],
     } as unknown as EditDocument;
     await openEditor(page, `/#e=${encodeDocument(doc)}`);
     const s = await state(page);
