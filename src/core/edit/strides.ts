@@ -676,8 +676,11 @@ export function layStrides(
     }
     knots.n = n;
     // The frames after the last cycle (a stand, a last step) stretch at most as far as a gap
-    // may: beyond that they would glide, so the map stops short of the path's end instead.
-    knots.end = Math.min(total, T[n - 1] + gMax * (kEnd - K[n - 1]));
+    // may, and at most STRETCH_MAX times their own travel however far the path runs on (2×
+    // the uniform stretch let cmu_131_01's closing stand glide 3.8× its travel, so the count
+    // with an inserted cycle and strides of 0.73 was kept): beyond that they would glide, so
+    // the map stops short of the path's end instead.
+    knots.end = Math.min(total, T[n - 1] + Math.min(gMax, STRETCH_MAX) * (kEnd - K[n - 1]));
     return T[n - 1] + stretch[R] * (kEnd - K[n - 1]) + deficit;
   };
   /**

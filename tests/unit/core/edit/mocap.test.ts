@@ -324,7 +324,7 @@ describe.skipIf(!existsSync(MOCAP))(
 );
 
 describe.skipIf(!existsSync(MOCAP))('a stand after the last cycle (../shared/mocap)', () => {
-  it('cmu_131_01, 8 handles, end pushed into its closing stand: the stand stays put, the walk reaches the end or says where it stops', () => {
+  it('cmu_131_01, 8 handles, end pushed into its closing stand: the stand stays put, every cycle strides in band, the walk reaches the end or says where it stops', () => {
     // With 8 handles the last segment holds only the 200-frame stand (its root travels 2.3
     // units): "lengthen 20 %" stretches it to 16 units, which the frames after the last
     // cycle used to cover by gliding ~68 cm while standing.
@@ -352,6 +352,10 @@ describe.skipIf(!existsSync(MOCAP))('a stand after the last cycle (../shared/moc
     );
     const stop = result.report.warnings.some((w) => /the walk stops \d+ cm before/.test(w));
     expect(gap < 0.1 * analysis.legLength || stop).toBe(true);
+    // The stand's own travel bounds how far it may stretch, not the whole path's stretch:
+    // the walk keeps its strides and stops short (it used to insert a cycle there and
+    // stride 0.73–0.81 to fill the path, the stand turning 171°).
+    expect(result.report.metrics.output.cycleSpeeds!.every((c) => inSpeedBand(c.ratio))).toBe(true);
   });
 });
 

@@ -127,6 +127,16 @@ describe('stride layout (layStrides)', () => {
     for (let o = 981; o <= 1000; o++) expect(t(o) - t(o - 1)).toBeLessThan(0.1 * 2.5);
   });
 
+  it('the frames after the last cycle glide no more than twice their own travel, however long the path', () => {
+    // 200 units of path for 100 of kept travel (uniform stretch 2). One cycle over kept
+    // 0–98, λ = 10: its chord is held at the stretch bound. The 2 of travel after it may
+    // take 2 × 2 units, as on a path of their own length, not 2 × (2 × uniform).
+    const { ctx, knots } = straight(200, 100, [{ ks: 0, ke: 98, lambda: 10 }]);
+    layStrides(ctx, knots);
+    expect(knots.end).toBeCloseTo(knots.t[1] + 2 * 2, 9);
+    expect(knots.end).toBeLessThan(200);
+  });
+
   it('shared: the cycle and the frames around it change by one ratio', () => {
     // λ = 19 for 20 of travel, 80 of gaps at their source speed: 99 units for 100 of path.
     // One ratio ρ for all: 19ρ + 80ρ = 100.
