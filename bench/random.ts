@@ -6,7 +6,8 @@
  * handle count. Per clip it counts the edits that keep every cycle's speed ratio in [0.9, 1.1],
  * that skate more than the input (+0.01 cm), that turn a joint faster between two frames than
  * the input ever does (and by more than 90°), that leave IK targets unreached, that turn the
- * body more than 90° within a stand (qualityEdits.standTurnSpread, on clips with one), and
+ * body more than 90° within a stand (qualityEdits.standTurnSpread, on clips with one), whose
+ * root path strays more than 5 cm (mean) from the edited curve (issue 4's path target), and
  * that the engine refuses with a typed error (a handle moved on in-place motion), and the ends
  * of the walk (the root's travel before the first cycle and after the last, as `npm run
  * quality`'s "ends ×src") that travel more than 10 % more or less than their source; it also
@@ -31,6 +32,8 @@ import { endTravelRatios, standTurnSpread } from './qualityEdits';
 
 /** A body turned more than this (degrees) within a stand counts in the table. */
 const STAND_TURN_DEG = 90;
+/** Issue 4's path target: the output root path within 5 cm (mean) of the edited curve. */
+const PATH_FIT_CM = 5;
 
 function argValue(flag: string, fallback: string): string {
   const i = process.argv.indexOf(flag);
@@ -57,6 +60,8 @@ interface ClipTally {
   stepAboveInput: number;
   stepAbove90: number;
   unreachable: number;
+  /** Edits whose output root path lies more than PATH_FIT_CM (mean) from the edited curve. */
+  fitOff: number;
   /** Edits of a clip with stands, and those turning the body over STAND_TURN_DEG in one. */
   withStands: number;
   standTurned: number;
@@ -79,6 +84,7 @@ function emptyTally(clip: string): ClipTally {
     stepAboveInput: 0,
     stepAbove90: 0,
     unreachable: 0,
+    fitOff: 0,
     withStands: 0,
     standTurned: 0,
     ends: 0,
@@ -163,6 +169,8 @@ for (const { name, motion } of clips()) {
           if (output.poseMaxDeltaDeg > 90) t.stepAbove90++;
         }
         if (output.reach.frames > 0) t.unreachable++;
+        const fit = output.pathFidelity?.meanCm ?? 0;
+        if (fit > PATH_FIT_CM) t.fitOff++;
         const standTurn = standTurnSpread(analysis, result.motion, result.report.frameMap);
         if (standTurn !== null) {
           t.withStands++;
@@ -185,6 +193,7 @@ for (const { name, motion } of clips()) {
             `joint step ${round(output.poseMaxDeltaDeg, 2)}° at ${output.poseMaxDeltaFrame} (input ${round(input.poseMaxDeltaDeg, 2)}°)`,
           );
         if (output.reach.frames > 0) missed.push(`IK unreached ${output.reach.frames}`);
+        if (fit > PATH_FIT_CM) missed.push(`path fit ${round(fit, 2)} cm`);
         if (standTurn !== null && standTurn > STAND_TURN_DEG)
           missed.push(`stand turned ${round(standTurn, 1)}°`);
         if (list && missed.length > 0) {
@@ -238,6 +247,7 @@ if (process.argv.includes('--json')) {
     'skate > input',
     'joint step > input (> 90°)',
     'IK unreached',
+    `path fit > ${PATH_FIT_CM} cm`,
     `stand turned > ${STAND_TURN_DEG}°`,
     'ends off > 10 %',
     'refused',
@@ -251,6 +261,7 @@ if (process.argv.includes('--json')) {
     t.skateAboveInput,
     `${t.stepAboveInput} (${t.stepAbove90})`,
     t.unreachable,
+    t.fitOff,
     t.withStands > 0 ? `${t.standTurned}/${t.withStands}` : '-',
     `${t.endsOff}/${t.ends}`,
     t.refused,
