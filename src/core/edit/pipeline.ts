@@ -264,11 +264,11 @@ function chooseCounts(
   // 6 handles: every cycle at 0.64, the walk 1.5 m short of the path's end). Where a cycle
   // lands outside the speed band, the counts either side are edited too, and one is kept
   // whose worst cycle lies nearer its λ and that misses none of issue 4's targets the first
-  // met, with at most ALT_COUNT_MISSES more IK misses and no stand gliding more than
-  // STAND_GLIDE_MAX, or STAND_GLIDE_SLACK times the first's (a stretched stand is the other
-  // way to fill a path). Missing fewer targets is not enough: two inserted cycles on
-  // cmu_131_01 (4 handles, one moved 35 cm) fitted the path to 4.28 cm instead of 5.19 and
-  // strode 0.57 instead of 0.78.
+  // met (but the path fit, by less than the first misses the band: tradesNoTarget), with at
+  // most ALT_COUNT_MISSES more IK misses and no stand gliding more than STAND_GLIDE_MAX, or
+  // STAND_GLIDE_SLACK times the first's (a stretched stand is the other way to fill a path).
+  // Missing fewer targets is not enough: two inserted cycles on cmu_131_01 (4 handles, one
+  // moved 35 cm) fitted the path to 4.28 cm instead of 5.19 and strode 0.57 instead of 0.78.
   // Only failing edits pay; a preview chooses as the full edit does.
   if (cyclesInBand(analysis, first.rootPath, first.report.frameMap)) return first;
   const withMetrics = options.outputMetrics !== false;
@@ -289,7 +289,7 @@ function chooseCounts(
       alt.report.metrics.output.reach.frames <=
         misses + ALT_COUNT_MISSES * 2 * alt.report.framesOut &&
       standGlide(analysis, alt) <= Math.max(STAND_GLIDE_SLACK * glide, STAND_GLIDE_MAX) &&
-      (altScore.missed & ~bestScore.missed) === 0 &&
+      tradesNoTarget(altScore, bestScore) &&
       altScore.worst < bestScore.worst - 1e-9
     ) {
       best = alt;
@@ -337,7 +337,34 @@ function cyclesInBand(
  * path more than 5 cm off), and its worst cycle's |ln ratio|. Another cycle count is kept
  * only where it misses no target the first one met: no trading a stride for a skate.
  */
-function targetScore(r: EditResult): { missed: number; worst: number } {
+/**
+ * Whether another cycle count's targets may replace the kept one's: it misses none the kept
+ * one met, or (`setPathFitTrade`) only the path fit, by less than the kept one's worst cycle
+ * misses the band — each measured against its own target (|ln ratio| / ln 1.1, mean fit /
+ * 5 cm). cmu_16_11, 6 handles, three moved: every cycle at 1.07 for a fit of 5.86 cm, kept
+ * before it were strides of 0.80–0.93 for 4.75 cm.
+ */
+function tradesNoTarget(alt: TargetScore, kept: TargetScore): boolean {
+  const newlyMissed = alt.missed & ~kept.missed;
+  if (newlyMissed === 0) return true;
+  return _pathFitTrade && newlyMissed === MISSED_PATH_FIT && alt.severity < kept.severity;
+}
+
+/** targetScore's bit for the path fit (mean beyond PATH_FIT_CM). */
+const MISSED_PATH_FIT = 8;
+/** Issue 4's path target: the output root path within 5 cm (mean) of the edited curve. */
+const PATH_FIT_CM = 5;
+
+interface TargetScore {
+  /** Bits of the targets missed: 1 speed band, 2 skate, 4 seams, MISSED_PATH_FIT path fit. */
+  readonly missed: number;
+  /** The worst cycle's |ln ratio|. */
+  readonly worst: number;
+  /** The larger of the worst cycle and the path fit, each over its target. */
+  readonly severity: number;
+}
+
+function targetScore(r: EditResult): TargetScore {
   const { input, output } = r.report.metrics;
   let missed = 0,
     worst = 0;
@@ -348,8 +375,10 @@ function targetScore(r: EditResult): { missed: number; worst: number } {
   }
   if (output.skate.meanCm > input.skate.meanCm + 1e-9) missed |= 2;
   if (output.poseMaxDeltaDeg > input.poseMaxDeltaDeg + 1e-6) missed |= 4;
-  if (output.pathFidelity && output.pathFidelity.meanCm > 5) missed |= 8;
-  return { missed, worst };
+  const fit = output.pathFidelity?.meanCm ?? 0;
+  if (fit > PATH_FIT_CM) missed |= MISSED_PATH_FIT;
+  const severity = Math.max(worst / Math.log(1 + SPEED_RATIO_BAND), fit / PATH_FIT_CM);
+  return { missed, worst, severity };
 }
 
 /**
@@ -904,6 +933,12 @@ let _standBodies = true;
 /** Test hook: false places standing bodies by the landing's slide heading (as before 2026-12-21). */
 export function setStandBodies(on: boolean): void {
   _standBodies = on;
+}
+
+let _pathFitTrade = true;
+/** Test hook: false never lets another cycle count miss a target the first met. */
+export function setPathFitTrade(on: boolean): void {
+  _pathFitTrade = on;
 }
 
 let _altCounts = true;

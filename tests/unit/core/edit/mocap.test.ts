@@ -7,6 +7,7 @@ import { writeBvh } from '../../../../src/core/bvh/write';
 import {
   applyEdit,
   setAlternativeCounts,
+  setPathFitTrade,
   setSharedFallback,
   setStrideAims,
 } from '../../../../src/core/edit/pipeline';
@@ -691,6 +692,40 @@ describe.skipIf(!existsSync(MOCAP))(
       expect(kept.report.metrics.output.speedRatio!.min).toBeGreaterThan(0.75);
     });
 
+    it('cmu_16_11, 6 handles: a count that lands every cycle is kept for a little more path fit', () => {
+      // Three handles moved 10–21 units: the path grows 60 %. The residual's count (two
+      // inserted cycles) strides 0.80–0.93 with the path fit at 4.75 cm; one inserted cycle
+      // strides 1.07 everywhere for 5.86 cm. Measured against its target each (|ln ratio| over
+      // ln 1.1, fit over 5 cm), the first misses by 2.3×, the other by 1.17×.
+      const clip = parseBvh(readFileSync(path.join(MOCAP, 'cmu_16_11.bvh'), 'utf8')).motion;
+      const analysis = analyzeMotion(clip, { ...DEFAULT_ANALYSIS_PARAMS, controls: 6 });
+      const doc = editDoc(analysis, 'footpath', [
+        { index: 4, dx: 16.28, dz: -18.06 },
+        { index: 1, dx: -2.41, dz: -9.08 },
+        { index: 2, dx: 20.55, dz: -4.79 },
+      ]);
+      setPathFitTrade(false);
+      let strict: ReturnType<typeof applyEdit>;
+      try {
+        strict = applyEdit(analysis, doc);
+      } finally {
+        setPathFitTrade(true);
+      }
+      const before = strict.report.metrics.output!;
+      expect(before.cycleSpeeds!.some((c) => !inSpeedBand(c.ratio))).toBe(true);
+      expect(before.pathFidelity!.meanCm).toBeLessThanOrEqual(5);
+      const kept = applyEdit(analysis, doc);
+      const after = kept.report.metrics.output!;
+      expect(after.cycleSpeeds!.every((c) => inSpeedBand(c.ratio))).toBe(true);
+      expect(after.pathFidelity!.meanCm).toBeGreaterThan(5);
+      expect(after.pathFidelity!.meanCm).toBeLessThan(6);
+      // The other targets still hold.
+      const input = kept.report.metrics.input;
+      expect(after.skate.meanCm).toBeLessThanOrEqual(input.skate.meanCm);
+      expect(after.poseMaxDeltaDeg).toBeLessThanOrEqual(input.poseMaxDeltaDeg + 1e-6);
+      expect(after.reach.frames).toBe(0);
+    });
+
     it('an edit whose cycles land within the band keeps the residual’s count, bit for bit', () => {
       const analysis = analyzeMotion(motion(), { ...DEFAULT_ANALYSIS_PARAMS, controls: 4 });
       for (const edit of QUALITY_EDITS) {
@@ -769,17 +804,21 @@ describe.skipIf(!existsSync(MOCAP))(
       const motion = parseBvh(readFileSync(path.join(MOCAP, 'cmu_131_01.bvh'), 'utf8')).motion;
       const analysis = analyzeMotion(motion, { ...DEFAULT_ANALYSIS_PARAMS, controls: 4 });
       const doc = editDoc(analysis, 'footpath', [{ index: 1, dx: 1.73, dz: 1.33 }]);
-      // The second landing (setStrideAims) corrects the shuffle's stride too: left out here.
+      // The second landing (setStrideAims) corrects the shuffle's stride too, and without the
+      // landing heading another cycle count strides in band for a path fit past 5 cm
+      // (setPathFitTrade): both left out here.
       let before, after;
       try {
         setStrideAims(false);
         setLandingHeading(false);
+        setPathFitTrade(false);
         before = applyEdit(analysis, doc).report.metrics.output;
         setLandingHeading(true);
         after = applyEdit(analysis, doc).report.metrics;
       } finally {
         setLandingHeading(true);
         setStrideAims(true);
+        setPathFitTrade(true);
       }
       expect(before.speedRatio!.min).toBeLessThan(0.85);
       const { input, output } = after;
