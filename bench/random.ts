@@ -3,7 +3,8 @@
  * seeded random edits of the footpath method on the generated sample and every clip of
  * ../shared/mocap — what the fixed edits of `npm run quality` do not try: up to 4 handles moved
  * at once, by up to ±A of the path length each (default 0.1), N edits (default 25) per clip and
- * handle count. Per clip it counts the edits that keep every cycle's speed ratio in [0.9, 1.1],
+ * handle count. Per clip it counts the edits that keep every cycle's speed ratio in [0.9, 1.1]
+ * (and, of all their cycles, those outside it),
  * that skate more than the input (+0.01 cm), that turn a joint faster between two frames than
  * the input ever does (and by more than 90°), that leave IK targets unreached, that turn the
  * body more than 90° within a stand (qualityEdits.standTurnSpread, on clips with one), whose
@@ -54,6 +55,9 @@ interface ClipTally {
   clip: string;
   edits: number;
   inBand: number;
+  /** Output cycles (of every edit) and those whose speed ratio lies outside the band. */
+  cycles: number;
+  cyclesOff: number;
   withCycles: number;
   worstLnSum: number;
   skateAboveInput: number;
@@ -78,6 +82,8 @@ function emptyTally(clip: string): ClipTally {
     clip,
     edits: 0,
     inBand: 0,
+    cycles: 0,
+    cyclesOff: 0,
     withCycles: 0,
     worstLnSum: 0,
     skateAboveInput: 0,
@@ -163,6 +169,10 @@ for (const { name, motion } of clips()) {
           t.worstLnSum += worst;
           if (inSpeedBand(output.speedRatio.min) && inSpeedBand(output.speedRatio.max)) t.inBand++;
         }
+        for (const c of output.cycleSpeeds ?? []) {
+          t.cycles++;
+          if (!inSpeedBand(c.ratio)) t.cyclesOff++;
+        }
         if (output.skate.meanCm > input.skate.meanCm + 0.01) t.skateAboveInput++;
         if (output.poseMaxDeltaDeg > input.poseMaxDeltaDeg + 1e-6) {
           t.stepAboveInput++;
@@ -243,6 +253,7 @@ if (process.argv.includes('--json')) {
     'clip',
     'edits',
     'cycles in band',
+    'cycles off band',
     'mean worst |ln ratio|',
     'skate > input',
     'joint step > input (> 90°)',
@@ -257,6 +268,7 @@ if (process.argv.includes('--json')) {
     t.clip,
     t.edits,
     `${t.inBand}/${t.withCycles}`,
+    `${t.cyclesOff}/${t.cycles}`,
     t.withCycles > 0 ? round(t.worstLnSum / t.withCycles, 4) : '-',
     t.skateAboveInput,
     `${t.stepAboveInput} (${t.stepAbove90})`,
