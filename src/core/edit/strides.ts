@@ -4,7 +4,12 @@
  * (`equaliseStrides`: the direct layout `layStrides`, the reweighting passes). Used by
  * plan.mapGlobally; pure, with grow-only module scratch that never leaves applyEdit.
  */
-import { MIN_LAMBDA_LEG_FRACTION, cycleRuns, type CycleRun } from '../metrics/metrics';
+import {
+  MIN_LAMBDA_LEG_FRACTION,
+  SPEED_RATIO_BAND,
+  cycleRuns,
+  type CycleRun,
+} from '../metrics/metrics';
 import { len2 } from '../math/vec';
 import type { EditBase } from './base';
 import type { Timeline } from './timeline';
@@ -769,16 +774,27 @@ export function layStrides(
   }
   if (Math.abs(h) > tolerance) {
     // No stretch in bounds lets the cycles keep ρ: they share the ratio nearest 1 that fits
-    // (bisection: lay is not smooth in ρ where a crossing appears or goes).
+    // with every cycle reaching its chord (bisection: lay is not smooth in ρ where a crossing
+    // appears or goes) — unless that puts them all below the speed band: then a cycle no chord
+    // reaches (a hairpin of the carried path) takes its longest and the others the ratio
+    // nearest 1 that fits. The sample with 6 handles, three pulled 3–5 m: 18 cycles at
+    // 0.82–0.86 and the walk 255 cm short of the path's end; now one at 0.80, the others at
+    // 1.02–1.03, the end reached.
     const shrink = h > 0;
-    let lo = shrink ? STRETCH_MIN : rho,
-      hi = shrink ? rho : STRETCH_MAX;
-    for (let it = 0; it < STRIDE_BISECTIONS; it++) {
-      const mid = 0.5 * (lo + hi);
-      if (lay(mid) <= total && !short) lo = mid;
-      else hi = mid;
-    }
-    lay(shrink ? lo : hi);
+    const bisect = (everyReached: boolean): number => {
+      let lo = shrink ? STRETCH_MIN : rho,
+        hi = shrink ? rho : STRETCH_MAX;
+      for (let it = 0; it < STRIDE_BISECTIONS; it++) {
+        const mid = 0.5 * (lo + hi);
+        if (lay(mid) <= total && !(short && everyReached)) lo = mid;
+        else hi = mid;
+      }
+      return shrink ? lo : hi;
+    };
+    let fitted = bisect(true);
+    if (_unreachedCycles && shrink && fitted < 1 - SPEED_RATIO_BAND)
+      fitted = Math.max(fitted, bisect(false));
+    lay(fitted);
   }
   let gapCost = 0;
   for (let i = 0; i <= R; i++)
@@ -940,6 +956,15 @@ export function laidRatios(
     out.set(r.outputStart, len2(_rootB[0] - _rootA[0], _rootB[1] - _rootA[1]) / r.lambda);
   }
   return out;
+}
+
+let _unreachedCycles = true;
+/**
+ * Test hook: false lays every cycle at the ratio all of them reach, however far below the
+ * speed band a cycle no chord reaches takes the others.
+ */
+export function setUnreachedCycles(on: boolean): void {
+  _unreachedCycles = on;
 }
 
 /** Which landings equaliseStrides may keep (a test hook; 'best' in use). */

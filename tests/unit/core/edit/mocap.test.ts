@@ -644,7 +644,8 @@ describe.skipIf(!existsSync(MOCAP))(
       const ratios = (r: ReturnType<typeof applyEdit>) =>
         r.report.metrics.output!.cycleSpeeds!.map((c) => c.ratio);
       expect(residualOnly.report.splices.filter((s) => s.kind === 'inserted')).toHaveLength(1);
-      expect(Math.max(...ratios(residualOnly))).toBeLessThan(0.7);
+      // Every cycle below the band (0.60–0.77; before setUnreachedCycles, all under 0.7).
+      expect(Math.max(...ratios(residualOnly))).toBeLessThan(0.8);
       expect(residualOnly.report.warnings.some((w) => w.includes("before the path's end"))).toBe(
         true,
       );

@@ -7,6 +7,7 @@ import {
   setStrideAims,
 } from '../../../../src/core/edit/pipeline';
 import { setUntouchedEnds } from '../../../../src/core/edit/plan';
+import { setUnreachedCycles } from '../../../../src/core/edit/strides';
 import { EditError } from '../../../../src/core/edit/errors';
 import { buildCurve, sampleCurve } from '../../../../src/core/edit/curve';
 import { editBase } from '../../../../src/core/edit/base';
@@ -953,6 +954,42 @@ describe('applyEdit — the walk before and after the edit stays put (footpath)'
     expectUntouched(sideways(-0.05), cf[4], analysis.motion.frameCount);
     // With a cycle inserted before it, the suffix follows it unchanged, later by one cycle.
     expectUntouched(sideways(0.1), cf[4], analysis.motion.frameCount);
+  });
+});
+
+describe('a cycle no chord reaches', () => {
+  it('sample, 6 handles, three pulled 3–5 m: the other cycles keep their stride, the walk reaches the end', () => {
+    // The carried path bends so that one cycle reaches no chord of its λ at the ratio the
+    // others could keep. Laying every cycle at a ratio all of them reach put all 18 at
+    // 0.82–0.86 and left the walk 255 cm short of the path's end.
+    const clip = sample().sample.motion;
+    const analysis = analyzeMotion(clip, { ...DEFAULT_ANALYSIS_PARAMS, controls: 6 });
+    const doc = editDoc(analysis, 'footpath', [
+      { index: 3, dx: -126.05, dz: -421.4 },
+      { index: 5, dx: 157.5, dz: 447.88 },
+      { index: 1, dx: 359.36, dz: -279.42 },
+    ]);
+    const off = (r: ReturnType<typeof applyEdit>) =>
+      r.report.metrics.output!.cycleSpeeds!.filter((c) => !inSpeedBand(c.ratio)).length;
+    const stops = (r: ReturnType<typeof applyEdit>) =>
+      r.report.warnings.some((w) => w.includes("before the path's end"));
+    let every;
+    try {
+      setUnreachedCycles(false);
+      every = applyEdit(analysis, doc);
+    } finally {
+      setUnreachedCycles(true);
+    }
+    expect(off(every)).toBe(every.report.metrics.output.cycleSpeeds!.length);
+    expect(stops(every)).toBe(true);
+    const kept = applyEdit(analysis, doc);
+    expect(off(kept)).toBe(1);
+    expect(stops(kept)).toBe(false);
+    const { input, output } = kept.report.metrics;
+    expect(output.skate.meanCm).toBeLessThanOrEqual(input.skate.meanCm);
+    expect(output.poseMaxDeltaDeg).toBeLessThanOrEqual(input.poseMaxDeltaDeg + 1e-6);
+    expect(output.pathFidelity!.meanCm).toBeLessThan(5);
+    expect(output.reach.frames).toBe(0);
   });
 });
 
