@@ -192,7 +192,7 @@ for (const { name, motion } of clips()) {
           !(inSpeedBand(output.speedRatio.min) && inSpeedBand(output.speedRatio.max))
         )
           missed.push(
-            `cycles ${round(output.speedRatio.min, 3)}–${round(output.speedRatio.max, 3)}`,
+            `cycles ${round(output.speedRatio.min, 3)}–${round(output.speedRatio.max, 3)} (${(output.cycleSpeeds ?? []).filter((c) => !inSpeedBand(c.ratio)).length} of ${output.cycleSpeeds?.length ?? 0} off)`,
           );
         if (output.skate.meanCm > input.skate.meanCm + 0.01)
           missed.push(

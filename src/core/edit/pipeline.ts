@@ -263,7 +263,7 @@ function chooseCounts(
   // and squeezing the gaps to fit an inserted cycle moves the cycles into it (cmu_131_01,
   // 6 handles: every cycle at 0.64, the walk 1.5 m short of the path's end). Where a cycle
   // lands outside the speed band, the counts either side are edited too, and one is kept
-  // whose worst cycle lies nearer its λ and that misses none of issue 4's targets the first
+  // that strides better (stridesBetter) and misses none of issue 4's targets the first
   // met (but the path fit, by less than the first misses the band: tradesNoTarget), with at
   // most ALT_COUNT_MISSES more IK misses and no stand gliding more than STAND_GLIDE_MAX, or
   // STAND_GLIDE_SLACK times the first's (a stretched stand is the other way to fill a path).
@@ -290,7 +290,7 @@ function chooseCounts(
         misses + ALT_COUNT_MISSES * 2 * alt.report.framesOut &&
       standGlide(analysis, alt) <= Math.max(STAND_GLIDE_SLACK * glide, STAND_GLIDE_MAX) &&
       tradesNoTarget(altScore, bestScore) &&
-      altScore.worst < bestScore.worst - 1e-9
+      stridesBetter(altScore, bestScore)
     ) {
       best = alt;
       bestScore = altScore;
@@ -362,6 +362,20 @@ interface TargetScore {
   readonly worst: number;
   /** The larger of the worst cycle and the path fit, each over its target. */
   readonly severity: number;
+  /** Σ over the cycles of how far each strides beyond the speed band (|ln| past its edge). */
+  readonly excess: number;
+}
+
+/**
+ * Whether another cycle count strides better than the kept one: less striding beyond the band
+ * over all its cycles, its worst cycle at most the band's width (ln 1.1) further off. The
+ * worst alone preferred squeezing every cycle: the sample, 12 handles, four pulled 2–3 m,
+ * kept all 16 cycles at 0.66–0.81 over 12 at 0.99–1.00 and three at 0.64–0.75; the sum
+ * alone took cmu_131_01 (7 handles) from 0.56–0.69 to a cycle at 0.46.
+ */
+function stridesBetter(alt: TargetScore, kept: TargetScore): boolean {
+  if (!_stridesSummed) return alt.worst < kept.worst - 1e-9;
+  return alt.excess < kept.excess - 1e-9 && alt.worst < kept.worst + Math.log(1 + SPEED_RATIO_BAND);
 }
 
 function targetScore(r: EditResult): TargetScore {
@@ -378,7 +392,12 @@ function targetScore(r: EditResult): TargetScore {
   const fit = output.pathFidelity?.meanCm ?? 0;
   if (fit > PATH_FIT_CM) missed |= MISSED_PATH_FIT;
   const severity = Math.max(worst / Math.log(1 + SPEED_RATIO_BAND), fit / PATH_FIT_CM);
-  return { missed, worst, severity };
+  let excess = 0;
+  for (const c of output.cycleSpeeds ?? []) {
+    if (c.ratio < 1 - SPEED_RATIO_BAND) excess += Math.log((1 - SPEED_RATIO_BAND) / c.ratio);
+    else if (c.ratio > 1 + SPEED_RATIO_BAND) excess += Math.log(c.ratio / (1 + SPEED_RATIO_BAND));
+  }
+  return { missed, worst, severity, excess };
 }
 
 /**
@@ -933,6 +952,12 @@ let _standBodies = true;
 /** Test hook: false places standing bodies by the landing's slide heading (as before 2026-12-21). */
 export function setStandBodies(on: boolean): void {
   _standBodies = on;
+}
+
+let _stridesSummed = true;
+/** Test hook: false compares another cycle count's strides by the worst cycle alone. */
+export function setSummedStrides(on: boolean): void {
+  _stridesSummed = on;
 }
 
 let _pathFitTrade = true;

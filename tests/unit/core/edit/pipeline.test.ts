@@ -5,6 +5,7 @@ import {
   offStrideWarning,
   rigidMove,
   setStrideAims,
+  setSummedStrides,
 } from '../../../../src/core/edit/pipeline';
 import { setUntouchedEnds } from '../../../../src/core/edit/plan';
 import { setUnreachedCycles } from '../../../../src/core/edit/strides';
@@ -973,12 +974,16 @@ describe('a cycle no chord reaches', () => {
       r.report.metrics.output!.cycleSpeeds!.filter((c) => !inSpeedBand(c.ratio)).length;
     const stops = (r: ReturnType<typeof applyEdit>) =>
       r.report.warnings.some((w) => w.includes("before the path's end"));
+    // (Comparing cycle counts over all their cycles, setSummedStrides, finds the same
+    // answer by another count: left out here.)
     let every;
     try {
       setUnreachedCycles(false);
+      setSummedStrides(false);
       every = applyEdit(analysis, doc);
     } finally {
       setUnreachedCycles(true);
+      setSummedStrides(true);
     }
     expect(off(every)).toBe(every.report.metrics.output.cycleSpeeds!.length);
     expect(stops(every)).toBe(true);
@@ -990,6 +995,42 @@ describe('a cycle no chord reaches', () => {
     expect(output.poseMaxDeltaDeg).toBeLessThanOrEqual(input.poseMaxDeltaDeg + 1e-6);
     expect(output.pathFidelity!.meanCm).toBeLessThan(5);
     expect(output.reach.frames).toBe(0);
+  });
+});
+
+describe('another cycle count, compared over all its cycles', () => {
+  it('sample, 12 handles, four pulled 2–3 m: most cycles keep their stride rather than all squeezed', () => {
+    // Judged by its worst cycle alone, one more inserted cycle (all 16 at 0.66–0.81) beat
+    // the residual's count (12 at 0.99–1.00, three at 0.64–0.75): 0.66 is nearer 1 than 0.64.
+    const clip = sample().sample.motion;
+    const analysis = analyzeMotion(clip, { ...DEFAULT_ANALYSIS_PARAMS, controls: 12 });
+    const doc = editDoc(analysis, 'footpath', [
+      { index: 4, dx: -111.63, dz: -213.39 },
+      { index: 7, dx: 5.87, dz: -1.55 },
+      { index: 6, dx: 151.73, dz: 228.4 },
+      { index: 11, dx: 224.72, dz: -194.83 },
+    ]);
+    const ratios = (r: ReturnType<typeof applyEdit>) =>
+      r.report.metrics.output!.cycleSpeeds!.map((c) => c.ratio);
+    let byWorst;
+    try {
+      setSummedStrides(false);
+      byWorst = applyEdit(analysis, doc);
+    } finally {
+      setSummedStrides(true);
+    }
+    expect(ratios(byWorst).every((r) => !inSpeedBand(r))).toBe(true);
+    const kept = applyEdit(analysis, doc);
+    const off = ratios(kept).filter((r) => !inSpeedBand(r));
+    expect(off.length).toBeLessThanOrEqual(3);
+    expect(ratios(kept).length - off.length).toBeGreaterThanOrEqual(12);
+    // Its worst cycle is at most the band's width further off.
+    const worst = (rs: number[]) => Math.max(...rs.map((r) => Math.abs(Math.log(r))));
+    expect(worst(ratios(kept))).toBeLessThan(worst(ratios(byWorst)) + Math.log(1.1));
+    const { input, output } = kept.report.metrics;
+    expect(output.skate.meanCm).toBeLessThanOrEqual(input.skate.meanCm);
+    expect(output.poseMaxDeltaDeg).toBeLessThanOrEqual(input.poseMaxDeltaDeg + 1e-6);
+    expect(output.pathFidelity!.meanCm).toBeLessThan(5);
   });
 });
 
