@@ -322,6 +322,16 @@ function worstStride(speeds: readonly CycleSpeed[]): number {
   return worst;
 }
 
+/** Σ over the cycles of how far each strides beyond the speed band (|ln| past its edge). */
+function bandExcess(speeds: readonly CycleSpeed[]): number {
+  let excess = 0;
+  for (const c of speeds) {
+    if (c.ratio < 1 - SPEED_RATIO_BAND) excess += Math.log((1 - SPEED_RATIO_BAND) / c.ratio);
+    else if (c.ratio > 1 + SPEED_RATIO_BAND) excess += Math.log(c.ratio / (1 + SPEED_RATIO_BAND));
+  }
+  return excess;
+}
+
 /** True when every cycle of an output ground path is within inSpeedBand. */
 function cyclesInBand(
   analysis: Analysis,
@@ -355,15 +365,17 @@ const MISSED_PATH_FIT = 8;
 /** Issue 4's path target: the output root path within 5 cm (mean) of the edited curve. */
 const PATH_FIT_CM = 5;
 
-interface TargetScore {
+/** How a run's cycles stride: its worst cycle's |ln ratio| and bandExcess. */
+interface StrideScore {
+  readonly worst: number;
+  readonly excess: number;
+}
+
+interface TargetScore extends StrideScore {
   /** Bits of the targets missed: 1 speed band, 2 skate, 4 seams, MISSED_PATH_FIT path fit. */
   readonly missed: number;
-  /** The worst cycle's |ln ratio|. */
-  readonly worst: number;
   /** The larger of the worst cycle and the path fit, each over its target. */
   readonly severity: number;
-  /** Σ over the cycles of how far each strides beyond the speed band (|ln| past its edge). */
-  readonly excess: number;
 }
 
 /**
@@ -373,7 +385,7 @@ interface TargetScore {
  * kept all 16 cycles at 0.66–0.81 over 12 at 0.99–1.00 and three at 0.64–0.75; the sum
  * alone took cmu_131_01 (7 handles) from 0.56–0.69 to a cycle at 0.46.
  */
-function stridesBetter(alt: TargetScore, kept: TargetScore): boolean {
+function stridesBetter(alt: StrideScore, kept: StrideScore): boolean {
   if (!_stridesSummed) return alt.worst < kept.worst - 1e-9;
   return alt.excess < kept.excess - 1e-9 && alt.worst < kept.worst + Math.log(1 + SPEED_RATIO_BAND);
 }
@@ -392,12 +404,7 @@ function targetScore(r: EditResult): TargetScore {
   const fit = output.pathFidelity?.meanCm ?? 0;
   if (fit > PATH_FIT_CM) missed |= MISSED_PATH_FIT;
   const severity = Math.max(worst / Math.log(1 + SPEED_RATIO_BAND), fit / PATH_FIT_CM);
-  let excess = 0;
-  for (const c of output.cycleSpeeds ?? []) {
-    if (c.ratio < 1 - SPEED_RATIO_BAND) excess += Math.log((1 - SPEED_RATIO_BAND) / c.ratio);
-    else if (c.ratio > 1 + SPEED_RATIO_BAND) excess += Math.log(c.ratio / (1 + SPEED_RATIO_BAND));
-  }
-  return { missed, worst, severity, excess };
+  return { missed, worst, severity, excess: bandExcess(output.cycleSpeeds ?? []) };
 }
 
 /**
@@ -677,9 +684,10 @@ function editOnce(
           setRunAims(null);
         }
         const aimed = groundPath(run.placed.rootWorld, run.plants.rootShift, run.tl.count);
+        const aimedSpeeds = outputCycleSpeeds(analysis, aimed, run.tl.nearest);
         const better =
-          worstStride(outputCycleSpeeds(analysis, aimed, run.tl.nearest)) <
-            worstStride(speeds) - 1e-9 && run.plants.unreachable <= first.plants.unreachable;
+          worstStride(aimedSpeeds) < worstStride(speeds) - 1e-9 &&
+          run.plants.unreachable <= first.plants.unreachable;
         if (better) ground = aimed;
         else {
           // The placement scratch now holds the aimed run: place the first one again.
