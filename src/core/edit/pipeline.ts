@@ -282,7 +282,9 @@ function chooseCounts(
   const misses = full.report.metrics.output.reach.frames;
   let best = full;
   let bestScore = targetScore(full);
-  for (const t of [total - 1, total + 1]) {
+  let bestTotal = total;
+  /** Edits with `t` whole cycles and keeps it where it does better; true when kept. */
+  const tryCount = (t: number): boolean => {
     const alt = editOnce(analysis, doc, {}, t, false, bodies) as EditResult;
     const altScore = targetScore(alt);
     if (
@@ -294,7 +296,21 @@ function chooseCounts(
     ) {
       best = alt;
       bestScore = altScore;
+      bestTotal = t;
+      return true;
     }
+    return false;
+  };
+  tryCount(total - 1);
+  tryCount(total + 1);
+  // Where a count beside the residual's did better, the next ones that way may do better
+  // still (the sample, 12 handles, four pulled 0.5–2.4 m: the count beside the residual's
+  // strode 0.88–1.09, the next one every cycle within 0.99–1.05). Random five sets: edits
+  // with every cycle in band 2135 → 2148 of 2205, cycles off the band 159 → 129.
+  if (_furtherCounts && bestTotal !== total) {
+    const dir = bestTotal > total ? 1 : -1;
+    for (let k = 0; k < ALT_COUNT_STEPS && bestScore.excess > 0; k++)
+      if (!tryCount(bestTotal + dir)) break;
   }
   // A preview's report has no output metrics, whichever run computed them.
   const asAsked = (r: AnyEditResult, ms: number): AnyEditResult => {
@@ -945,6 +961,9 @@ export function setSharedFallback(on: boolean): void {
   _sharedFallback = on;
 }
 
+/** How many counts further another cycle count is tried while each one strides better. */
+const ALT_COUNT_STEPS = 2;
+
 /** More leg-frames (a fraction of all) a cycle count beside the residual's may leave unreached. */
 const ALT_COUNT_MISSES = 0.01;
 
@@ -966,6 +985,12 @@ let _stridesSummed = true;
 /** Test hook: false compares another cycle count's strides by the worst cycle alone. */
 export function setSummedStrides(on: boolean): void {
   _stridesSummed = on;
+}
+
+let _furtherCounts = true;
+/** Test hook: false tries only the cycle counts next to the residual's. */
+export function setFurtherCounts(on: boolean): void {
+  _furtherCounts = on;
 }
 
 let _pathFitTrade = true;

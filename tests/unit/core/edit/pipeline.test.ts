@@ -4,6 +4,7 @@ import {
   editedControlPoints,
   offStrideWarning,
   rigidMove,
+  setFurtherCounts,
   setStrideAims,
   setSummedStrides,
 } from '../../../../src/core/edit/pipeline';
@@ -1031,6 +1032,39 @@ describe('another cycle count, compared over all its cycles', () => {
     expect(output.skate.meanCm).toBeLessThanOrEqual(input.skate.meanCm);
     expect(output.poseMaxDeltaDeg).toBeLessThanOrEqual(input.poseMaxDeltaDeg + 1e-6);
     expect(output.pathFidelity!.meanCm).toBeLessThan(5);
+  });
+});
+
+describe('cycle counts further from the residual’s', () => {
+  it('sample, 12 handles, four pulled 0.5–2.4 m: the count two away strides every cycle in band', () => {
+    const clip = sample().sample.motion;
+    const analysis = analyzeMotion(clip, { ...DEFAULT_ANALYSIS_PARAMS, controls: 12 });
+    const doc = editDoc(analysis, 'footpath', [
+      { index: 8, dx: -15.42, dz: -234.94 },
+      { index: 0, dx: 53.73, dz: -12.3 },
+      { index: 7, dx: -19.94, dz: -52.93 },
+      { index: 3, dx: -78.46, dz: -200.72 },
+    ]);
+    const inBand = (r: ReturnType<typeof applyEdit>) =>
+      r.report.metrics.output!.cycleSpeeds!.every((c) => inSpeedBand(c.ratio));
+    let nextOnly;
+    try {
+      setFurtherCounts(false);
+      nextOnly = applyEdit(analysis, doc);
+    } finally {
+      setFurtherCounts(true);
+    }
+    expect(inBand(nextOnly)).toBe(false);
+    const kept = applyEdit(analysis, doc);
+    expect(inBand(kept)).toBe(true);
+    const { input, output } = kept.report.metrics;
+    expect(output.skate.meanCm).toBeLessThanOrEqual(input.skate.meanCm);
+    expect(output.poseMaxDeltaDeg).toBeLessThanOrEqual(input.poseMaxDeltaDeg + 1e-6);
+    expect(output.pathFidelity!.meanCm).toBeLessThan(5);
+    expect(output.reach.frames).toBe(0);
+    // A drag preview chooses the same count.
+    const preview = applyEdit(analysis, doc, { outputMetrics: false });
+    expect(Array.from(preview.motion.data)).toEqual(Array.from(kept.motion.data));
   });
 });
 
