@@ -358,12 +358,6 @@ function cyclesInBand(
 }
 
 /**
- * Which of issue 4's targets an edit misses, one bit each (1 a cycle outside the speed band,
- * 2 skate above the input's, 4 a seam above the input's largest per-frame change, 8 the
- * path more than 5 cm off), and its worst cycle's |ln ratio|. Another cycle count is kept
- * only where it misses no target the first one met: no trading a stride for a skate.
- */
-/**
  * Whether another cycle count's targets may replace the kept one's: it misses none the kept
  * one met, or (`setPathFitTrade`) only the path fit, by less than the kept one's worst cycle
  * misses the band — each measured against its own target (|ln ratio| / ln 1.1, mean fit /
@@ -406,6 +400,13 @@ function stridesBetter(alt: StrideScore, kept: StrideScore): boolean {
   return alt.excess < kept.excess - 1e-9 && alt.worst < kept.worst + Math.log(1 + SPEED_RATIO_BAND);
 }
 
+/**
+ * Which of issue 4's targets an edit misses, one bit each (1 a cycle outside the speed band,
+ * 2 skate above the input's, 4 a seam above the input's largest per-frame change, 8 the
+ * path more than 5 cm off), and how its cycles stride. Another cycle count is kept only
+ * where it misses no target the first one met but the path fit (tradesNoTarget): no trading
+ * a stride for a skate.
+ */
 function targetScore(r: EditResult): TargetScore {
   const { input, output } = r.report.metrics;
   let missed = 0,
