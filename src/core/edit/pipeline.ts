@@ -391,7 +391,7 @@ interface TargetScore extends StrideScore {
 /**
  * Whether another cycle count strides better than the kept one: less striding beyond the band
  * over all its cycles, its worst cycle at most the band's width (ln 1.1) further off. The
- * worst alone preferred squeezing every cycle: the sample, 12 handles, four pulled 2–3 m,
+ * worst alone preferred squeezing every cycle: the sample, 12 handles, three pulled 2.4–3 m,
  * kept all 16 cycles at 0.66–0.81 over 12 at 0.99–1.00 and three at 0.64–0.75; the sum
  * alone took cmu_131_01 (7 handles) from 0.56–0.69 to a cycle at 0.46.
  */

@@ -1000,7 +1000,7 @@ describe('a cycle no chord reaches', () => {
 });
 
 describe('another cycle count, compared over all its cycles', () => {
-  it('sample, 12 handles, four pulled 2–3 m: most cycles keep their stride rather than all squeezed', () => {
+  it('sample, 12 handles, three pulled 2.4–3 m: most cycles keep their stride rather than all squeezed', () => {
     // Judged by its worst cycle alone, one more inserted cycle (all 16 at 0.66–0.81) beat
     // the residual's count (12 at 0.99–1.00, three at 0.64–0.75): 0.66 is nearer 1 than 0.64.
     const clip = sample().sample.motion;
