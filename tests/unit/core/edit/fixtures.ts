@@ -97,3 +97,16 @@ export function inPlaceWalk(): Motion {
   }
   return { ...motion, data };
 }
+
+/**
+ * `run()` with the given test hooks switched off, each switched back on afterwards even when
+ * it throws: the edit as it was before the improvements those hooks guard.
+ */
+export function withHooksOff<T>(hooks: readonly ((on: boolean) => void)[], run: () => T): T {
+  for (const set of hooks) set(false);
+  try {
+    return run();
+  } finally {
+    for (const set of hooks) set(true);
+  }
+}

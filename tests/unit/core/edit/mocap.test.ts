@@ -27,7 +27,7 @@ import {
   endTravelRatios,
   largestVelocityStep,
 } from '../../../../bench/qualityEdits';
-import { bend, editDoc, endPull, fullAssemblyEdit } from './fixtures';
+import { bend, editDoc, endPull, fullAssemblyEdit, withHooksOff } from './fixtures';
 
 const MOCAP = path.resolve(__dirname, '../../../../../shared/mocap');
 const WALKS = ['cmu_16_11.bvh', 'bandai2_walk_normal_001.bvh', 'mixamo_Walk-In-Circle.bvh'];
@@ -705,13 +705,7 @@ describe.skipIf(!existsSync(MOCAP))(
         { index: 1, dx: -2.41, dz: -9.08 },
         { index: 2, dx: 20.55, dz: -4.79 },
       ]);
-      setPathFitTrade(false);
-      let strict: ReturnType<typeof applyEdit>;
-      try {
-        strict = applyEdit(analysis, doc);
-      } finally {
-        setPathFitTrade(true);
-      }
+      const strict = withHooksOff([setPathFitTrade], () => applyEdit(analysis, doc));
       const before = strict.report.metrics.output!;
       expect(before.cycleSpeeds!.some((c) => !inSpeedBand(c.ratio))).toBe(true);
       expect(before.pathFidelity!.meanCm).toBeLessThanOrEqual(5);
@@ -808,19 +802,14 @@ describe.skipIf(!existsSync(MOCAP))(
       // The second landing (setStrideAims) corrects the shuffle's stride too, and without the
       // landing heading another cycle count strides in band for a path fit past 5 cm
       // (setPathFitTrade): both left out here.
-      let before, after;
-      try {
-        setStrideAims(false);
-        setLandingHeading(false);
-        setPathFitTrade(false);
-        before = applyEdit(analysis, doc).report.metrics.output;
-        setLandingHeading(true);
-        after = applyEdit(analysis, doc).report.metrics;
-      } finally {
-        setLandingHeading(true);
-        setStrideAims(true);
-        setPathFitTrade(true);
-      }
+      const before = withHooksOff(
+        [setStrideAims, setLandingHeading, setPathFitTrade],
+        () => applyEdit(analysis, doc).report.metrics.output,
+      );
+      const after = withHooksOff(
+        [setStrideAims, setPathFitTrade],
+        () => applyEdit(analysis, doc).report.metrics,
+      );
       expect(before.speedRatio!.min).toBeLessThan(0.85);
       const { input, output } = after;
       expect(output.cycleSpeeds!.every((c) => inSpeedBand(c.ratio))).toBe(true);

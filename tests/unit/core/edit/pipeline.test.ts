@@ -35,6 +35,7 @@ import {
   sample,
   translateAll,
   travelDirection,
+  withHooksOff,
 } from './fixtures';
 
 const METHODS: Method[] = ['footpath', 'paper', 'naive'];
@@ -977,15 +978,9 @@ describe('a cycle no chord reaches', () => {
       r.report.warnings.some((w) => w.includes("before the path's end"));
     // (Comparing cycle counts over all their cycles, setSummedStrides, finds the same
     // answer by another count: left out here.)
-    let every;
-    try {
-      setUnreachedCycles(false);
-      setSummedStrides(false);
-      every = applyEdit(analysis, doc);
-    } finally {
-      setUnreachedCycles(true);
-      setSummedStrides(true);
-    }
+    const every = withHooksOff([setUnreachedCycles, setSummedStrides], () =>
+      applyEdit(analysis, doc),
+    );
     expect(off(every)).toBe(every.report.metrics.output.cycleSpeeds!.length);
     expect(stops(every)).toBe(true);
     const kept = applyEdit(analysis, doc);
@@ -1013,13 +1008,7 @@ describe('another cycle count, compared over all its cycles', () => {
     ]);
     const ratios = (r: ReturnType<typeof applyEdit>) =>
       r.report.metrics.output!.cycleSpeeds!.map((c) => c.ratio);
-    let byWorst;
-    try {
-      setSummedStrides(false);
-      byWorst = applyEdit(analysis, doc);
-    } finally {
-      setSummedStrides(true);
-    }
+    const byWorst = withHooksOff([setSummedStrides], () => applyEdit(analysis, doc));
     expect(ratios(byWorst).every((r) => !inSpeedBand(r))).toBe(true);
     const kept = applyEdit(analysis, doc);
     const off = ratios(kept).filter((r) => !inSpeedBand(r));
@@ -1047,13 +1036,7 @@ describe('cycle counts further from the residual’s', () => {
     ]);
     const inBand = (r: ReturnType<typeof applyEdit>) =>
       r.report.metrics.output!.cycleSpeeds!.every((c) => inSpeedBand(c.ratio));
-    let nextOnly;
-    try {
-      setFurtherCounts(false);
-      nextOnly = applyEdit(analysis, doc);
-    } finally {
-      setFurtherCounts(true);
-    }
+    const nextOnly = withHooksOff([setFurtherCounts], () => applyEdit(analysis, doc));
     expect(inBand(nextOnly)).toBe(false);
     const kept = applyEdit(analysis, doc);
     expect(inBand(kept)).toBe(true);
@@ -1078,13 +1061,10 @@ describe('the second landing, aimed where placement moved a cycle off its laid c
       { index: 3, dx: -211.26, dz: -461.35 },
       { index: 1, dx: 318.53, dz: 233.73 },
     ]);
-    let first;
-    try {
-      setStrideAims(false);
-      first = applyEdit(analysis, doc).report.metrics.output;
-    } finally {
-      setStrideAims(true);
-    }
+    const first = withHooksOff(
+      [setStrideAims],
+      () => applyEdit(analysis, doc).report.metrics.output,
+    );
     expect(first.speedRatio!.min).toBeLessThan(0.9);
     const { input, output } = applyEdit(analysis, doc).report.metrics;
     expect(output.cycleSpeeds!.every((c) => inSpeedBand(c.ratio))).toBe(true);
@@ -1099,13 +1079,7 @@ describe('the second landing, aimed where placement moved a cycle off its laid c
     const doc = editDoc(analysis, 'footpath', bend(analysis, 0.1));
     const aimed = applyEdit(analysis, doc);
     expect(aimed.report.metrics.output.cycleSpeeds!.every((c) => inSpeedBand(c.ratio))).toBe(true);
-    let plain;
-    try {
-      setStrideAims(false);
-      plain = applyEdit(analysis, doc);
-    } finally {
-      setStrideAims(true);
-    }
+    const plain = withHooksOff([setStrideAims], () => applyEdit(analysis, doc));
     expect(Array.from(aimed.motion.data)).toEqual(Array.from(plain.motion.data));
   });
 });
