@@ -18,7 +18,7 @@ import { analyzeMotion } from '../src/core/analysis/analyze';
 import { parseBvh } from '../src/core/bvh/parse';
 import { writeBvh } from '../src/core/bvh/write';
 import { DEFAULT_ANALYSIS_PARAMS } from '../src/core/gait/types';
-import { applyEdit } from '../src/core/edit/pipeline';
+import { applyEdit, lastStageMs } from '../src/core/edit/pipeline';
 import { OutputPool } from '../src/app/worker/outputPool';
 import { forwardKinematics } from '../src/core/motion/fk';
 import { poseFromMotion } from '../src/core/motion/pose';
@@ -367,12 +367,17 @@ function editRecompute(out: Result, outRows: (string | number)[][], clipOnly = f
     const doc = bendDocument(motion);
     const pool = new OutputPool();
     const long = name !== parseName;
+    const stages = new Map<string, number[]>(); // each stage's ms, recycled runs
     const [fresh, recycledRun, peerRun] = interleaved(
       [
         () => applyEdit(analysis, doc),
         () => {
           const r = applyEdit(analysis, doc, { outputData: (n) => pool.take(n) });
           pool.give(r.motion.data.buffer as ArrayBuffer);
+          for (const [stage, ms] of Object.entries(lastStageMs)) {
+            if (!stages.has(stage)) stages.set(stage, []);
+            stages.get(stage)!.push(ms);
+          }
         },
         threeEvaluateAllFrames(text),
       ],
@@ -407,11 +412,16 @@ function editRecompute(out: Result, outRows: (string | number)[][], clipOnly = f
       `${long ? 'linear scaling' : 'target ≤ 10 ms median'}; fastest ${round(fastest)} (mixer ${round(peerFastest)}); ${fresh.faults} page faults an edit`,
     ]);
     const recycled = recycledRun.times;
+    // Where the time goes: each stage's median (the last editOnce of each applyEdit; the bench
+    // edit lands in band, so there is one).
+    const stageMs: Record<string, number> = {};
+    for (const [stage, ms] of stages) stageMs[stage] = round(median(ms));
     out[long ? 'recomputeLongRecycled' : 'recomputeRecycled'] = {
       medianMs: round(median(recycled)),
       p95Ms: round(percentile(recycled, 95)),
       ratioToThree: round(median(recycled) / peer, 3),
       pageFaultsPerEdit: recycledRun.faults,
+      stageMedianMs: stageMs,
     };
     outRows.push([
       `edit recompute ${name}, recycled output buffer (ms)`,
@@ -419,6 +429,15 @@ function editRecompute(out: Result, outRows: (string | number)[][], clipOnly = f
       `${round(peer)} (three mixer, all frames)`,
       round(median(recycled) / peer, 3),
       `${long ? 'linear scaling' : "as the editor's worker runs it"}; ${recycledRun.faults} page faults an edit`,
+    ]);
+    outRows.push([
+      '  its stages, median (ms)',
+      Object.entries(stageMs)
+        .map(([stage, ms]) => `${stage} ${ms}`)
+        .join(' · '),
+      '-',
+      '-',
+      'applyEdit stage by stage (pipeline.lastStageMs)',
     ]);
   }
 }

@@ -177,7 +177,11 @@ function inputMetrics(analysis: Analysis): MotionMetrics {
   return m;
 }
 
-/** Milliseconds spent in each stage of the last applyEdit call (diagnostics for the bench). */
+/**
+ * Milliseconds spent in each stage of the last edit run (diagnostics for `npm run bench`); an
+ * applyEdit that compares cycle counts or layouts runs the stages more than once, the last
+ * run's figures stay.
+ */
 export const lastStageMs: Record<string, number> = {};
 let _stageT = 0;
 function stage(name: string): void {
